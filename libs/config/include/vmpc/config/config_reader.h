@@ -1,0 +1,73 @@
+#pragma once
+/// Reads a TOML config into typed values, with command-line overrides, strict
+/// keys and the effective config for the run folder.
+///
+///   auto cfg = vmpc::ConfigReader::FromFile("configs/collect/sim.toml");
+///   cfg.Override("explore.sigma_xy=0.05");          // from --set
+///   opts.sigma_xy = cfg.Get<double>("explore.sigma_xy", 0.035);
+///   cfg.CheckAllUsed();                              // unknown keys are errors
+///   vmpc::WriteTextFile(out + "/config.toml", cfg.EffectiveToml());
+///
+/// Every error names the key and where it came from (the file, or the
+/// command line) and what was expected.
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vmpc {
+
+class ConfigReader {
+ public:
+  /// Parses a TOML file.  @throws vmpc::Error naming the file (and line) on a
+  /// missing file or a syntax error.
+  static ConfigReader FromFile(const std::string& path);
+  /// Parses TOML text; `source` names it in messages.
+  static ConfigReader FromString(std::string_view toml, const std::string& source);
+  /// An empty config (every value takes its default).
+  ConfigReader();
+
+  ConfigReader(ConfigReader&&) noexcept;
+  ConfigReader& operator=(ConfigReader&&) noexcept;
+  ~ConfigReader();
+
+  /// Applies `key.path=value`; the value is read as TOML (`3`, `0.5`, `true`,
+  /// `"s"`, `[1, 2]`) and, if it is not valid TOML, as a bare string.
+  /// @throws vmpc::Error on a malformed assignment.
+  void Override(const std::string& assignment);
+
+  /// The value at a dotted key, or `fallback` if absent.  Supported T: bool,
+  /// int, std::int64_t, double, std::string, std::vector<double>,
+  /// std::vector<std::int64_t>, std::vector<std::string>,
+  /// std::vector<std::vector<double>>.  Integers are accepted for doubles.
+  /// @throws vmpc::Error naming the key and the source if the type is wrong.
+  template <typename T>
+  T Get(const std::string& key, const T& fallback);
+
+  /// Like Get but the key must be present.
+  template <typename T>
+  T Require(const std::string& key);
+
+  /// True if the key is present (does not mark it used).
+  bool Has(const std::string& key) const;
+
+  /// @throws vmpc::Error listing every key in the file or the overrides that
+  /// no Get/Require asked for, with the known keys of its section.
+  void CheckAllUsed() const;
+
+  /// Every key read so far with its effective value (overrides and defaults
+  /// included), as TOML.
+  std::string EffectiveToml() const;
+
+  /// Where the config came from ("configs/a.toml", or "<defaults>").
+  const std::string& source() const;
+
+ private:
+  struct State;
+  explicit ConfigReader(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace vmpc

@@ -1,0 +1,119 @@
+#include "vmpc/config/config_reader.h"
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc {
+namespace {
+
+constexpr const char* kToml = R"(
+seed = 7
+[explore]
+sigma_xy = 0.035
+repeat = 3
+cameras = ["front", "side"]
+)";
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(ConfigReader, ReadsTypedValuesAndDefaults) {
+  auto cfg = ConfigReader::FromString(kToml, "test.toml");
+  EXPECT_EQ(cfg.Get<int>("seed", 0), 7);
+  EXPECT_DOUBLE_EQ(cfg.Get<double>("explore.sigma_xy", 0.0), 0.035);
+  EXPECT_DOUBLE_EQ(cfg.Get<double>("explore.repeat", 0.0), 3.0);  // integer accepted as number
+  EXPECT_EQ(cfg.Get<std::vector<std::string>>("explore.cameras", {}),
+            (std::vector<std::string>{"front", "side"}));
+  EXPECT_EQ(cfg.Get<std::string>("robot", "sim"), "sim");
+  EXPECT_NO_THROW(cfg.CheckAllUsed());
+}
+
+TEST(ConfigReader, UnknownKeyNamesKeyFileAndValidKeys) {
+  auto cfg = ConfigReader::FromString(kToml + std::string("sigma_zz = 1\n"), "configs/x.toml");
+  cfg.Get<int>("seed", 0);
+  cfg.Get<double>("explore.sigma_xy", 0);
+  cfg.Get<int>("explore.repeat", 0);
+  cfg.Get<std::vector<std::string>>("explore.cameras", {});
+  EXPECT_EQ(ErrorOf([&] { cfg.CheckAllUsed(); }),
+            "configs/x.toml: unknown key 'explore.sigma_zz'; valid keys in [explore] are: cameras, repeat, "
+            "sigma_xy");
+}
+
+TEST(ConfigReader, BadTypeNamesKeyAndFile) {
+  auto cfg = ConfigReader::FromString("[explore]\nsigma_xy = \"wide\"\n", "configs/x.toml");
+  EXPECT_EQ(ErrorOf([&] { cfg.Get<double>("explore.sigma_xy", 0); }),
+            "configs/x.toml: key 'explore.sigma_xy' must be a number, got a string 'wide'");
+  auto cfg2 = ConfigReader::FromString("n = 2.5\n", "y.toml");
+  EXPECT_EQ(ErrorOf([&] { cfg2.Get<int>("n", 0); }), "y.toml: key 'n' must be an integer, got a float 2.5");
+  auto cfg3 = ConfigReader::FromString("a = [1, \"x\"]\n", "z.toml");
+  EXPECT_EQ(ErrorOf([&] { cfg3.Get<std::vector<double>>("a", {}); }),
+            "z.toml: key 'a' must be an array of numbers, got an array [ 1, 'x' ]");
+}
+
+TEST(ConfigReader, SyntaxErrorNamesFileAndLine) {
+  const std::string msg = ErrorOf([] { ConfigReader::FromString("a = 1\nb = = 2\n", "bad.toml"); });
+  EXPECT_EQ(msg.rfind("bad.toml:2:", 0), 0u) << msg;
+}
+
+TEST(ConfigReader, CommandLineOverrideWins) {
+  auto cfg = ConfigReader::FromString(kToml, "test.toml");
+  cfg.Override("explore.sigma_xy=0.05");
+  cfg.Override("seed = 11");
+  cfg.Override("robot=sawyer");            // not TOML: a bare string
+  cfg.Override("explore.cameras=[\"front\"]");
+  EXPECT_DOUBLE_EQ(cfg.Get<double>("explore.sigma_xy", 0), 0.05);
+  EXPECT_EQ(cfg.Get<int>("seed", 0), 11);
+  EXPECT_EQ(cfg.Get<std::string>("robot", ""), "sawyer");
+  EXPECT_EQ(cfg.Get<std::vector<std::string>>("explore.cameras", {}), std::vector<std::string>{"front"});
+}
+
+TEST(ConfigReader, OverrideErrorsNameTheFlag) {
+  ConfigReader cfg;
+  EXPECT_EQ(ErrorOf([&] { cfg.Override("novalue"); }), "--set 'novalue' must have the form key.path=value");
+  cfg.Override("explore.sigma_xy=abc");
+  EXPECT_EQ(ErrorOf([&] { cfg.Get<double>("explore.sigma_xy", 0); }),
+            "--set explore.sigma_xy (overriding <defaults>): key 'explore.sigma_xy' must be a number, got a "
+            "string 'abc'");
+  cfg.Override("explore.typo=1");
+  EXPECT_EQ(ErrorOf([&] { cfg.CheckAllUsed(); }),
+            "--set explore.typo: unknown key 'explore.typo'; valid keys in [explore] are: sigma_xy");
+}
+
+TEST(ConfigReader, EffectiveConfigHasDefaultsAndOverridesAndReparses) {
+  testing::TempDir dir;
+  WriteTextFile(dir.path() + "/in.toml", kToml);
+  auto cfg = ConfigReader::FromFile(dir.path() + "/in.toml");
+  cfg.Override("explore.sigma_xy=0.05");
+  cfg.Get<double>("explore.sigma_xy", 0);
+  cfg.Get<int>("explore.repeat", 0);
+  cfg.Get<std::vector<std::string>>("explore.cameras", {});
+  cfg.Get<int>("seed", 0);
+  cfg.Get<std::string>("robot", "sim");
+  cfg.Get<std::vector<std::vector<double>>>("points", {{1.5, 2.0}});
+  WriteTextFile(dir.path() + "/effective.toml", cfg.EffectiveToml());
+
+  auto again = ConfigReader::FromFile(dir.path() + "/effective.toml");
+  EXPECT_DOUBLE_EQ(again.Get<double>("explore.sigma_xy", 0), 0.05);
+  EXPECT_EQ(again.Get<std::string>("robot", ""), "sim");
+  EXPECT_EQ(again.Get<int>("seed", 0), 7);
+  EXPECT_EQ(again.Get<std::vector<std::vector<double>>>("points", {}),
+            (std::vector<std::vector<double>>{{1.5, 2.0}}));
+}
+
+TEST(ConfigReader, RequireNamesMissingKey) {
+  ConfigReader cfg;
+  EXPECT_EQ(ErrorOf([&] { cfg.Require<std::string>("task.goal"); }),
+            "<defaults>: required key 'task.goal' is missing (a string)");
+}
+
+}  // namespace
+}  // namespace vmpc

@@ -1,0 +1,45 @@
+#pragma once
+/// Synthetic trajectories for tests and smoke runs (`vmpc synth`): coloured
+/// squares on a textured background.  Square 0 is the "gripper" and moves by
+/// the commanded (dx, dy); it pushes the other squares (the objects) it runs
+/// into.  Same schema as simulated data, with the true object centres in
+/// `obj_pixels`.  Deterministic: trajectory i depends only on (seed, i).
+///
+///   vmpc::dataset::SynthOptions opts;   // 31 frames, 1 camera, 48×64
+///   auto traj = vmpc::dataset::SynthTrajectory(opts, 0);
+#include <cstdint>
+#include <string>
+
+#include "vmpc/dataset/schema.h"
+
+namespace vmpc::dataset {
+
+struct SynthOptions {
+  std::uint64_t seed = 0;
+  int num_cameras = 1;   ///< 1 or 2; camera 1 sees the scene mirrored left-right
+  int image_height = 48;
+  int image_width = 64;
+  int macro_actions = 10;  ///< 10 × repeat 3 = 30 actions, 31 frames
+  int action_repeat = 3;
+  int num_objects = 2;     ///< squares besides the gripper
+  double square_size_px = 7.0;
+  double pixels_per_meter = 200.0;  ///< 0.035 m sigma ≈ 7 px per step
+  double sigma_xy = 0.035;
+  double sigma_z = 0.08;
+  double sigma_yaw = 0.17453292519943295;  ///< π/18
+  double max_xy = 0.07;
+  double max_yaw = 0.7853981633974483;     ///< π/4
+  /// Workspace half-extent in metres (x, y) around the image centre.
+  double workspace_x = 0.13;
+  double workspace_y = 0.09;
+};
+
+/// Throws vmpc::Error naming the option when out of range.
+void ValidateSynthOptions(const SynthOptions& options);
+
+Trajectory SynthTrajectory(const SynthOptions& options, std::int64_t index);
+
+/// A stable hash (hex) of the options that shape the data (not the count).
+std::string SynthConfigHash(const SynthOptions& options);
+
+}  // namespace vmpc::dataset

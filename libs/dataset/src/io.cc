@@ -1,0 +1,330 @@
+#include "vmpc/dataset/io.h"
+
+#include <H5Cpp.h>
+
+#include <filesystem>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+
+namespace vmpc::dataset {
+namespace {
+
+const H5::PredType& FileType(DType t) { return t == DType::kUInt8 ? H5::PredType::STD_U8LE : H5::PredType::IEEE_F32LE; }
+const H5::PredType& MemType(DType t) { return t == DType::kUInt8 ? H5::PredType::NATIVE_UINT8 : H5::PredType::NATIVE_FLOAT; }
+
+struct QuietHdf5 {
+  QuietHdf5() { H5::Exception::dontPrint(); }
+};
+void Quiet() { static QuietHdf5 q; }
+
+std::vector<hsize_t> ToH(const std::vector<std::uint64_t>& v) { return {v.begin(), v.end()}; }
+
+// --- attributes -----------------------------------------------------------
+
+H5::StrType VarString() { return H5::StrType(H5::PredType::C_S1, H5T_VARIABLE); }
+
+void PutString(H5::H5File& f, const char* name, const std::string& value) {
+  auto st = VarString();
+  f.createAttribute(name, st, H5::DataSpace(H5S_SCALAR)).write(st, value);
+}
+void PutStrings(H5::H5File& f, const char* name, const std::vector<std::string>& values) {
+  auto st = VarString();
+  hsize_t n = values.size();
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  f.createAttribute(name, st, H5::DataSpace(1, &n)).write(st, ptrs.data());
+}
+template <typename T>
+void PutScalar(H5::H5File& f, const char* name, const H5::PredType& file_type, const H5::PredType& mem_type, T v) {
+  f.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR)).write(mem_type, &v);
+}
+void PutFloats(H5::H5File& f, const char* name, const float* v, hsize_t n) {
+  f.createAttribute(name, H5::PredType::IEEE_F32LE, H5::DataSpace(1, &n)).write(H5::PredType::NATIVE_FLOAT, v);
+}
+
+struct AttrReader {
+  H5::H5File& f;
+  const std::string& path;
+
+  H5::Attribute Open(const char* name) {
+    VMPC_CHECK(f.attrExists(name), path, ": attribute '", name, "' is missing (not a vmpc trajectory file?)");
+    return f.openAttribute(name);
+  }
+  std::string String(const char* name) {
+    auto a = Open(name);
+    VMPC_CHECK(a.getTypeClass() == H5T_STRING && a.getSpace().getSimpleExtentNdims() == 0, path,
+               ": attribute '", name, "' must be a string");
+    std::string s;
+    a.read(a.getStrType(), s);
+    return s;
+  }
+  std::vector<std::string> Strings(const char* name) {
+    auto a = Open(name);
+    auto space = a.getSpace();
+    VMPC_CHECK(a.getTypeClass() == H5T_STRING && space.getSimpleExtentNdims() == 1, path, ": attribute '", name,
+               "' must be a 1-D array of strings");
+    hsize_t n = 0;
+    space.getSimpleExtentDims(&n);
+    auto st = VarString();
+    std::vector<char*> ptrs(n, nullptr);
+    a.read(st, ptrs.data());
+    std::vector<std::string> out;
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    H5Dvlen_reclaim(st.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
+    return out;
+  }
+  std::int64_t Int(const char* name) {
+    auto a = Open(name);
+    VMPC_CHECK(a.getTypeClass() == H5T_INTEGER && a.getSpace().getSimpleExtentNdims() == 0, path,
+               ": attribute '", name, "' must be an integer scalar");
+    std::int64_t v = 0;
+    a.read(H5::PredType::NATIVE_INT64, &v);
+    return v;
+  }
+  std::uint64_t UInt(const char* name) {
+    auto a = Open(name);
+    VMPC_CHECK(a.getTypeClass() == H5T_INTEGER && a.getSpace().getSimpleExtentNdims() == 0, path,
+               ": attribute '", name, "' must be an integer scalar");
+    std::uint64_t v = 0;
+    a.read(H5::PredType::NATIVE_UINT64, &v);
+    return v;
+  }
+  void Floats(const char* name, float* out, hsize_t n) {
+    auto a = Open(name);
+    auto space = a.getSpace();
+    hsize_t have = 0;
+    const bool ok = a.getTypeClass() == H5T_FLOAT && space.getSimpleExtentNdims() == 1 &&
+                    (space.getSimpleExtentDims(&have), have == n);
+    VMPC_CHECK(ok, path, ": attribute '", name, "' must be ", n, " floats");
+    a.read(H5::PredType::NATIVE_FLOAT, out);
+  }
+};
+
+// --- datasets -------------------------------------------------------------
+
+std::vector<std::uint64_t> DatasetShape(const H5::DataSet& ds) {
+  auto space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  std::vector<hsize_t> dims(rank);
+  space.getSimpleExtentDims(dims.data());
+  return {dims.begin(), dims.end()};
+}
+
+bool HasDType(const H5::DataSet& ds, DType want) {
+  const auto cls = ds.getTypeClass();
+  if (want == DType::kUInt8) {
+    if (cls != H5T_INTEGER) return false;
+    auto it = ds.getIntType();
+    return it.getSize() == 1 && it.getSign() == H5T_SGN_NONE;
+  }
+  return cls == H5T_FLOAT && ds.getFloatType().getSize() == 4;
+}
+
+std::string DescribeType(const H5::DataSet& ds) {
+  const auto cls = ds.getTypeClass();
+  const size_t size = ds.getDataType().getSize();
+  if (cls == H5T_INTEGER) return StrCat(ds.getIntType().getSign() == H5T_SGN_NONE ? "uint" : "int", 8 * size);
+  if (cls == H5T_FLOAT) return StrCat("float", 8 * size);
+  return "a non-numeric type";
+}
+
+H5::H5File OpenFile(const std::string& path) {
+  Quiet();
+  VMPC_CHECK(std::filesystem::exists(path), path, ": no such file");
+  try {
+    return H5::H5File(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception&) {
+    Fail(path, ": not a readable HDF5 file (truncated or corrupt?); delete it and re-run `vmpc collect` to "
+               "write it again");
+  }
+}
+
+TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
+  TrajectoryInfo info;
+  info.path = path;
+  AttrReader attrs{f, path};
+  TrajectoryMeta& m = info.meta;
+  m.schema_version = static_cast<int>(attrs.Int("schema_version"));
+  VMPC_CHECK(m.schema_version == kSchemaVersion, path, ": schema_version is ", m.schema_version,
+             ", this build of vmpc reads version ", kSchemaVersion,
+             "; convert the dataset or use the vmpc version that wrote it");
+  m.robot = attrs.String("robot");
+  m.camera_names = attrs.Strings("camera_names");
+  m.image_height = static_cast<int>(attrs.Int("image_height"));
+  m.image_width = static_cast<int>(attrs.Int("image_width"));
+  attrs.Floats("action_low", m.action_low.data(), kActionDim);
+  attrs.Floats("action_high", m.action_high.data(), kActionDim);
+  m.reflex = attrs.Int("reflex") != 0;
+  m.seed = attrs.UInt("seed");
+  m.config_hash = attrs.String("config_hash");
+  m.created_by = attrs.String("created_by");
+  VMPC_CHECK(!m.camera_names.empty(), path, ": attribute 'camera_names' is empty");
+
+  // frames and objects come from the datasets themselves
+  VMPC_CHECK(f.nameExists("states"), path, ": field 'states' is missing");
+  const auto state_shape = DatasetShape(f.openDataSet("states"));
+  VMPC_CHECK(!state_shape.empty(), path, ": field 'states' has no dimensions");
+  Dims d{static_cast<int>(state_shape[0]), static_cast<int>(m.camera_names.size()), m.image_height,
+         m.image_width, 0};
+  const bool has_pixels = f.nameExists("obj_pixels");
+  if (has_pixels) {
+    const auto s = DatasetShape(f.openDataSet("obj_pixels"));
+    VMPC_CHECK(s.size() == 4, path, ": field 'obj_pixels' must have 4 dimensions (T×C×N×2), got ", ShapeString(s));
+    d.N = static_cast<int>(s[2]);
+  }
+  info.has_objects = has_pixels;
+  for (const FieldSpec& field : Fields()) {
+    const bool present = f.nameExists(field.name);
+    if (field.presence == Presence::kObjects && !has_pixels) {
+      VMPC_CHECK(!present, path, ": field '", field.name, "' is present but 'obj_pixels' is missing");
+      continue;
+    }
+    VMPC_CHECK(present, path, ": field '", field.name, "' is missing");
+    auto ds = f.openDataSet(field.name);
+    VMPC_CHECK(HasDType(ds, field.dtype), path, ": field '", field.name, "' has dtype ", DescribeType(ds),
+               ", expected ", DTypeName(field.dtype));
+    const auto have = DatasetShape(ds);
+    const auto want = field.shape(d);
+    VMPC_CHECK(have == want, path, ": field '", field.name, "' has shape ", ShapeString(have), ", expected ",
+               ShapeString(want), " (T=", d.T, " frames, C=", d.C, " cameras from camera_names, H×W=", d.H, "×",
+               d.W, ", N=", d.N, " objects)");
+  }
+  VMPC_CHECK(d.T >= 2, path, ": a trajectory needs at least 2 frames, the file has ", d.T);
+  info.dims = d;
+  return info;
+}
+
+// Reads rows [t0, t0+count) of a dataset whose first dimension is time.
+void ReadRows(H5::H5File& f, const std::string& path, const FieldSpec& field, const Dims& d, int t0, int count,
+              void* out) {
+  try {
+    auto ds = f.openDataSet(field.name);
+    auto shape = ToH(field.shape(d));
+    auto fspace = ds.getSpace();
+    std::vector<hsize_t> start(shape.size(), 0), extent = shape;
+    start[0] = static_cast<hsize_t>(t0);
+    extent[0] = static_cast<hsize_t>(count);
+    fspace.selectHyperslab(H5S_SELECT_SET, extent.data(), start.data());
+    H5::DataSpace mspace(static_cast<int>(extent.size()), extent.data());
+    ds.read(out, MemType(field.dtype), mspace, fspace);
+  } catch (const H5::Exception& e) {
+    Fail(path, ": field '", field.name, "' cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
+  }
+}
+
+const FieldSpec& FieldNamed(const char* name) {
+  for (const auto& f : Fields())
+    if (std::string(f.name) == name) return f;
+  Fail("no field named ", name);
+}
+
+}  // namespace
+
+void WriteTrajectory(const std::string& path, const Trajectory& traj, const WriteOptions& options) {
+  Quiet();
+  ValidateTrajectory(traj, path);
+  VMPC_CHECK(options.compression_level >= 0 && options.compression_level <= 9,
+             "compression_level must be in [0, 9], got ", options.compression_level);
+  const Dims d = traj.dims();
+  AtomicFile out(path);
+  try {
+    H5::FileCreatPropList fcpl;
+    H5Pset_obj_track_times(fcpl.getId(), false);  // no time stamps: equal inputs, equal bytes
+    H5::H5File f(out.temp_path(), H5F_ACC_TRUNC, fcpl);
+    const TrajectoryMeta& m = traj.meta;
+    PutScalar<std::int32_t>(f, "schema_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32, m.schema_version);
+    PutString(f, "robot", m.robot);
+    PutStrings(f, "camera_names", m.camera_names);
+    PutScalar<std::int32_t>(f, "image_height", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32, m.image_height);
+    PutScalar<std::int32_t>(f, "image_width", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32, m.image_width);
+    PutFloats(f, "action_low", m.action_low.data(), kActionDim);
+    PutFloats(f, "action_high", m.action_high.data(), kActionDim);
+    PutScalar<std::uint8_t>(f, "reflex", H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, m.reflex ? 1 : 0);
+    PutScalar<std::uint64_t>(f, "seed", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64, m.seed);
+    PutString(f, "config_hash", m.config_hash);
+    PutString(f, "created_by", m.created_by);
+
+    for (int i = 0; i < kNumFields; ++i) {
+      const FieldSpec& field = Fields()[i];
+      if (field.presence == Presence::kObjects && d.N == 0) continue;
+      const auto shape = ToH(field.shape(d));
+      H5::DSetCreatPropList dcpl;
+      H5Pset_obj_track_times(dcpl.getId(), false);
+      if (std::string(field.name) == "images") {
+        // one chunk per frame: a window read touches only its frames
+        std::vector<hsize_t> chunk = shape;
+        chunk[0] = 1;
+        dcpl.setChunk(static_cast<int>(chunk.size()), chunk.data());
+        if (options.compression_level > 0) dcpl.setDeflate(options.compression_level);
+      }
+      H5::DataSpace space(static_cast<int>(shape.size()), shape.data());
+      auto ds = f.createDataSet(field.name, FileType(field.dtype), space, dcpl);
+      ds.write(GetField(const_cast<Trajectory&>(traj), i).data, MemType(field.dtype));
+      if (options.on_field_written) options.on_field_written(field.name);
+    }
+    f.close();
+  } catch (const H5::Exception& e) {
+    Fail(path, ": writing failed: ", e.getDetailMsg());
+  }
+  out.Commit();
+}
+
+TrajectoryInfo ReadTrajectoryInfo(const std::string& path) {
+  H5::H5File f = OpenFile(path);
+  try {
+    return ReadInfoFrom(f, path);
+  } catch (const H5::Exception& e) {
+    Fail(path, ": cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
+  }
+}
+
+Trajectory ReadTrajectory(const std::string& path) {
+  H5::H5File f = OpenFile(path);
+  TrajectoryInfo info;
+  try {
+    info = ReadInfoFrom(f, path);
+  } catch (const H5::Exception& e) {
+    Fail(path, ": cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
+  }
+  Trajectory traj;
+  traj.meta = info.meta;
+  traj.num_frames = info.dims.T;
+  traj.num_objects = info.dims.N;
+  for (int i = 0; i < kNumFields; ++i) {
+    const FieldSpec& field = Fields()[i];
+    if (field.presence == Presence::kObjects && !info.has_objects) continue;
+    std::size_t n = 1;
+    for (auto s : field.shape(info.dims)) n *= s;
+    // resize through the generated members
+    int k = 0;
+#define VMPC_RESIZE(name, type, dtype, presence, shape) \
+  if (k++ == i) traj.name.resize(n);
+    VMPC_TRAJECTORY_FIELDS(VMPC_RESIZE)
+#undef VMPC_RESIZE
+    ReadRows(f, path, field, info.dims, 0, static_cast<int>(field.shape(info.dims)[0]), GetField(traj, i).data);
+  }
+  return traj;
+}
+
+void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow& out, bool with_images) {
+  const Dims& d = info.dims;
+  VMPC_CHECK(length >= 2 && t0 >= 0 && t0 + length <= d.T, info.path, ": window [", t0, ", ", t0 + length,
+             ") does not fit in ", d.T, " frames");
+  H5::H5File f = OpenFile(info.path);
+  const size_t frame = static_cast<size_t>(d.C) * d.H * d.W * 3;
+  out.images.resize(with_images ? frame * length : 0);
+  out.actions.resize(static_cast<size_t>(length - 1) * kActionDim);
+  out.states.resize(static_cast<size_t>(length) * kStateDim);
+  if (with_images) ReadRows(f, info.path, FieldNamed("images"), d, t0, length, out.images.data());
+  ReadRows(f, info.path, FieldNamed("actions"), d, t0, length - 1, out.actions.data());
+  ReadRows(f, info.path, FieldNamed("states"), d, t0, length, out.states.data());
+  if (info.has_objects) {
+    out.obj_pixels.resize(static_cast<size_t>(length) * d.C * d.N * 2);
+    ReadRows(f, info.path, FieldNamed("obj_pixels"), d, t0, length, out.obj_pixels.data());
+  } else {
+    out.obj_pixels.clear();
+  }
+}
+
+}  // namespace vmpc::dataset

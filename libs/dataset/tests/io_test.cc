@@ -1,0 +1,199 @@
+#include "vmpc/dataset/io.h"
+
+#include <H5Cpp.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::dataset {
+namespace {
+namespace fs = std::filesystem;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+class IoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    traj_ = SynthTrajectory(testing::TinySynth(), 5);
+    path_ = dir_.path() + "/" + TrajectoryFileName(5);
+    WriteTrajectory(path_, traj_);
+  }
+  vmpc::testing::TempDir dir_;
+  Trajectory traj_;
+  std::string path_;
+};
+
+TEST_F(IoTest, RoundTripOfEveryField) {
+  const Trajectory back = ReadTrajectory(path_);
+  EXPECT_EQ(back.num_frames, 31);
+  EXPECT_EQ(back.num_objects, traj_.num_objects);
+#define VMPC_EXPECT_FIELD(name, type, dtype, presence, shape) \
+  EXPECT_EQ(back.name, traj_.name) << #name;
+  VMPC_TRAJECTORY_FIELDS(VMPC_EXPECT_FIELD)
+#undef VMPC_EXPECT_FIELD
+  const TrajectoryMeta &a = back.meta, &b = traj_.meta;
+  EXPECT_EQ(a.schema_version, b.schema_version);
+  EXPECT_EQ(a.robot, b.robot);
+  EXPECT_EQ(a.camera_names, b.camera_names);
+  EXPECT_EQ(a.image_height, b.image_height);
+  EXPECT_EQ(a.image_width, b.image_width);
+  EXPECT_EQ(a.action_low, b.action_low);
+  EXPECT_EQ(a.action_high, b.action_high);
+  EXPECT_EQ(a.reflex, b.reflex);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.config_hash, b.config_hash);
+  EXPECT_EQ(a.created_by, b.created_by);
+}
+
+TEST_F(IoTest, WithoutObjectFields) {
+  Trajectory t = traj_;
+  t.num_objects = 0;
+  t.obj_pixels.clear();
+  t.obj_poses.clear();
+  WriteTrajectory(dir_.path() + "/traj_000001.h5", t);
+  const auto info = ReadTrajectoryInfo(dir_.path() + "/traj_000001.h5");
+  EXPECT_FALSE(info.has_objects);
+  EXPECT_EQ(ReadTrajectory(info.path).obj_pixels.size(), 0u);
+}
+
+TEST_F(IoTest, EqualInputsGiveEqualBytes) {
+  const std::string other = dir_.path() + "/traj_000006.h5";
+  WriteTrajectory(other, traj_);
+  EXPECT_EQ(ReadTextFile(path_), ReadTextFile(other));
+}
+
+TEST_F(IoTest, WindowMatchesFile) {
+  const auto info = ReadTrajectoryInfo(path_);
+  TrajectoryWindow w;
+  ReadWindow(info, 4, 17, w);
+  const std::size_t frame = 2 * 12 * 16 * 3;
+  ASSERT_EQ(w.images.size(), 17 * frame);
+  EXPECT_TRUE(std::equal(w.images.begin(), w.images.end(), traj_.images.begin() + 4 * frame));
+  EXPECT_TRUE(std::equal(w.actions.begin(), w.actions.end(), traj_.actions.begin() + 4 * 4));
+  EXPECT_TRUE(std::equal(w.states.begin(), w.states.end(), traj_.states.begin() + 4 * 5));
+  EXPECT_TRUE(std::equal(w.obj_pixels.begin(), w.obj_pixels.end(), traj_.obj_pixels.begin() + 4 * 2 * 2 * 2));
+  EXPECT_EQ(ErrorOf([&] { ReadWindow(info, 20, 17, w); }),
+            path_ + ": window [20, 37) does not fit in 31 frames");
+}
+
+TEST_F(IoTest, TruncatedFileNamesTheFile) {
+  const std::string bytes = ReadTextFile(path_);
+  { std::ofstream(path_, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2); }
+  const std::string msg = ErrorOf([&] { ReadTrajectory(path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("truncated or corrupt"), std::string::npos) << msg;
+}
+
+TEST_F(IoTest, MissingFieldNamesTheField) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.unlink("gripper_closed");
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }), path_ + ": field 'gripper_closed' is missing");
+}
+
+TEST_F(IoTest, WrongDTypeNamesTheField) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.unlink("actions");
+    hsize_t dims[2] = {30, 4};
+    std::vector<double> zeros(120, 0.0);
+    f.createDataSet("actions", H5::PredType::IEEE_F64LE, H5::DataSpace(2, dims)).write(zeros.data(), H5::PredType::NATIVE_DOUBLE);
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": field 'actions' has dtype float64, expected float32");
+}
+
+TEST_F(IoTest, WrongShapeNamesTheFieldAndDims) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.unlink("actions");
+    hsize_t dims[2] = {29, 4};
+    std::vector<float> zeros(116, 0.0f);
+    f.createDataSet("actions", H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims)).write(zeros.data(), H5::PredType::NATIVE_FLOAT);
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": field 'actions' has shape 29×4, expected 30×4 (T=31 frames, C=2 cameras from camera_names, "
+                    "H×W=12×16, N=2 objects)");
+}
+
+TEST_F(IoTest, WrongSchemaVersion) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    std::int32_t v = 2;
+    f.openAttribute("schema_version").write(H5::PredType::NATIVE_INT32, &v);
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": schema_version is 2, this build of vmpc reads version 1; convert the dataset or use the vmpc "
+                    "version that wrote it");
+}
+
+TEST_F(IoTest, NotAnHdf5File) {
+  { std::ofstream(path_, std::ios::trunc) << "hello"; }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": not a readable HDF5 file (truncated or corrupt?); delete it and re-run `vmpc collect` to "
+                    "write it again");
+}
+
+TEST_F(IoTest, ExceptionDuringWriteLeavesNothing) {
+  const std::string target = dir_.path() + "/traj_000007.h5";
+  WriteOptions opts;
+  opts.on_field_written = [](const char* field) {
+    if (std::string(field) == "states") throw Error("disk full (simulated)");
+  };
+  EXPECT_THROW(WriteTrajectory(target, traj_, opts), Error);
+  EXPECT_FALSE(fs::exists(target));
+  for (const auto& e : fs::directory_iterator(dir_.path()))
+    EXPECT_EQ(e.path().filename().string(), TrajectoryFileName(5)) << "left behind: " << e.path();
+}
+
+TEST_F(IoTest, CrashDuringWriteLeavesNoTrajectoryFile) {
+  const std::string target = dir_.path() + "/traj_000008.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // the child dies mid-write, with no destructors or clean-up
+    WriteOptions opts;
+    opts.on_field_written = [](const char*) { _exit(3); };
+    WriteTrajectory(target, traj_, opts);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 3);
+  EXPECT_FALSE(fs::exists(target));
+  int partial = 0;
+  for (const auto& e : fs::directory_iterator(dir_.path()))
+    if (IsPartialName(e.path().filename().string())) ++partial;
+  EXPECT_EQ(partial, 1);  // the temporary, under a name no reader takes for a trajectory
+}
+
+TEST_F(IoTest, InvalidTrajectoryIsRefusedBeforeWriting) {
+  Trajectory t = traj_;
+  t.states.resize(10);
+  const std::string target = dir_.path() + "/traj_000009.h5";
+  EXPECT_EQ(ErrorOf([&] { WriteTrajectory(target, t); }),
+            target + ": field 'states' has 10 values, expected 155 (31×5)");
+  EXPECT_FALSE(fs::exists(target));
+}
+
+}  // namespace
+}  // namespace vmpc::dataset
