@@ -1,1 +1,1 @@
-# populated by later work
+add_subdirectory(vmpc)

@@ -1,1 +1,3 @@
-# populated by later work
+# End-to-end tests of the `vmpc` binary (flags, configs, exit codes, files).
+add_test(NAME cli.synth_inspect_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vmpc>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -11,7 +11,7 @@ packages=(
   # build
   cmake ninja-build g++ ccache pkg-config
   # libraries
-  libtorch-dev libopenblas0-pthread libopencv-dev libeigen3-dev libhdf5-dev
+  libtorch-dev libopenblas0-pthread libopencv-dev libeigen3-dev libhdf5-dev zlib1g-dev
   libspdlog-dev libcli11-dev libgtest-dev libtomlplusplus-dev
   libmujoco-dev libqhull-dev
   # headless GL for MuJoCo (EGL surfaceless, OSMesa fallback)

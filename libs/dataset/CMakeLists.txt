@@ -1,7 +1,7 @@
 vmpc_library(dataset
   SOURCES src/schema.cc src/io.cc src/index.cc src/loader.cc src/synth.cc
   PUBLIC_DEPS vmpc::core ${TORCH_LIBRARIES}
-  PRIVATE_DEPS HDF5::HDF5)
+  PRIVATE_DEPS HDF5::HDF5 ZLIB::ZLIB)
 target_include_directories(vmpc_dataset PUBLIC ${TORCH_INCLUDE_DIRS})
 
 vmpc_test(dataset

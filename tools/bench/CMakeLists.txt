@@ -1,1 +1,3 @@
-# populated by later work
+# Benchmarks print a table; they are run by hand (never timed in unit tests).
+add_executable(bench_loader loader_bench.cc)
+target_link_libraries(bench_loader PRIVATE vmpc::dataset vmpc::core)

@@ -1,6 +1,7 @@
 #include "vmpc/dataset/io.h"
 
 #include <H5Cpp.h>
+#include <zlib.h>
 
 #include <filesystem>
 
@@ -213,6 +214,55 @@ void ReadRows(H5::H5File& f, const std::string& path, const FieldSpec& field, co
   }
 }
 
+// Reads image frames [t0, t0+count) chunk by chunk with H5Dread_chunk and
+// inflates them here rather than inside HDF5: the library holds one global
+// lock, so decompressing outside it lets the loader's threads run in
+// parallel.  Returns false (nothing read) for a layout it does not know, and
+// the caller falls back to an ordinary hyperslab read.
+bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, int t0, int count, std::uint8_t* out) {
+  auto ds = f.openDataSet("images");
+  auto dcpl = ds.getCreatePlist();
+  if (dcpl.getLayout() != H5D_CHUNKED) return false;
+  hsize_t chunk[5] = {0, 0, 0, 0, 0};
+  if (dcpl.getChunk(5, chunk) != 5 || chunk[0] != 1) return false;
+  const std::size_t frame = static_cast<std::size_t>(d.C) * d.H * d.W * 3;
+  if (chunk[1] * chunk[2] * chunk[3] * chunk[4] != frame) return false;
+  const int filters = dcpl.getNfilters();
+  bool deflate = false;
+  if (filters == 1) {
+    unsigned int flags = 0, values[8];
+    size_t nvalues = 8;
+    char name[32];
+    unsigned int config = 0;
+    if (dcpl.getFilter(0, flags, nvalues, values, sizeof(name), name, config) != H5Z_FILTER_DEFLATE) return false;
+    deflate = true;
+  } else if (filters != 0) {
+    return false;
+  }
+  std::vector<std::uint8_t> packed;
+  for (int t = 0; t < count; ++t) {
+    const hsize_t offset[5] = {static_cast<hsize_t>(t0 + t), 0, 0, 0, 0};
+    hsize_t bytes = 0;
+    std::uint32_t mask = 0;
+    VMPC_CHECK(H5Dget_chunk_storage_size(ds.getId(), offset, &bytes) >= 0 && bytes > 0, path,
+               ": field 'images' frame ", t0 + t, " cannot be read (truncated or corrupt file?)");
+    packed.resize(bytes);
+    VMPC_CHECK(H5Dread_chunk(ds.getId(), H5P_DEFAULT, offset, &mask, packed.data()) >= 0, path,
+               ": field 'images' frame ", t0 + t, " cannot be read (truncated or corrupt file?)");
+    std::uint8_t* dst = out + frame * t;
+    if (!deflate || (mask & 1u)) {  // stored raw (bit 0: the deflate filter was skipped)
+      VMPC_CHECK(bytes == frame, path, ": field 'images' frame ", t0 + t, " has ", bytes, " bytes, expected ", frame);
+      std::copy(packed.begin(), packed.end(), dst);
+    } else {
+      uLongf len = static_cast<uLongf>(frame);
+      const int rc = uncompress(dst, &len, packed.data(), static_cast<uLong>(bytes));
+      VMPC_CHECK(rc == Z_OK && len == frame, path, ": field 'images' frame ", t0 + t,
+                 " does not decompress (corrupt file?)");
+    }
+  }
+  return true;
+}
+
 const FieldSpec& FieldNamed(const char* name) {
   for (const auto& f : Fields())
     if (std::string(f.name) == name) return f;
@@ -316,9 +366,19 @@ void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow
   out.images.resize(with_images ? frame * length : 0);
   out.actions.resize(static_cast<size_t>(length - 1) * kActionDim);
   out.states.resize(static_cast<size_t>(length) * kStateDim);
-  if (with_images) ReadRows(f, info.path, FieldNamed("images"), d, t0, length, out.images.data());
+  if (with_images) {
+    bool direct = false;
+    try {
+      direct = ReadImageChunks(f, info.path, d, t0, length, out.images.data());
+    } catch (const H5::Exception& e) {
+      Fail(info.path, ": field 'images' cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
+    }
+    if (!direct) ReadRows(f, info.path, FieldNamed("images"), d, t0, length, out.images.data());
+  }
   ReadRows(f, info.path, FieldNamed("actions"), d, t0, length - 1, out.actions.data());
   ReadRows(f, info.path, FieldNamed("states"), d, t0, length, out.states.data());
+  out.gripper_closed.resize(length);
+  ReadRows(f, info.path, FieldNamed("gripper_closed"), d, t0, length, out.gripper_closed.data());
   if (info.has_objects) {
     out.obj_pixels.resize(static_cast<size_t>(length) * d.C * d.N * 2);
     ReadRows(f, info.path, FieldNamed("obj_pixels"), d, t0, length, out.obj_pixels.data());

@@ -40,11 +40,13 @@ Trajectory ReadTrajectory(const std::string& path);
 
 /// A window of frames [t0, t0 + length) of one file, row-major, in the
 /// schema's dtypes: images length×C×H×W×3, actions (length−1)×4,
-/// states length×5, obj_pixels length×C×N×2 (empty without objects).
+/// states length×5, gripper_closed length, obj_pixels length×C×N×2 (empty
+/// without objects).
 struct TrajectoryWindow {
   std::vector<std::uint8_t> images;
   std::vector<float> actions;
   std::vector<float> states;
+  std::vector<std::uint8_t> gripper_closed;
   std::vector<float> obj_pixels;
 };
 /// Reads a window; `info` must come from ReadTrajectoryInfo of the same file.

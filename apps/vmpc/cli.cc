@@ -1,0 +1,29 @@
+#include "cli.h"
+
+#include "vmpc/core/process.h"
+
+namespace vmpc::app {
+
+void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& default_config) {
+  flags.config = default_config;
+  cmd->add_option("--config", flags.config, "TOML config file (configs/...)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_option("--set", flags.sets, "override any config key: --set section.key=value (repeatable)");
+  cmd->add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  cmd->add_option("--threads", flags.threads, "intra-op threads (0 = one per core)")->capture_default_str();
+}
+
+ConfigReader StartCommand(const CommonFlags& flags) {
+  ProcessOptions process;
+  process.log_level = flags.log_level;
+  process.num_threads = flags.threads;
+  SetUpProcess(process);
+  ConfigReader cfg = flags.config.empty() ? ConfigReader() : ConfigReader::FromFile(flags.config);
+  for (const auto& s : flags.sets) cfg.Override(s);
+  return cfg;
+}
+
+std::string ProgramVersion() { return std::string("vmpc ") + VMPC_VERSION; }
+
+}  // namespace vmpc::app

@@ -1,0 +1,102 @@
+// vmpc synth: a synthetic dataset of coloured squares, in the trajectory
+// schema, for tests and smoke runs.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "cli.h"
+#include "commands.h"
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/core/log.h"
+#include "vmpc/dataset/io.h"
+#include "vmpc/dataset/synth.h"
+
+namespace vmpc::app {
+namespace {
+namespace fs = std::filesystem;
+using dataset::SynthOptions;
+
+SynthOptions ReadSynthOptions(ConfigReader& cfg) {
+  SynthOptions o;
+  o.seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("synth.seed", static_cast<std::int64_t>(o.seed)));
+  o.num_cameras = cfg.Get("synth.num_cameras", o.num_cameras);
+  o.image_height = cfg.Get("synth.image_height", o.image_height);
+  o.image_width = cfg.Get("synth.image_width", o.image_width);
+  o.macro_actions = cfg.Get("synth.macro_actions", o.macro_actions);
+  o.action_repeat = cfg.Get("synth.action_repeat", o.action_repeat);
+  o.num_objects = cfg.Get("synth.num_objects", o.num_objects);
+  o.square_size_px = cfg.Get("synth.square_size_px", o.square_size_px);
+  o.pixels_per_meter = cfg.Get("synth.pixels_per_meter", o.pixels_per_meter);
+  o.sigma_xy = cfg.Get("synth.sigma_xy", o.sigma_xy);
+  o.sigma_z = cfg.Get("synth.sigma_z", o.sigma_z);
+  o.sigma_yaw = cfg.Get("synth.sigma_yaw", o.sigma_yaw);
+  o.max_xy = cfg.Get("synth.max_xy", o.max_xy);
+  o.max_yaw = cfg.Get("synth.max_yaw", o.max_yaw);
+  o.workspace_x = cfg.Get("synth.workspace_x", o.workspace_x);
+  o.workspace_y = cfg.Get("synth.workspace_y", o.workspace_y);
+  dataset::ValidateSynthOptions(o);
+  return o;
+}
+
+struct SynthFlags {
+  CommonFlags common;
+  std::string out;
+  std::optional<int> trajectories;
+  std::optional<std::int64_t> seed;
+  std::optional<int> cameras;
+};
+
+int RunSynth(const SynthFlags& flags) {
+  ConfigReader cfg = StartCommand(flags.common);
+  OverrideIf(cfg, "synth.trajectories", flags.trajectories);
+  OverrideIf(cfg, "synth.seed", flags.seed);
+  OverrideIf(cfg, "synth.num_cameras", flags.cameras);
+  const int n = cfg.Get("synth.trajectories", 16);
+  const SynthOptions opts = ReadSynthOptions(cfg);
+  cfg.CheckAllUsed();
+  VMPC_CHECK(n >= 1, "--trajectories must be >= 1, got ", n);
+
+  auto log = Logger("synth");
+  MakeDirs(flags.out);
+  const std::string hash = dataset::SynthConfigHash(opts);
+  const auto start = std::chrono::steady_clock::now();
+  int written = 0, skipped = 0;
+  for (const auto& entry : fs::directory_iterator(flags.out))
+    if (IsPartialName(entry.path().filename().string())) fs::remove(entry.path());
+  for (int i = 0; i < n; ++i) {
+    const std::string path = (fs::path(flags.out) / dataset::TrajectoryFileName(i)).string();
+    if (fs::exists(path)) {
+      // resume: keep complete files, but never mix two configs in one directory
+      const auto info = dataset::ReadTrajectoryInfo(path);
+      VMPC_CHECK(info.meta.config_hash == hash && info.meta.seed == opts.seed, path,
+                 " was written with another synth config or seed (config_hash ", info.meta.config_hash, ", seed ",
+                 info.meta.seed, "; this run: ", hash, ", seed ", opts.seed,
+                 "); write to a new --out directory or use the same config");
+      ++skipped;
+      continue;
+    }
+    dataset::WriteTrajectory(path, dataset::SynthTrajectory(opts, i));
+    ++written;
+  }
+  WriteTextFile((fs::path(flags.out) / "config.toml").string(), cfg.EffectiveToml());
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  log->info("{}: wrote {} trajectories, kept {} already there, {:.2f} s", flags.out, written, skipped, secs);
+  std::cout << "synth: " << written << " written, " << skipped << " kept, in " << flags.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Runner AddSynth(CLI::App& app) {
+  auto flags = std::make_shared<SynthFlags>();
+  CLI::App* cmd = app.add_subcommand("synth", "write a synthetic dataset (coloured squares) for tests and smoke runs");
+  AddCommonFlags(cmd, flags->common, "");
+  cmd->add_option("--out", flags->out, "output directory")->required();
+  cmd->add_option("--trajectories", flags->trajectories, "number of trajectories (synth.trajectories)");
+  cmd->add_option("--seed", flags->seed, "seed (synth.seed)");
+  cmd->add_option("--cameras", flags->cameras, "1 or 2 cameras (synth.num_cameras)");
+  return [flags] { return RunSynth(*flags); };
+}
+
+}  // namespace vmpc::app

@@ -1,0 +1,48 @@
+// vmpc: visual model-predictive control with registration-based retrying.
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "cli.h"
+#include "commands.h"
+#include "vmpc/core/error.h"
+
+int main(int argc, char** argv) {
+  using namespace vmpc::app;
+  CLI::App app{"vmpc: a robot arm that teaches itself to push objects from camera images "
+               "(visual MPC with registration-based retrying, Ebert et al. CoRL 2018)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", ProgramVersion());
+
+  std::map<std::string, Runner> runners;
+  runners["collect"] = AddPending(app, "collect", "collect random-exploration trajectories on a robot (sim or Sawyer)",
+                                  "the simulated-robot issue (MuJoCo robot and `vmpc collect`)");
+  runners["train-predictor"] = AddPending(app, "train-predictor", "train the action-conditioned video predictor",
+                                          "the video-predictor issue");
+  runners["train-registration"] = AddPending(app, "train-registration", "train the self-supervised registration network",
+                                             "the registration-network issue");
+  runners["make-task"] = AddPending(app, "make-task", "write a task file (goal images and designated points)",
+                                    "the planner/deploy issue");
+  runners["deploy"] = AddPending(app, "deploy", "run visual MPC with retrying on a robot", "the planner/deploy issue");
+  runners["benchmark"] = AddPending(app, "benchmark", "run the seeded pushing benchmark with every cost",
+                                    "the benchmark issue");
+  runners["inspect"] = AddInspect(app);
+  runners["synth"] = AddSynth(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (CLI::App* sub : app.get_subcommands()) return runners.at(sub->get_name())();
+  } catch (const vmpc::Error& e) {
+    std::cerr << "vmpc: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "vmpc: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

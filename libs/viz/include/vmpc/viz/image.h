@@ -1,0 +1,52 @@
+#pragma once
+/// Pictures for people: contact sheets, strips, annotated frames, as PNG.
+/// OpenCV stays inside this library; callers see plain RGB buffers.
+///
+///   vmpc::viz::TileOptions opts;
+///   opts.scale = 2;
+///   vmpc::viz::Image sheet = vmpc::viz::Tile(rows, opts);
+///   vmpc::viz::WritePng("sheet.png", sheet);
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vmpc::viz {
+
+/// An 8-bit RGB image, row-major H×W×3.
+struct Image {
+  int height = 0;
+  int width = 0;
+  std::vector<std::uint8_t> rgb;
+
+  Image() = default;
+  Image(int h, int w, std::array<std::uint8_t, 3> fill = {0, 0, 0});
+  /// Copies an H×W×3 buffer.
+  static Image FromRgb(int h, int w, const std::uint8_t* data);
+  std::uint8_t* at(int y, int x) { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
+  const std::uint8_t* at(int y, int x) const { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
+};
+
+struct TileOptions {
+  int scale = 1;  ///< nearest-neighbour upscaling of every tile
+  int pad = 2;    ///< pixels between tiles
+  std::array<std::uint8_t, 3> background = {255, 255, 255};
+};
+
+/// Lays rows of images out in a grid (rows may differ in length; tiles in a
+/// column are left-aligned, each cell as big as the largest tile).
+Image Tile(const std::vector<std::vector<Image>>& rows, const TileOptions& options = {});
+
+/// Writes a PNG atomically.  @throws vmpc::Error naming the path on failure.
+void WritePng(const std::string& path, const Image& image);
+/// Reads a PNG/JPEG as RGB.  @throws vmpc::Error naming the path.
+Image ReadImage(const std::string& path);
+
+/// Draws a cross-hair marker centred at sub-pixel (x, y) (SPEC pixel order).
+void DrawMarker(Image& image, double x, double y, std::array<std::uint8_t, 3> rgb, int size = 3);
+/// Writes a short label in the top-left corner.
+void DrawLabel(Image& image, const std::string& text, std::array<std::uint8_t, 3> rgb = {255, 255, 255});
+/// Area resize (what the dataset uses to go from native to 48×64).
+Image ResizeArea(const Image& image, int height, int width);
+
+}  // namespace vmpc::viz

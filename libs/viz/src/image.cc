@@ -1,0 +1,102 @@
+#include "vmpc/viz/image.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+
+namespace vmpc::viz {
+namespace {
+
+cv::Mat AsMat(Image& image) { return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data()); }
+
+}  // namespace
+
+Image::Image(int h, int w, std::array<std::uint8_t, 3> fill) : height(h), width(w) {
+  VMPC_CHECK(h >= 0 && w >= 0, "image size must be >= 0, got ", h, "×", w);
+  rgb.resize(static_cast<std::size_t>(h) * w * 3);
+  for (std::size_t i = 0; i < rgb.size(); i += 3) std::copy(fill.begin(), fill.end(), rgb.begin() + i);
+}
+
+Image Image::FromRgb(int h, int w, const std::uint8_t* data) {
+  Image img;
+  img.height = h;
+  img.width = w;
+  img.rgb.assign(data, data + static_cast<std::size_t>(h) * w * 3);
+  return img;
+}
+
+Image Tile(const std::vector<std::vector<Image>>& rows, const TileOptions& o) {
+  VMPC_CHECK(o.scale >= 1 && o.pad >= 0, "Tile: scale must be >= 1 and pad >= 0");
+  int cell_h = 0, cell_w = 0;
+  std::size_t cols = 0;
+  for (const auto& row : rows) {
+    cols = std::max(cols, row.size());
+    for (const auto& img : row) {
+      cell_h = std::max(cell_h, img.height * o.scale);
+      cell_w = std::max(cell_w, img.width * o.scale);
+    }
+  }
+  const int H = static_cast<int>(rows.size()) * (cell_h + o.pad) + o.pad;
+  const int W = static_cast<int>(cols) * (cell_w + o.pad) + o.pad;
+  Image out(H, W, o.background);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t c = 0; c < rows[r].size(); ++c) {
+      const Image& img = rows[r][c];
+      const int y0 = o.pad + static_cast<int>(r) * (cell_h + o.pad), x0 = o.pad + static_cast<int>(c) * (cell_w + o.pad);
+      for (int y = 0; y < img.height * o.scale; ++y)
+        for (int x = 0; x < img.width * o.scale; ++x)
+          std::copy_n(img.at(y / o.scale, x / o.scale), 3, out.at(y0 + y, x0 + x));
+    }
+  return out;
+}
+
+void WritePng(const std::string& path, const Image& image) {
+  VMPC_CHECK(image.height > 0 && image.width > 0, path, ": cannot write an empty image");
+  Image copy = image;
+  cv::Mat bgr;
+  cv::cvtColor(AsMat(copy), bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> bytes;
+  VMPC_CHECK(cv::imencode(".png", bgr, bytes), path, ": PNG encoding failed");
+  WriteTextFile(path, std::string(bytes.begin(), bytes.end()));
+}
+
+Image ReadImage(const std::string& path) {
+  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+  VMPC_CHECK(!bgr.empty(), path, ": cannot read as an image (missing file or unknown format)");
+  Image img(bgr.rows, bgr.cols);
+  cv::Mat rgb = AsMat(img);
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return img;
+}
+
+void DrawMarker(Image& image, double x, double y, std::array<std::uint8_t, 3> rgb, int size) {
+  const int cx = static_cast<int>(std::lround(x)), cy = static_cast<int>(std::lround(y));
+  for (int d = -size; d <= size; ++d) {
+    for (auto [px, py] : {std::pair{cx + d, cy}, std::pair{cx, cy + d}}) {
+      if (px < 0 || py < 0 || px >= image.width || py >= image.height) continue;
+      std::copy(rgb.begin(), rgb.end(), image.at(py, px));
+    }
+  }
+}
+
+void DrawLabel(Image& image, const std::string& text, std::array<std::uint8_t, 3> rgb) {
+  cv::Mat m = AsMat(image);
+  const double scale = std::max(0.25, image.height / 160.0);
+  cv::putText(m, text, {2, std::max(8, static_cast<int>(12 * scale * 2))}, cv::FONT_HERSHEY_SIMPLEX, scale,
+              cv::Scalar(rgb[0], rgb[1], rgb[2]), 1, cv::LINE_AA);
+}
+
+Image ResizeArea(const Image& image, int height, int width) {
+  Image copy = image;
+  Image out(height, width);
+  cv::Mat dst = AsMat(out);
+  cv::resize(AsMat(copy), dst, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+}  // namespace vmpc::viz

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Usage: cli_test.sh path/to/vmpc.  Exercises the CLI as a user would.
+set -uo pipefail
+vmpc=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+check() {  # check NAME CONDITION-COMMAND...
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
+}
+contains() { grep -qF -- "$2" <<<"$1"; }
+
+# every subcommand has --help
+for sub in collect train-predictor train-registration make-task deploy benchmark inspect synth; do
+  out=$("$vmpc" "$sub" --help 2>&1); check "$sub --help exits 0" test $? -eq 0
+done
+
+# a stage that has not landed says so and exits non-zero
+out=$("$vmpc" benchmark 2>&1); rc=$?
+check "pending exits 2" test $rc -eq 2
+check "pending says not built" contains "$out" "not built yet"
+
+# synth writes trajectories and its effective config, and resumes
+out=$("$vmpc" synth --out "$tmp/d" --trajectories 3 --seed 4 --cameras 2 --log-level warn 2>&1)
+check "synth exit 0" test $? -eq 0
+check "synth files" test -f "$tmp/d/traj_000002.h5" -a -f "$tmp/d/config.toml"
+check "effective config has override" grep -q "seed = 4" "$tmp/d/config.toml"
+out=$("$vmpc" synth --out "$tmp/d" --trajectories 4 --seed 4 --cameras 2 2>&1)
+check "synth resume keeps 3" contains "$out" "1 written, 3 kept"
+out=$("$vmpc" synth --out "$tmp/d" --trajectories 4 --seed 5 --cameras 2 2>&1); rc=$?
+check "synth refuses another seed" test $rc -eq 1
+check "synth refusal names file" contains "$out" "traj_000000.h5 was written with another synth config or seed"
+check "effective config reparses" "$vmpc" synth --config "$tmp/d/config.toml" --out "$tmp/d" --log-level warn
+
+# inspect summarises and writes a contact sheet
+out=$("$vmpc" inspect "$tmp/d" --sheet "$tmp/sheet.png" 2>&1)
+check "inspect exit 0" test $? -eq 0
+check "inspect counts" contains "$out" "4 valid, 0 invalid"
+check "inspect cameras" contains "$out" "2 (front, side)"
+check "inspect sheet" test -s "$tmp/sheet.png"
+echo garbage > "$tmp/d/traj_000009.h5"
+out=$("$vmpc" inspect "$tmp/d" 2>&1)
+check "inspect reports invalid" contains "$out" "4 valid, 1 invalid"
+
+# config errors name the key and the file
+printf '[synth]\nseed = 1\nsigma_zz = 2\n' > "$tmp/bad.toml"
+out=$("$vmpc" synth --config "$tmp/bad.toml" --out "$tmp/e" 2>&1); rc=$?
+check "unknown key exit 1" test $rc -eq 1
+check "unknown key message" contains "$out" "$tmp/bad.toml: unknown key 'synth.sigma_zz'"
+out=$("$vmpc" synth --out "$tmp/e" --set synth.sigma_xy=wide 2>&1); rc=$?
+check "bad type exit 1" test $rc -eq 1
+check "bad type message" contains "$out" "key 'synth.sigma_xy' must be a number, got a string 'wide'"
+out=$("$vmpc" synth --out "$tmp/e" --cameras 3 2>&1)
+check "bad value message" contains "$out" "synth.num_cameras must be 1 or 2, got 3"
+out=$("$vmpc" synth --out "$tmp/e" --log-level loud 2>&1)
+check "bad log level" contains "$out" "valid values are: trace, debug, info, warn, error, off"
+check "no output on error" test ! -e "$tmp/e/traj_000000.h5"
+
+echo "$pass passed, $fail failed"
+test "$fail" -eq 0

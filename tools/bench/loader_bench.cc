@@ -1,0 +1,56 @@
+// Loader throughput: windows/s of L = 17 at 48×64 with 2 cameras, for 0
+// (synchronous), 1 and 2 background threads.
+//
+//   build/bin/bench_loader [--trajectories 64] [--batches 40] [--dir DIR]
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "vmpc/core/fs.h"
+#include "vmpc/core/process.h"
+#include "vmpc/dataset/loader.h"
+#include "vmpc/dataset/synth.h"
+
+using namespace vmpc;
+
+int main(int argc, char** argv) {
+  int trajectories = 64, batches = 40;
+  std::string dir = "/tmp/vmpc_bench_loader";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--trajectories")) trajectories = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--batches")) batches = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--dir")) dir = argv[i + 1];
+  }
+  ProcessOptions process;
+  process.log_level = "warn";
+  SetUpProcess(process);
+
+  dataset::SynthOptions synth;
+  synth.num_cameras = 2;
+  MakeDirs(dir);
+  for (int i = 0; i < trajectories; ++i) {
+    const std::string path = dir + "/" + dataset::TrajectoryFileName(i);
+    dataset::WriteTrajectory(path, dataset::SynthTrajectory(synth, i));
+  }
+  const auto index = dataset::IndexDataset(dir);
+  std::vector<std::size_t> all(index.trajectories.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+
+  std::printf("loader throughput: %d trajectories, 2 cameras, 48x64, L = 17, batch 16, %d batches\n\n",
+              trajectories, batches);
+  std::printf("| threads | windows/s | batches/s | ms/batch |\n|---:|---:|---:|---:|\n");
+  for (int threads : {0, 1, 2}) {
+    dataset::LoaderOptions opts;
+    opts.num_threads = threads;
+    opts.seed = 1;
+    dataset::SequenceLoader loader({{&index, all, 1.0}}, opts);
+    loader.Next();  // warm up (file cache, threads)
+    const auto start = std::chrono::steady_clock::now();
+    for (int b = 0; b < batches; ++b) loader.Next();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("| %d%s | %.0f | %.1f | %.1f |\n", threads, threads == 0 ? " (in Next)" : "", batches * 16 / s,
+                batches / s, 1000 * s / batches);
+  }
+  return 0;
+}
