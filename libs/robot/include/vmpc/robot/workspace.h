@@ -1,0 +1,34 @@
+#pragma once
+/// The box every commanded target is clipped to, and the action limits;
+/// shared by every backend.
+///
+///   Workspace ws;                           // bounds from the robot's config
+///   Target next = ws.Apply(current, action);  // clipped target
+///   double z_norm = ws.NormalizedHeight(z);   // 0 at z_lo, 1 at z_hi
+#include <array>
+
+namespace vmpc::robot {
+
+/// (x, y, z, yaw) of the end effector.
+using Target = std::array<double, 4>;
+
+struct Workspace {
+  Target low = {-0.2, -0.2, 0.01, -3.14159265358979};
+  Target high = {0.2, 0.2, 0.2, 3.14159265358979};
+  /// Limits of one action (dx, dy, dz, dyaw); the data's action bounds.
+  Target action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
+  Target action_high = {0.07, 0.07, 0.2, 0.785398163397448};
+
+  /// @throws vmpc::Error if any low >= high or an action bound excludes 0.
+  void Validate() const;
+  /// current + clip(action, action bounds), clipped to [low, high].
+  Target Apply(const Target& current, const std::array<double, 4>& action) const;
+  Target Clip(const Target& target) const;
+  bool Contains(const Target& target, double tolerance = 1e-9) const;
+  /// (z - z_lo) / (z_hi - z_lo), the reflex's wrist height.
+  double NormalizedHeight(double z) const;
+  /// Every coordinate mapped to [0, 1] over the box.
+  Target Normalize(const Target& target) const;
+};
+
+}  // namespace vmpc::robot

@@ -1,0 +1,79 @@
+#pragma once
+/// The simulated scene, described rather than hand-written as XML (the
+/// paper's appendix; the authors' cartgripper scene): a table, a Cartesian
+/// gripper on slide joints x, y, z and a yaw hinge with two position-
+/// controlled fingers with touch sensors, N L-shaped objects of two boxes,
+/// and cameras.  `SceneXml` turns the description into MJCF once; each
+/// episode re-randomises the objects in place (`SampleObjects`), so the model
+/// and the renderer's GPU context are built once per robot.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vmpc/core/random.h"
+#include "vmpc/robot/workspace.h"
+
+namespace vmpc::sim {
+
+struct CameraSpec {
+  std::string name;
+  std::array<double, 3> position{};
+  std::array<double, 3> lookat{};
+  double fovy_deg = 45;
+};
+
+struct ObjectOptions {
+  int count = 2;
+  double length_min = 0.03;   ///< each box of the L: 0.03–0.1 m (SPEC)
+  double length_max = 0.10;
+  double width = 0.025;       ///< box cross-section, m
+  double height = 0.04;
+  double colour_min = 0.3;    ///< each channel uniform in [0.3, 1]
+  double colour_max = 1.0;
+  double mass = 0.1;          ///< kg, the whole L
+  double friction = 0.6;
+  double min_separation = 0.10;  ///< between object centres, m
+  /// Objects are placed within the workspace shrunk by this margin.
+  double placement_margin = 0.04;
+};
+
+struct SceneOptions {
+  std::vector<CameraSpec> cameras = {
+      {"front", {0.0, -0.62, 0.58}, {0.0, 0.02, 0.0}, 45.0},
+      {"side", {0.62, 0.0, 0.58}, {-0.02, 0.0, 0.0}, 45.0},
+  };
+  ObjectOptions objects;
+  robot::Workspace workspace;
+  double timestep = 0.002;
+  double gripper_kp = 1500;   ///< slide position gains, N/m
+  double yaw_kp = 5;
+  double finger_kp = 300;
+  double finger_open = 0.0;   ///< finger joint targets (0 = open)
+  double finger_closed = 0.03;
+  double table_friction = 0.5;
+  /// Render settings that cost a lot at this size (PLATFORM.md).
+  bool shadows = false;
+  int multisamples = 0;
+  int native_height = 96;
+  int native_width = 128;
+};
+
+/// @throws vmpc::Error naming the option (zero objects, a camera with no
+/// name or looking straight down its up axis, lengths out of order, ...).
+void ValidateScene(const SceneOptions& options);
+
+/// The MJCF of the scene with nominal object sizes.
+std::string SceneXml(const SceneOptions& options);
+
+/// One object's randomised shape, colour and pose.
+struct ObjectSample {
+  double length_a = 0, length_b = 0;      ///< the two boxes of the L
+  std::array<double, 3> rgb_a{}, rgb_b{};
+  double x = 0, y = 0, yaw = 0;
+};
+
+/// Draws object shapes, colours and non-overlapping poses.
+std::vector<ObjectSample> SampleObjects(const SceneOptions& options, Rng& rng);
+
+}  // namespace vmpc::sim

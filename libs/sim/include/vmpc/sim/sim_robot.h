@@ -1,0 +1,52 @@
+#pragma once
+/// The MuJoCo robot: the default backend of the Robot interface, with the
+/// simulation's privileged calls.  Headless rendering through a GL context
+/// the robot makes itself (EGL, OSMesa fallback).  A SimRobot is used from
+/// the thread that created it (its GL context is current there); make one
+/// per worker thread.
+///
+///   vmpc::sim::SimRobotOptions opts;          // scene, reflex, render settings
+///   auto robot = vmpc::sim::MakeSimRobot(opts);
+///   auto obs = robot->Reset(vmpc::DeriveSeed(seed, {i}));
+#include <memory>
+
+#include "vmpc/robot/reflex.h"
+#include "vmpc/robot/robot.h"
+#include "vmpc/sim/gl_context.h"
+#include "vmpc/sim/scene.h"
+
+namespace vmpc::sim {
+
+struct SimRobotOptions {
+  SceneOptions scene;
+  robot::ReflexOptions reflex;
+  int image_height = 48;  ///< stored size; the native render is area-resized to it
+  int image_width = 64;
+  GlBackend backend = GlBackend::kAuto;
+  bool render = true;  ///< false: observations carry no images (physics benchmarks)
+  /// Physics sub-steps per action with the control target interpolated from
+  /// the previous target, then steps with the target held so the scene settles.
+  int substeps = 40;
+  int settle_steps = 20;
+  /// Probability that an episode starts with the gripper next to a random
+  /// object (the authors did this so that random actions touch objects often).
+  double start_near_object = 0.6;
+  double start_near_spread = 0.03;  ///< m, around the object
+  double touch_threshold = 0.05;    ///< N on both fingers = grasping
+};
+
+/// @throws vmpc::Error naming the option.
+void ValidateSimRobotOptions(const SimRobotOptions& options);
+
+/// Builds the model and the renderer.  @throws vmpc::Error on a bad option
+/// or when no GL context can be made.
+std::unique_ptr<robot::Robot> MakeSimRobot(const SimRobotOptions& options);
+
+/// Projects a world point into a camera at an image of H×W pixels, in SPEC
+/// pixel coordinates ((x, y), centre of the top-left pixel at (0, 0)).
+/// `cam_pos` and `cam_xmat` as MuJoCo's mjData (row-major 3×3, columns the
+/// camera axes; the camera looks along −z).  Returns false behind the camera.
+bool ProjectPoint(const double point[3], const double cam_pos[3], const double cam_xmat[9], double fovy_deg, int H,
+                  int W, double out_xy[2]);
+
+}  // namespace vmpc::sim
