@@ -1,1 +1,7 @@
-# populated by later work
+vmpc_library(data_collection
+  SOURCES src/explorer.cc src/recorder.cc src/collector.cc src/progress.cc
+  PUBLIC_DEPS vmpc::robot vmpc::dataset)
+
+vmpc_test(data_collection
+  SOURCES tests/explorer_test.cc tests/recorder_test.cc tests/collector_test.cc tests/progress_test.cc
+  DEPS vmpc::data_collection vmpc::sim)

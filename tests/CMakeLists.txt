@@ -1,3 +1,5 @@
 # End-to-end tests of the `vmpc` binary (flags, configs, exit codes, files).
 add_test(NAME cli.synth_inspect_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vmpc>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME cli.collect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/collect_test.sh $<TARGET_FILE:vmpc>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

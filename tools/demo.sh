@@ -6,9 +6,9 @@
 #   tools/demo.sh            # small settings
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
-# Today the pipeline is: a synthetic dataset -> `vmpc inspect` with a contact
-# sheet.  collect -> train-predictor -> train-registration -> benchmark join
-# as their stages land.
+# Today the pipeline is: `vmpc collect` in the MuJoCo simulation ->
+# `vmpc inspect` with a contact sheet.  train-predictor -> train-registration
+# -> benchmark join as their stages land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 demo_dir=${DEMO_DIR:-demo}
@@ -23,11 +23,12 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$jobs" --target vmpc
 vmpc=build/bin/vmpc
 
-step "dataset: $demo_dir/data/synth"
-$vmpc synth --out "$demo_dir/data/synth" --trajectories 32 --cameras 2 --seed 0
+trajectories=${DEMO_TRAJECTORIES:-400}
+step "collect $trajectories simulated trajectories into $demo_dir/data/push (resumable)"
+$vmpc collect --config configs/collect/sim.toml --out "$demo_dir/data/push" --trajectories "$trajectories"
 
 step "inspect"
-$vmpc inspect "$demo_dir/data/synth" --sheet "$demo_dir/synth_sheet.png" --mark-objects
+$vmpc inspect "$demo_dir/data/push" --sheet "$demo_dir/push_sheet.png"
 
 echo
-echo "[demo] done: contact sheet at $demo_dir/synth_sheet.png"
+echo "[demo] done: dataset in $demo_dir/data/push, contact sheet at $demo_dir/push_sheet.png"

@@ -16,8 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ProgramVersion());
 
   std::map<std::string, Runner> runners;
-  runners["collect"] = AddPending(app, "collect", "collect random-exploration trajectories on a robot (sim or Sawyer)",
-                                  "the simulated-robot issue (MuJoCo robot and `vmpc collect`)");
+  runners["collect"] = AddCollect(app);
   runners["train-predictor"] = AddPending(app, "train-predictor", "train the action-conditioned video predictor",
                                           "the video-predictor issue");
   runners["train-registration"] = AddPending(app, "train-registration", "train the self-supervised registration network",

@@ -7,6 +7,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/core/hash.h"
 
 namespace vmpc {
 
@@ -295,6 +296,12 @@ std::string ConfigReader::EffectiveToml() const {
   os << "# effective config (source: " << state_->source << ", command-line overrides applied)\n"
      << toml::toml_formatter(state_->effective) << "\n";
   return os.str();
+}
+
+std::string ConfigReader::Fingerprint() const {
+  std::ostringstream os;
+  os << toml::toml_formatter(state_->effective);
+  return Fnv1a64Hex(os.str());
 }
 
 #define VMPC_INSTANTIATE(T)                                            \

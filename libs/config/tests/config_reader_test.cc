@@ -109,6 +109,18 @@ TEST(ConfigReader, EffectiveConfigHasDefaultsAndOverridesAndReparses) {
             (std::vector<std::vector<double>>{{1.5, 2.0}}));
 }
 
+TEST(ConfigReader, FingerprintDependsOnValuesNotSource) {
+  auto a = ConfigReader::FromString("x = 1\n", "a.toml");
+  ConfigReader b;
+  b.Override("x=1");
+  a.Get<int>("x", 0);
+  b.Get<int>("x", 0);
+  EXPECT_EQ(a.Fingerprint(), b.Fingerprint());
+  const std::string before = a.Fingerprint();
+  a.Get<int>("y", 2);  // a default read counts too
+  EXPECT_NE(a.Fingerprint(), before);
+}
+
 TEST(ConfigReader, RequireNamesMissingKey) {
   ConfigReader cfg;
   EXPECT_EQ(ErrorOf([&] { cfg.Require<std::string>("task.goal"); }),

@@ -6,6 +6,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/core/hash.h"
 #include "vmpc/core/log.h"
 
 namespace vmpc::dataset {
@@ -48,14 +49,6 @@ DatasetIndex IndexDataset(const std::string& dir) {
   return index;
 }
 
-namespace {
-std::uint64_t Fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
-  return h;
-}
-}  // namespace
-
 Split SplitByName(const DatasetIndex& index, double validation_fraction) {
   VMPC_CHECK(validation_fraction >= 0 && validation_fraction < 1, "validation_fraction must be in [0, 1), got ",
              validation_fraction);
@@ -64,7 +57,7 @@ Split SplitByName(const DatasetIndex& index, double validation_fraction) {
   std::vector<double> u(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::string name = fs::path(index.trajectories[i].path).filename().string();
-    u[i] = static_cast<double>(Fnv1a(name) % 1000003) / 1000003.0;
+    u[i] = static_cast<double>(Fnv1a64(name) % 1000003) / 1000003.0;
     (u[i] < validation_fraction ? split.validation : split.train).push_back(i);
   }
   // tiny datasets: keep both sides non-empty by moving the closest file over

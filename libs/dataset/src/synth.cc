@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "vmpc/core/error.h"
+#include "vmpc/core/hash.h"
 #include "vmpc/core/random.h"
 
 namespace vmpc::dataset {
@@ -87,11 +88,7 @@ std::string SynthConfigHash(const SynthOptions& o) {
      << o.action_repeat << '|' << o.num_objects << '|' << o.square_size_px << '|' << o.pixels_per_meter << '|'
      << o.sigma_xy << '|' << o.sigma_z << '|' << o.sigma_yaw << '|' << o.max_xy << '|' << o.max_yaw << '|'
      << o.workspace_x << '|' << o.workspace_y;
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : os.str()) h = (h ^ c) * 1099511628211ULL;
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return Fnv1a64Hex(os.str());
 }
 
 Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {

@@ -247,6 +247,12 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
       }
       m_->body_iquat[4 * body] = 1;
       m_->body_iquat[4 * body + 1] = m_->body_iquat[4 * body + 2] = m_->body_iquat[4 * body + 3] = 0;
+    }
+    // derived constants for the new masses; this evaluates the model at
+    // qpos0, so the poses are written after it
+    mj_setConst(m_, d_);
+    for (size_t i = 0; i < objects.size(); ++i) {
+      const ObjectSample& s = objects[i];
       const int adr = m_->jnt_qposadr[object_joints_[i]];
       d_->qpos[adr] = s.x;
       d_->qpos[adr + 1] = s.y;
@@ -255,7 +261,6 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
       d_->qpos[adr + 4] = d_->qpos[adr + 5] = 0;
       d_->qpos[adr + 6] = std::sin(s.yaw / 2);
     }
-    mj_setConst(m_, d_);
   }
 
   void SetFingers(bool closed) {

@@ -61,6 +61,11 @@ class ConfigReader {
   /// included), as TOML.
   std::string EffectiveToml() const;
 
+  /// A hash of the keys read so far and their effective values (not of
+  /// where they came from): equal settings give equal fingerprints.  Read
+  /// the keys that shape an output, take the fingerprint, then read the rest.
+  std::string Fingerprint() const;
+
   /// Where the config came from ("configs/a.toml", or "<defaults>").
   const std::string& source() const;
 

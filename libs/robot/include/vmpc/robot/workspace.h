@@ -14,7 +14,7 @@ using Target = std::array<double, 4>;
 
 struct Workspace {
   Target low = {-0.2, -0.2, 0.01, -3.14159265358979};
-  Target high = {0.2, 0.2, 0.2, 3.14159265358979};
+  Target high = {0.2, 0.2, 0.16, 3.14159265358979};
   /// Limits of one action (dx, dy, dz, dyaw); the data's action bounds.
   Target action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
   Target action_high = {0.07, 0.07, 0.2, 0.785398163397448};

@@ -40,8 +40,8 @@ struct ObjectOptions {
 
 struct SceneOptions {
   std::vector<CameraSpec> cameras = {
-      {"front", {0.0, -0.62, 0.58}, {0.0, 0.02, 0.0}, 45.0},
-      {"side", {0.62, 0.0, 0.58}, {-0.02, 0.0, 0.0}, 45.0},
+      {"front", {0.0, -0.46, 0.46}, {0.0, 0.0, 0.0}, 42.0},
+      {"side", {0.46, 0.0, 0.46}, {0.0, 0.0, 0.0}, 42.0},
   };
   ObjectOptions objects;
   robot::Workspace workspace;

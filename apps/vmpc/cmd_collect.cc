@@ -1,0 +1,97 @@
+// vmpc collect: random-exploration trajectories from a robot, one HDF5 file each.
+#include <signal.h>
+
+#include <atomic>
+#include <filesystem>
+#include <iostream>
+
+#include "cli.h"
+#include "commands.h"
+#include "sim_config.h"
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/core/log.h"
+#include "vmpc/data_collection/collector.h"
+
+namespace vmpc::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnInterrupt(int) {
+  if (g_stop.exchange(true)) _exit(130);  // a second Ctrl-C: stop now
+}
+
+struct CollectFlags {
+  CommonFlags common;
+  std::string out;
+  std::optional<std::int64_t> trajectories;
+  std::optional<int> workers;
+  std::optional<std::int64_t> seed;
+  std::optional<bool> reflex;
+  std::optional<std::string> robot;
+  std::string shard = "0/1";
+};
+
+int RunCollect(const CollectFlags& flags) {
+  ConfigReader cfg = StartCommand(flags.common);
+  OverrideIf(cfg, "collect.trajectories", flags.trajectories);
+  OverrideIf(cfg, "collect.workers", flags.workers);
+  OverrideIf(cfg, "collect.seed", flags.seed);
+  OverrideIf(cfg, "reflex.enabled", flags.reflex);
+  OverrideIf(cfg, "collect.robot", flags.robot);
+
+  // what shapes the data goes into the config hash; counts and workers do not
+  const std::string robot_name = cfg.Get<std::string>("collect.robot", "sim");
+  VMPC_CHECK(robot_name == "sim" || robot_name == "sawyer", "--robot '", robot_name,
+             "' is not a robot; valid values are: sim, sawyer");
+  VMPC_CHECK(robot_name != "sawyer",
+             "--robot sawyer: the Sawyer backend is not built yet; it arrives with the real-robot issue (ROS 1, "
+             "VMPC_WITH_ROS=ON)");
+  const auto seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("collect.seed", 0));
+  const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
+  const data_collection::ExplorationOptions explore = ReadExploration(cfg);
+  const std::string hash = cfg.Fingerprint();
+
+  data_collection::CollectOptions o;
+  o.out_dir = flags.out;
+  o.num_trajectories = cfg.Get<std::int64_t>("collect.trajectories", 100);
+  o.workers = cfg.Get("collect.workers", 1);
+  cfg.CheckAllUsed();
+  data_collection::ParseShard(flags.shard, o.shard_index, o.shard_count);
+  o.seed = seed;
+  o.explore = explore;
+  o.reflex = sim_options.reflex.enabled;
+  o.config_hash = hash;
+  o.make_robot = [sim_options] { return sim::MakeSimRobot(sim_options); };
+  o.stop = &g_stop;
+
+  o.effective_config = cfg.EffectiveToml();
+  signal(SIGINT, OnInterrupt);
+  signal(SIGTERM, OnInterrupt);
+  const data_collection::CollectSummary s = data_collection::Collect(o);
+  std::cout << "collect: " << flags.out << "\n" << s.Report() << "\n";
+  if (s.interrupted) {
+    std::cout << "interrupted: rerun the same command to fill in the missing trajectories\n";
+    return 130;
+  }
+  return s.failed > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+Runner AddCollect(CLI::App& app) {
+  auto flags = std::make_shared<CollectFlags>();
+  CLI::App* cmd = app.add_subcommand("collect", "collect random-exploration trajectories on a robot (sim or Sawyer)");
+  AddCommonFlags(cmd, flags->common, "configs/collect/sim.toml");
+  cmd->add_option("--out", flags->out, "dataset directory (resumable)")->required();
+  cmd->add_option("--trajectories", flags->trajectories, "number of trajectories (collect.trajectories)");
+  cmd->add_option("--workers", flags->workers, "parallel robots (collect.workers); the data do not depend on it");
+  cmd->add_option("--seed", flags->seed, "collection seed (collect.seed)");
+  cmd->add_flag("--reflex,!--no-reflex", flags->reflex, "grasp reflex on/off (reflex.enabled)");
+  cmd->add_option("--robot", flags->robot, "sim (default) or sawyer (collect.robot)");
+  cmd->add_option("--shard", flags->shard, "write only indices i with i % n == k: --shard k/n")->capture_default_str();
+  return [flags] { return RunCollect(*flags); };
+}
+
+}  // namespace vmpc::app

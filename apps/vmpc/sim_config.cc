@@ -1,0 +1,106 @@
+#include "sim_config.h"
+
+#include <map>
+
+#include "vmpc/core/error.h"
+
+namespace vmpc::app {
+namespace {
+
+std::array<double, 4> Get4(ConfigReader& cfg, const std::string& key, const std::array<double, 4>& fallback) {
+  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
+  VMPC_CHECK(v.size() == 4, cfg.source(), ": key '", key, "' must have 4 values (x, y, z, yaw), got ", v.size());
+  return {v[0], v[1], v[2], v[3]};
+}
+
+std::array<double, 3> Get3(ConfigReader& cfg, const std::string& key, const std::array<double, 3>& fallback) {
+  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
+  VMPC_CHECK(v.size() == 3, cfg.source(), ": key '", key, "' must have 3 values (x, y, z), got ", v.size());
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
+  sim::SimRobotOptions o;
+  sim::SceneOptions& s = o.scene;
+
+  // cameras: a list of names; front and side have built-in poses
+  std::map<std::string, sim::CameraSpec> known;
+  for (const auto& c : s.cameras) known[c.name] = c;
+  std::vector<std::string> default_names;
+  for (const auto& c : s.cameras) default_names.push_back(c.name);
+  const auto names = cfg.Get<std::vector<std::string>>("sim.cameras", default_names);
+  s.cameras.clear();
+  for (const auto& name : names) {
+    const std::string prefix = "sim.camera." + name;
+    const bool builtin = known.count(name) > 0;
+    VMPC_CHECK(builtin || (cfg.Has(prefix + ".position") && cfg.Has(prefix + ".lookat")), cfg.source(),
+               ": unknown camera name '", name, "' in sim.cameras; define ", prefix, ".position and ", prefix,
+               ".lookat, or use one of: front, side");
+    sim::CameraSpec c = builtin ? known[name] : sim::CameraSpec{name, {}, {}, 45.0};
+    c.position = Get3(cfg, prefix + ".position", c.position);
+    c.lookat = Get3(cfg, prefix + ".lookat", c.lookat);
+    c.fovy_deg = cfg.Get(prefix + ".fovy", c.fovy_deg);
+    s.cameras.push_back(c);
+  }
+
+  robot::Workspace& ws = s.workspace;
+  ws.low = Get4(cfg, "sim.workspace.low", ws.low);
+  ws.high = Get4(cfg, "sim.workspace.high", ws.high);
+  ws.action_low = Get4(cfg, "sim.workspace.action_low", ws.action_low);
+  ws.action_high = Get4(cfg, "sim.workspace.action_high", ws.action_high);
+
+  sim::ObjectOptions& b = s.objects;
+  b.count = cfg.Get("sim.objects.count", b.count);
+  b.length_min = cfg.Get("sim.objects.length_min", b.length_min);
+  b.length_max = cfg.Get("sim.objects.length_max", b.length_max);
+  b.width = cfg.Get("sim.objects.width", b.width);
+  b.height = cfg.Get("sim.objects.height", b.height);
+  b.colour_min = cfg.Get("sim.objects.colour_min", b.colour_min);
+  b.colour_max = cfg.Get("sim.objects.colour_max", b.colour_max);
+  b.mass = cfg.Get("sim.objects.mass", b.mass);
+  b.friction = cfg.Get("sim.objects.friction", b.friction);
+  b.min_separation = cfg.Get("sim.objects.min_separation", b.min_separation);
+  b.placement_margin = cfg.Get("sim.objects.placement_margin", b.placement_margin);
+
+  s.timestep = cfg.Get("sim.timestep", s.timestep);
+  s.gripper_kp = cfg.Get("sim.gripper_kp", s.gripper_kp);
+  s.yaw_kp = cfg.Get("sim.yaw_kp", s.yaw_kp);
+  s.finger_kp = cfg.Get("sim.finger_kp", s.finger_kp);
+  s.table_friction = cfg.Get("sim.table_friction", s.table_friction);
+  o.substeps = cfg.Get("sim.substeps", o.substeps);
+  o.settle_steps = cfg.Get("sim.settle_steps", o.settle_steps);
+  o.start_near_object = cfg.Get("sim.start_near_object", o.start_near_object);
+  o.start_near_spread = cfg.Get("sim.start_near_spread", o.start_near_spread);
+  o.touch_threshold = cfg.Get("sim.touch_threshold", o.touch_threshold);
+
+  o.backend = sim::ParseGlBackend(cfg.Get<std::string>("render.backend", "auto"));
+  s.native_height = cfg.Get("render.native_height", s.native_height);
+  s.native_width = cfg.Get("render.native_width", s.native_width);
+  s.shadows = cfg.Get("render.shadows", s.shadows);
+  s.multisamples = cfg.Get("render.multisamples", s.multisamples);
+  o.image_height = cfg.Get("image.height", o.image_height);
+  o.image_width = cfg.Get("image.width", o.image_width);
+
+  o.reflex.enabled = cfg.Get("reflex.enabled", o.reflex.enabled);
+  o.reflex.zthresh = cfg.Get("reflex.zthresh", o.reflex.zthresh);
+  o.reflex.reopen = cfg.Get("reflex.reopen", o.reflex.reopen);
+  sim::ValidateSimRobotOptions(o);
+  return o;
+}
+
+data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg) {
+  data_collection::ExplorationOptions e;
+  e.macro_actions = cfg.Get("explore.macro_actions", e.macro_actions);
+  e.repeat = cfg.Get("explore.repeat", e.repeat);
+  e.sigma_xy = cfg.Get("explore.sigma_xy", e.sigma_xy);
+  e.sigma_z = cfg.Get("explore.sigma_z", e.sigma_z);
+  e.sigma_yaw = cfg.Get("explore.sigma_yaw", e.sigma_yaw);
+  e.max_xy = cfg.Get("explore.max_xy", e.max_xy);
+  e.max_yaw = cfg.Get("explore.max_yaw", e.max_yaw);
+  data_collection::ValidateExploration(e);
+  return e;
+}
+
+}  // namespace vmpc::app

@@ -1,0 +1,59 @@
+#pragma once
+/// `vmpc collect`: exploration episodes on a robot, one HDF5 file each.
+///
+/// Trajectory i depends only on (seed, i), so any number of workers (or
+/// shards on other machines) writes the same bytes.  Resumable: complete
+/// files are kept, missing ones filled in; a directory written with another
+/// config (its `config_hash`) is refused.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/robot.h"
+
+namespace vmpc::data_collection {
+
+struct CollectOptions {
+  std::string out_dir;
+  std::int64_t num_trajectories = 0;
+  int workers = 1;
+  std::uint64_t seed = 0;
+  /// This process writes the indices i with i % shard_count == shard_index.
+  int shard_index = 0;
+  int shard_count = 1;
+  ExplorationOptions explore;
+  bool reflex = false;
+  std::string config_hash;
+  /// Written as <out_dir>/config.toml once the directory passed the resume
+  /// check (never over the config of a directory that is refused).
+  std::string effective_config;
+  /// Makes a robot; called once in each worker thread (a simulated robot's
+  /// GL context belongs to the thread that made it).
+  std::function<std::unique_ptr<robot::Robot>()> make_robot;
+  /// Set (e.g. by SIGINT) to stop after the trajectories in flight.
+  const std::atomic<bool>* stop = nullptr;
+  bool show_progress = true;
+};
+
+struct CollectSummary {
+  std::int64_t requested = 0;  ///< indices in this shard
+  std::int64_t written = 0;
+  std::int64_t kept = 0;       ///< already complete
+  std::int64_t failed = 0;     ///< ended early (not stored)
+  std::int64_t moved = 0;      ///< written trajectories in which an object moved > 2 cm
+  std::int64_t grasped = 0;    ///< written trajectories with a grasp
+  double seconds = 0;
+  bool interrupted = false;
+  std::string Report() const;
+};
+
+/// @throws vmpc::Error on bad options or a directory from another config.
+CollectSummary Collect(const CollectOptions& options);
+
+/// Parses "i/n" (0 <= i < n).  @throws vmpc::Error naming the flag.
+void ParseShard(const std::string& text, int& index, int& count);
+
+}  // namespace vmpc::data_collection

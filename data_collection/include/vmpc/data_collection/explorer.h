@@ -1,0 +1,29 @@
+#pragma once
+/// Random exploration (SPEC section 2, the authors' code): a trajectory is
+/// `macro_actions` Gaussian macro-actions, each repeated `repeat` times.
+///
+///   ExplorationOptions opts;                  // 10 × 3 = 30 actions
+///   auto actions = SampleExploration(opts, rng);
+#include <vector>
+
+#include "vmpc/core/random.h"
+#include "vmpc/robot/robot.h"
+
+namespace vmpc::data_collection {
+
+struct ExplorationOptions {
+  int macro_actions = 10;
+  int repeat = 3;
+  double sigma_xy = 0.035;               ///< m
+  double sigma_z = 0.08;                 ///< m
+  double sigma_yaw = 0.17453292519943295;  ///< π/18
+  double max_xy = 0.07;                  ///< clip, m
+  double max_yaw = 0.7853981633974483;   ///< clip, π/4
+};
+
+/// @throws vmpc::Error naming the option (a negative sigma, zero repeats, ...).
+void ValidateExploration(const ExplorationOptions& options);
+
+std::vector<robot::Action> SampleExploration(const ExplorationOptions& options, Rng& rng);
+
+}  // namespace vmpc::data_collection

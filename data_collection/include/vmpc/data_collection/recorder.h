@@ -1,0 +1,33 @@
+#pragma once
+/// Runs one exploration episode on a robot and records it in the trajectory
+/// schema (images at the stored size, actions, states, gripper, and on a
+/// simulation the object ground truth).
+#include <cstdint>
+#include <string>
+
+#include "vmpc/data_collection/explorer.h"
+#include "vmpc/dataset/schema.h"
+#include "vmpc/robot/robot.h"
+
+namespace vmpc::data_collection {
+
+struct EpisodeStats {
+  double max_object_displacement = 0;  ///< m, over objects and frames (sim)
+  bool grasp = false;                  ///< the gripper closed on an object at some frame
+  robot::StepStatus status = robot::StepStatus::kOk;
+  std::string detail;
+};
+
+struct RecordedEpisode {
+  dataset::Trajectory trajectory;
+  EpisodeStats stats;
+};
+
+/// Trajectory `index` of a collection: the robot is reset with
+/// DeriveSeed(seed, {index}) and the exploration drawn from the same stream,
+/// so the result depends only on (seed, index).  An episode that a step ends
+/// early (not kOk) is returned with its status and is not to be stored.
+RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& explore, std::uint64_t seed,
+                              std::int64_t index, bool reflex, const std::string& config_hash);
+
+}  // namespace vmpc::data_collection

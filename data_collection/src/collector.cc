@@ -1,0 +1,139 @@
+#include "vmpc/data_collection/collector.h"
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/core/log.h"
+#include "vmpc/data_collection/progress.h"
+#include "vmpc/data_collection/recorder.h"
+#include "vmpc/dataset/io.h"
+
+namespace vmpc::data_collection {
+namespace fs = std::filesystem;
+
+void ParseShard(const std::string& text, int& index, int& count) {
+  int i = -1, n = -1;
+  char tail = 0;
+  VMPC_CHECK(std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &tail) == 2 && n >= 1 && i >= 0 && i < n, "--shard '", text,
+             "' must be i/n with 0 <= i < n, e.g. --shard 0/4");
+  index = i;
+  count = n;
+}
+
+std::string CollectSummary::Report() const {
+  char buf[512];
+  const double w = written > 0 ? static_cast<double>(written) : 1.0;
+  std::snprintf(buf, sizeof(buf),
+                "%lld written, %lld kept (already complete), %lld failed%s in %.1f s (%.1f traj/min)\n"
+                "object moved > 2 cm: %.0f%% of written trajectories; grasp: %.0f%%",
+                static_cast<long long>(written), static_cast<long long>(kept), static_cast<long long>(failed),
+                interrupted ? ", interrupted" : "", seconds, seconds > 0 ? 60.0 * written / seconds : 0.0,
+                100.0 * moved / w, 100.0 * grasped / w);
+  return buf;
+}
+
+namespace {
+
+// Removes temporaries left by processes that are gone (never those of a
+// shard still writing into the same directory).
+void RemoveStalePartials(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (!IsPartialName(name)) continue;
+    const auto dash = name.rfind('-');
+    const int pid = std::atoi(name.c_str() + dash + 1);
+    if (pid > 0 && (kill(pid, 0) == 0 || errno == EPERM)) continue;
+    std::error_code ec;
+    fs::remove(e.path(), ec);
+  }
+}
+
+}  // namespace
+
+CollectSummary Collect(const CollectOptions& o) {
+  VMPC_CHECK(!o.out_dir.empty(), "collect: --out is required");
+  VMPC_CHECK(o.num_trajectories >= 1, "--trajectories must be >= 1, got ", o.num_trajectories);
+  VMPC_CHECK(o.workers >= 1 && o.workers <= 64, "--workers must be in [1, 64], got ", o.workers);
+  VMPC_CHECK(o.shard_count >= 1 && o.shard_index >= 0 && o.shard_index < o.shard_count, "invalid shard");
+  VMPC_CHECK(static_cast<bool>(o.make_robot), "collect: no robot factory");
+  ValidateExploration(o.explore);
+  MakeDirs(o.out_dir);
+  RemoveStalePartials(o.out_dir);
+  auto log = Logger("collect");
+
+  // what is there already: complete files of the same config are kept
+  CollectSummary summary;
+  std::vector<std::int64_t> todo;
+  for (std::int64_t i = o.shard_index; i < o.num_trajectories; i += o.shard_count) {
+    ++summary.requested;
+    const std::string path = (fs::path(o.out_dir) / dataset::TrajectoryFileName(i)).string();
+    if (!fs::exists(path)) {
+      todo.push_back(i);
+      continue;
+    }
+    const dataset::TrajectoryInfo info = dataset::ReadTrajectoryInfo(path);
+    VMPC_CHECK(info.meta.config_hash == o.config_hash, path, " was collected with another config (config_hash ",
+               info.meta.config_hash, ", this run ", o.config_hash,
+               "); collect into a new --out directory, or rerun with the config saved in ", o.out_dir, "/config.toml");
+    ++summary.kept;
+  }
+  if (!o.effective_config.empty()) WriteTextFile((fs::path(o.out_dir) / "config.toml").string(), o.effective_config);
+  log->info("{}: {} trajectories to collect, {} already complete, {} worker(s), seed {}", o.out_dir, todo.size(),
+            summary.kept, o.workers, o.seed);
+
+  const auto start = std::chrono::steady_clock::now();
+  Progress progress("collect", static_cast<std::int64_t>(todo.size()), "traj");
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed_hard{false};
+  std::mutex mutex;
+  std::exception_ptr error;
+  auto work = [&] {
+    try {
+      auto robot = o.make_robot();
+      for (;;) {
+        if ((o.stop && o.stop->load()) || failed_hard.load()) return;
+        const size_t k = next.fetch_add(1);
+        if (k >= todo.size()) return;
+        const std::int64_t i = todo[k];
+        RecordedEpisode ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash);
+        std::lock_guard<std::mutex> lock(mutex);
+        if (ep.stats.status != robot::StepStatus::kOk) {
+          ++summary.failed;
+          log->warn("trajectory {} ended early ({}: {}); not stored", i, robot::StatusName(ep.stats.status),
+                    ep.stats.detail);
+        } else {
+          // writing under the lock keeps HDF5's own lock uncontended
+          dataset::WriteTrajectory((fs::path(o.out_dir) / dataset::TrajectoryFileName(i)).string(), ep.trajectory);
+          ++summary.written;
+          summary.moved += ep.stats.max_object_displacement > 0.02;
+          summary.grasped += ep.stats.grasp;
+        }
+        if (o.show_progress) progress.Add(1);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      failed_hard = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  const int n_threads = std::min<int>(o.workers, std::max<size_t>(1, todo.size()));
+  for (int w = 0; w < n_threads; ++w) threads.emplace_back(work);
+  for (auto& t : threads) t.join();
+  if (o.show_progress && !todo.empty()) progress.Finish();
+  if (error) std::rethrow_exception(error);
+  summary.interrupted = o.stop && o.stop->load();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace vmpc::data_collection

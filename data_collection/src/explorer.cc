@@ -1,0 +1,34 @@
+#include "vmpc/data_collection/explorer.h"
+
+#include <algorithm>
+
+#include "vmpc/core/error.h"
+
+namespace vmpc::data_collection {
+
+void ValidateExploration(const ExplorationOptions& o) {
+  VMPC_CHECK(o.macro_actions >= 1, "explore.macro_actions must be >= 1, got ", o.macro_actions);
+  VMPC_CHECK(o.repeat >= 1, "explore.repeat must be >= 1, got ", o.repeat);
+  VMPC_CHECK(o.sigma_xy >= 0, "explore.sigma_xy must be >= 0, got ", o.sigma_xy);
+  VMPC_CHECK(o.sigma_z >= 0, "explore.sigma_z must be >= 0, got ", o.sigma_z);
+  VMPC_CHECK(o.sigma_yaw >= 0, "explore.sigma_yaw must be >= 0, got ", o.sigma_yaw);
+  VMPC_CHECK(o.max_xy > 0, "explore.max_xy must be > 0, got ", o.max_xy);
+  VMPC_CHECK(o.max_yaw > 0, "explore.max_yaw must be > 0, got ", o.max_yaw);
+}
+
+std::vector<robot::Action> SampleExploration(const ExplorationOptions& o, Rng& rng) {
+  ValidateExploration(o);
+  std::vector<robot::Action> actions;
+  actions.reserve(static_cast<size_t>(o.macro_actions) * o.repeat);
+  for (int m = 0; m < o.macro_actions; ++m) {
+    robot::Action a = {rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_z),
+                       rng.Normal(0, o.sigma_yaw)};
+    a[0] = std::clamp(a[0], -o.max_xy, o.max_xy);
+    a[1] = std::clamp(a[1], -o.max_xy, o.max_xy);
+    a[3] = std::clamp(a[3], -o.max_yaw, o.max_yaw);
+    for (int r = 0; r < o.repeat; ++r) actions.push_back(a);
+  }
+  return actions;
+}
+
+}  // namespace vmpc::data_collection

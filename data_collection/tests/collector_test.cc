@@ -1,0 +1,130 @@
+#include "vmpc/data_collection/collector.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/dataset/index.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::data_collection {
+namespace {
+namespace fs = std::filesystem;
+
+CollectOptions Options(const std::string& dir, int n) {
+  CollectOptions o;
+  o.out_dir = dir;
+  o.num_trajectories = n;
+  o.seed = 11;
+  o.explore = testing::ShortExploration();
+  o.config_hash = "cfg1";
+  o.make_robot = [] { return sim::MakeSimRobot(testing::TinySim()); };
+  o.show_progress = false;
+  return o;
+}
+
+TEST(Collector, WritesAValidDatasetAndSameBytesWithTwoWorkers) {
+  vmpc::testing::TempDir one, two;
+  const CollectSummary s = Collect(Options(one.path(), 3));
+  EXPECT_EQ(s.written, 3);
+  EXPECT_EQ(s.failed, 0);
+  const auto index = dataset::IndexDataset(one.path());
+  EXPECT_EQ(index.trajectories.size(), 3u);
+  EXPECT_TRUE(index.invalid.empty());
+  auto o = Options(two.path(), 3);
+  o.workers = 2;
+  Collect(o);
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = dataset::TrajectoryFileName(i);
+    EXPECT_EQ(ReadTextFile(one.path() + "/" + name), ReadTextFile(two.path() + "/" + name)) << name;
+  }
+}
+
+TEST(Collector, ResumesAfterAnInterruptedRun) {
+  vmpc::testing::TempDir dir;
+  // an interrupted run: the stop flag is raised before the second trajectory
+  std::atomic<bool> stop{false};
+  auto o = Options(dir.path(), 3);
+  o.stop = &stop;
+  o.make_robot = [&] {
+    struct Stopper : robot::Robot {
+      std::unique_ptr<robot::Robot> inner;
+      std::atomic<bool>* stop;
+      int resets = 0;
+      robot::Observation Reset(std::uint64_t s) override {
+        if (++resets == 1) stop->store(true);
+        return inner->Reset(s);
+      }
+      robot::Observation Observe() override { return inner->Observe(); }
+      robot::StepResult Step(const robot::Action& a) override { return inner->Step(a); }
+      const robot::Workspace& workspace() const override { return inner->workspace(); }
+      std::vector<std::string> camera_names() const override { return inner->camera_names(); }
+      int image_height() const override { return inner->image_height(); }
+      int image_width() const override { return inner->image_width(); }
+      std::string name() const override { return inner->name(); }
+      robot::SimPrivileged* privileged() override { return inner->privileged(); }
+    };
+    auto r = std::make_unique<Stopper>();
+    r->inner = sim::MakeSimRobot(testing::TinySim());
+    r->stop = &stop;
+    return r;
+  };
+  const CollectSummary first = Collect(o);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_EQ(first.written, 1);
+  // a crash mid-write left a temporary of a dead process behind
+  { std::ofstream(dir.path() + "/.traj_000002.h5.partial-999999") << "half"; }
+  const CollectSummary second = Collect(Options(dir.path(), 3));
+  EXPECT_EQ(second.kept, 1);
+  EXPECT_EQ(second.written, 2);
+  EXPECT_FALSE(fs::exists(dir.path() + "/.traj_000002.h5.partial-999999"));
+  // the resumed files equal a run that was never interrupted
+  vmpc::testing::TempDir clean;
+  Collect(Options(clean.path(), 3));
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = dataset::TrajectoryFileName(i);
+    EXPECT_EQ(ReadTextFile(dir.path() + "/" + name), ReadTextFile(clean.path() + "/" + name)) << name;
+  }
+}
+
+TEST(Collector, RefusesADirectoryOfAnotherConfig) {
+  vmpc::testing::TempDir dir;
+  Collect(Options(dir.path(), 1));
+  auto o = Options(dir.path(), 2);
+  o.config_hash = "cfg2";
+  try {
+    Collect(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), dir.path() + "/traj_000000.h5 was collected with another config (config_hash cfg1, "
+                                                  "this run cfg2); collect into a new --out directory, or rerun with "
+                                                  "the config saved in " + dir.path() + "/config.toml");
+  }
+}
+
+TEST(Collector, ShardsPartitionTheIndices) {
+  vmpc::testing::TempDir dir;
+  auto o = Options(dir.path(), 5);
+  o.explore.macro_actions = 1;
+  o.shard_index = 1;
+  o.shard_count = 2;
+  EXPECT_EQ(Collect(o).written, 2);  // 1 and 3
+  EXPECT_TRUE(fs::exists(dir.path() + "/traj_000001.h5"));
+  EXPECT_FALSE(fs::exists(dir.path() + "/traj_000000.h5"));
+  o.shard_index = 0;
+  EXPECT_EQ(Collect(o).written, 3);  // 0, 2 and 4
+  EXPECT_EQ(dataset::IndexDataset(dir.path()).trajectories.size(), 5u);
+  int i = 0, n = 0;
+  ParseShard("2/4", i, n);
+  EXPECT_EQ(i, 2);
+  EXPECT_EQ(n, 4);
+  EXPECT_THROW(ParseShard("4/4", i, n), Error);
+  EXPECT_THROW(ParseShard("1", i, n), Error);
+}
+
+}  // namespace
+}  // namespace vmpc::data_collection

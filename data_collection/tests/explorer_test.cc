@@ -1,0 +1,55 @@
+#include "vmpc/data_collection/explorer.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+
+namespace vmpc::data_collection {
+namespace {
+
+TEST(Explorer, MacroActionsRepeatedAndClipped) {
+  ExplorationOptions o;
+  Rng rng(1);
+  const auto a = SampleExploration(o, rng);
+  ASSERT_EQ(a.size(), 30u);
+  for (size_t m = 0; m < 10; ++m)
+    for (size_t r = 1; r < 3; ++r) EXPECT_EQ(a[3 * m + r], a[3 * m]);
+  o.sigma_xy = 1.0;  // clipping must bite
+  o.sigma_yaw = 10.0;
+  Rng rng2(2);
+  int clipped = 0;
+  for (const auto& x : SampleExploration(o, rng2)) {
+    EXPECT_LE(std::abs(x[0]), 0.07);
+    EXPECT_LE(std::abs(x[1]), 0.07);
+    EXPECT_LE(std::abs(x[3]), M_PI / 4 + 1e-12);
+    clipped += std::abs(x[0]) == 0.07;
+  }
+  EXPECT_GT(clipped, 0);
+}
+
+TEST(Explorer, SpreadMatchesSigma) {
+  ExplorationOptions o;
+  o.repeat = 1;
+  o.macro_actions = 4000;
+  Rng rng(3);
+  double sz = 0;
+  for (const auto& x : SampleExploration(o, rng)) sz += x[2] * x[2];
+  EXPECT_NEAR(std::sqrt(sz / 4000), 0.08, 0.005);
+}
+
+TEST(Explorer, NegativeSigmaIsAnError) {
+  ExplorationOptions o;
+  o.sigma_z = -0.1;
+  Rng rng(0);
+  try {
+    SampleExploration(o, rng);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "explore.sigma_z must be >= 0, got -0.1");
+  }
+}
+
+}  // namespace
+}  // namespace vmpc::data_collection

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Usage: collect_test.sh path/to/vmpc.  `vmpc collect` as a user runs it.
+set -uo pipefail
+vmpc=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+check() { local name=$1; shift; if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi; }
+contains() { grep -qF -- "$2" <<<"$1" || { echo "  output was: $1"; false; }; }
+small=(--set explore.macro_actions=2 --set render.native_height=48 --set render.native_width=64 --log-level warn)
+
+out=$("$vmpc" collect --out "$tmp/d" --trajectories 3 --workers 2 "${small[@]}" 2>&1)
+check "collect exit 0" test $? -eq 0
+check "collect summary" contains "$out" "3 written, 0 kept"
+check "collect config" test -f "$tmp/d/config.toml"
+out=$("$vmpc" inspect "$tmp/d" 2>&1)
+check "inspect validates" contains "$out" "3 valid, 0 invalid"
+check "inspect steps" contains "$out" "6 actions per trajectory"
+out=$("$vmpc" collect --out "$tmp/d" --trajectories 4 "${small[@]}" 2>&1)
+check "resume" contains "$out" "1 written, 3 kept"
+out=$("$vmpc" collect --out "$tmp/d" --trajectories 4 --seed 9 "${small[@]}" 2>&1); rc=$?
+check "other config refused" test $rc -eq 1
+check "other config message" contains "$out" "was collected with another config"
+check "saved config kept" grep -q "seed = 0" "$tmp/d/config.toml"
+
+out=$("$vmpc" collect --out "$tmp/e" --set 'sim.cameras=["front","top"]' 2>&1)
+check "unknown camera" contains "$out" "unknown camera name 'top' in sim.cameras; define sim.camera.top.position and sim.camera.top.lookat, or use one of: front, side"
+out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.count=0 2>&1)
+check "zero objects" contains "$out" "scene.objects.count must be in [1, 8], got 0"
+out=$("$vmpc" collect --out "$tmp/e" --set explore.sigma_xy=-1 2>&1)
+check "negative sigma" contains "$out" "explore.sigma_xy must be >= 0, got -1"
+out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.colour=1 2>&1)
+check "unknown key" contains "$out" "unknown key 'sim.objects.colour'; valid keys in [sim.objects] are:"
+out=$("$vmpc" collect --out "$tmp/e" --robot sawyer 2>&1); rc=$?
+check "sawyer not built" contains "$out" "the Sawyer backend is not built yet"
+check "sawyer exit 1" test $rc -eq 1
+out=$("$vmpc" collect --out "$tmp/e" --shard 3/2 2>&1)
+check "bad shard" contains "$out" "--shard '3/2' must be i/n with 0 <= i < n"
+
+echo "$pass passed, $fail failed"
+test "$fail" -eq 0
