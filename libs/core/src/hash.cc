@@ -5,7 +5,7 @@
 namespace vmpc {
 
 std::uint64_t Fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = 14695981039346656037ULL;
   for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
   return h;
 }
