@@ -1,0 +1,61 @@
+#pragma once
+/// The trained video predictor behind the Predictor interface, and its run
+/// folder: `model.pt` (weights) and `predictor.toml` (options, cameras,
+/// image size, action bounds, normalisation statistics) — everything deploy
+/// needs, checked against the robot before use.
+///
+///   auto p = LearnedPredictor::Load("runs/pred", torch::kCPU);
+///   auto out = p->Predict(input);
+#include <torch/types.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/dataset/index.h"
+#include "vmpc/predictor/predictor.h"
+#include "vmpc/predictor/video_predictor.h"
+
+namespace vmpc::predictor {
+
+struct PredictorRunInfo {
+  std::vector<std::string> camera_names;
+  int image_height = 48;
+  int image_width = 64;
+  std::array<float, 4> action_low{}, action_high{};
+  dataset::NormStats stats;
+};
+
+/// options + info as TOML, and back.  @throws vmpc::Error naming the file.
+std::string PredictorRunToml(const VideoPredictorOptions& options, const PredictorRunInfo& info);
+void ParsePredictorRunToml(const std::string& path, VideoPredictorOptions* options, PredictorRunInfo* info);
+
+/// Normalises actions [..., 4] / states [..., 5] with the run's statistics.
+torch::Tensor NormalizeActions(const torch::Tensor& a, const dataset::NormStats& s);
+torch::Tensor NormalizeStates(const torch::Tensor& x, const dataset::NormStats& s);
+torch::Tensor DenormalizeStates(const torch::Tensor& x, const dataset::NormStats& s);
+
+class LearnedPredictor : public Predictor {
+ public:
+  LearnedPredictor(VideoPredictor net, PredictorRunInfo info, torch::Device device);
+  /// Loads `<dir>/model.pt` and `<dir>/predictor.toml`.
+  /// @throws vmpc::Error naming the missing or bad file.
+  static std::unique_ptr<LearnedPredictor> Load(const std::string& dir, torch::Device device);
+  /// Writes the run folder files atomically.
+  static void Save(const std::string& dir, VideoPredictor& net, const PredictorRunInfo& info);
+
+  PredictorOutput Predict(const PredictorInput& input) override;
+  std::vector<std::string> camera_names() const override { return info_.camera_names; }
+  int image_height() const override { return info_.image_height; }
+  int image_width() const override { return info_.image_width; }
+  const PredictorRunInfo& info() const { return info_; }
+  VideoPredictor& net() { return net_; }
+
+ private:
+  VideoPredictor net_;
+  PredictorRunInfo info_;
+  torch::Device device_;
+};
+
+}  // namespace vmpc::predictor

@@ -1,0 +1,100 @@
+#pragma once
+/// The action-conditioned stochastic video predictor (SPEC section 4; SAVP
+/// style).  A conv-LSTM encoder–decoder predicts, per step, transformations
+/// of past frames — per-pixel flows of the last two frames (or CDNA kernels)
+/// plus the first and the previous frame as backgrounds — and softmax masks
+/// that composite them.  Pixel distributions are moved with exactly the same
+/// transformations and masks and renormalised after every step.
+///
+///   VideoPredictor net(VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}));
+///   auto out = net->forward(input);       // RolloutInput below
+///
+/// Cameras share the weights; each camera is its own sequence in the batch,
+/// with a learned camera embedding fed in like the action.
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/conv.h>
+#include <torch/nn/modules/embedding.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
+
+#include <string>
+#include <vector>
+
+#include "vmpc/predictor/conv_lstm.h"
+
+namespace vmpc::predictor {
+
+struct VideoPredictorOptions {
+  VideoPredictorOptions(int64_t num_cameras, int64_t height, int64_t width)
+      : num_cameras_(num_cameras), height_(height), width_(width) {}
+  TORCH_ARG(int64_t, num_cameras);
+  TORCH_ARG(int64_t, height);
+  TORCH_ARG(int64_t, width);
+  /// One level per entry, each halving the resolution (48×64 -> 24×32, 12×16, 6×8).
+  TORCH_ARG(std::vector<int64_t>, encoder_widths) = std::vector<int64_t>{8, 16, 32};
+  /// 1 = a conv-LSTM at that encoder level, 0 = a plain convolution.
+  TORCH_ARG(std::vector<int64_t>, encoder_lstm) = std::vector<int64_t>{0, 1, 1};
+  /// One entry per decoder level (levels - 1), back up to half resolution.
+  TORCH_ARG(std::vector<int64_t>, decoder_widths) = std::vector<int64_t>{16, 8};
+  TORCH_ARG(int64_t, kernel_size) = 3;
+  TORCH_ARG(bool, layer_norm) = true;
+  /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
+  TORCH_ARG(std::string, transform) = "flow";
+  TORCH_ARG(int64_t, num_flows) = 4;          ///< per source frame
+  TORCH_ARG(int64_t, num_cdna_kernels) = 4;
+  TORCH_ARG(int64_t, cdna_kernel_size) = 5;
+  TORCH_ARG(int64_t, nz) = 8;                 ///< latent size; 0 = deterministic
+  TORCH_ARG(int64_t, camera_embedding) = 4;
+};
+
+struct RolloutInput {
+  torch::Tensor context;        ///< [N, 2, 3, H, W]
+  torch::Tensor camera;         ///< [N] int64 camera index
+  torch::Tensor state;          ///< [N, 5], normalised, at the last context frame
+  torch::Tensor actions;        ///< [N, T, 4], normalised
+  torch::Tensor distributions;  ///< [N, K, H, W] or undefined
+  // training
+  torch::Tensor targets;        ///< [N, T, 3, H, W] the true future (posterior z, teacher forcing)
+  torch::Tensor target_states;  ///< [N, T, 5]
+  double teacher_forcing = 0;   ///< probability of feeding the true frame back
+  /// Latent noise [N, T, nz] (test time, prior) and teacher-forcing draws
+  /// [N, T] come from this seed, on the CPU, so results do not depend on the device.
+  std::uint64_t seed = 0;
+};
+
+struct RolloutOutput {
+  torch::Tensor frames;         ///< [N, T, 3, H, W]
+  torch::Tensor distributions;  ///< [N, T, K, H, W] (undefined without input distributions)
+  torch::Tensor states;         ///< [N, T, 5]
+  torch::Tensor masks;          ///< [N, T, M, H, W]
+  torch::Tensor flow_tv;        ///< scalar: mean total variation of the flows
+  torch::Tensor kl;             ///< scalar: KL(q || N(0, I)) per sequence (0 without targets or nz)
+};
+
+class VideoPredictorImpl : public torch::nn::Module {
+ public:
+  explicit VideoPredictorImpl(const VideoPredictorOptions& options);
+  RolloutOutput forward(const RolloutInput& input);
+  void pretty_print(std::ostream& stream) const override;
+  /// Number of masks M (transformed candidates + 2 backgrounds).
+  int64_t num_masks() const;
+  /// Multiply-accumulates of one predicted frame of one camera, from the layer shapes.
+  double MacsPerFrame() const;
+
+  VideoPredictorOptions options;
+
+ private:
+  torch::Tensor Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise, torch::Tensor* kl);
+
+  torch::nn::ModuleList enc_convs{nullptr}, enc_lstms{nullptr}, dec_convs{nullptr};
+  torch::nn::Embedding camera_embedding{nullptr};
+  torch::nn::Conv2d flow_head{nullptr}, mask_head{nullptr};
+  torch::nn::Linear cdna_head{nullptr}, state_head{nullptr};
+  torch::nn::ModuleList q_convs{nullptr};
+  torch::nn::Linear q_head{nullptr};
+  int64_t cond_channels_ = 0;
+};
+TORCH_MODULE(VideoPredictor);
+
+}  // namespace vmpc::predictor

@@ -1,0 +1,283 @@
+#include "vmpc/predictor/video_predictor.h"
+
+#include <torch/torch.h>
+
+#include "vmpc/flow/warp.h"
+
+namespace vmpc::predictor {
+namespace F = torch::nn::functional;
+
+namespace {
+
+torch::Tensor Up2(const torch::Tensor& x, int64_t H, int64_t W) {
+  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kBilinear).align_corners(false));
+}
+
+// Per-sample kernels [N, K, k, k] applied to x [N, C, H, W] -> [N, K, C, H, W].
+torch::Tensor ApplyKernels(const torch::Tensor& x, const torch::Tensor& kernels) {
+  const int64_t N = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), K = kernels.size(1), k = kernels.size(2);
+  auto weight = kernels.unsqueeze(2).expand({N, K, C, k, k}).transpose(1, 2).reshape({N * C * K, 1, k, k});
+  auto out = F::conv2d(x.reshape({1, N * C, H, W}), weight, F::Conv2dFuncOptions().padding(k / 2).groups(N * C));
+  return out.view({N, C, K, H, W}).transpose(1, 2);
+}
+
+}  // namespace
+
+VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options(o) {
+  const auto& enc = o.encoder_widths();
+  const auto levels = static_cast<int64_t>(enc.size());
+  TORCH_CHECK(levels >= 2, "VideoPredictor: encoder_widths needs at least 2 levels, got ", levels);
+  TORCH_CHECK(static_cast<int64_t>(o.encoder_lstm().size()) == levels, "VideoPredictor: encoder_lstm must have ",
+              levels, " entries (one per encoder level)");
+  TORCH_CHECK(static_cast<int64_t>(o.decoder_widths().size()) == levels - 1, "VideoPredictor: decoder_widths must have ",
+              levels - 1, " entries (encoder levels - 1)");
+  TORCH_CHECK(o.height() % (1 << levels) == 0 && o.width() % (1 << levels) == 0, "VideoPredictor: image size ",
+              o.height(), "x", o.width(), " must be divisible by ", 1 << levels, " for ", levels, " levels");
+  TORCH_CHECK(o.transform() == "flow" || o.transform() == "cdna", "VideoPredictor: transform must be \"flow\" or \"cdna\", got \"",
+              o.transform(), "\"");
+  TORCH_CHECK(o.num_cameras() >= 1 && o.nz() >= 0 && o.num_flows() >= 1 && o.num_cdna_kernels() >= 1,
+              "VideoPredictor: num_cameras, num_flows and num_cdna_kernels must be >= 1 and nz >= 0");
+  const int64_t k = o.kernel_size();
+  auto conv = [k](int64_t in, int64_t out, int64_t stride) {
+    return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).stride(stride).padding(k / 2));
+  };
+  cond_channels_ = 4 + 5 + o.camera_embedding() + o.nz();
+  enc_convs = register_module("enc_convs", torch::nn::ModuleList());
+  enc_lstms = register_module("enc_lstms", torch::nn::ModuleList());
+  int64_t in = 3;
+  for (int64_t i = 0; i < levels; ++i) {
+    enc_convs->push_back(conv(in, enc[i], 2));
+    // the action, state, camera and latent are tiled into the bottleneck
+    const int64_t lstm_in = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
+    if (o.encoder_lstm()[i])
+      enc_lstms->push_back(ConvLstmCell(ConvLstmCellOptions(lstm_in, enc[i]).kernel_size(k).layer_norm(o.layer_norm())));
+    else
+      enc_lstms->push_back(conv(lstm_in, enc[i], 1));
+    in = enc[i];
+  }
+  dec_convs = register_module("dec_convs", torch::nn::ModuleList());
+  int64_t prev = enc.back();
+  for (int64_t j = 0; j < levels - 1; ++j) {
+    const int64_t skip = enc[levels - 2 - j];
+    dec_convs->push_back(conv(prev + skip, o.decoder_widths()[j], 1));
+    prev = o.decoder_widths()[j];
+  }
+  if (o.camera_embedding() > 0)
+    camera_embedding = register_module("camera_embedding", torch::nn::Embedding(o.num_cameras(), o.camera_embedding()));
+  if (o.transform() == "flow")
+    flow_head = register_module("flow_head", conv(prev, 2 * 2 * o.num_flows(), 1));
+  else
+    cdna_head = register_module("cdna_head", torch::nn::Linear(enc.back(), o.num_cdna_kernels() * o.cdna_kernel_size() * o.cdna_kernel_size()));
+  mask_head = register_module("mask_head", conv(prev, num_masks(), 1));
+  state_head = register_module("state_head", torch::nn::Linear(enc.back(), 5));
+  // start as "copy the previous frame": flows 0, state delta 0
+  if (flow_head) {
+    torch::NoGradGuard g;
+    flow_head->weight.mul_(0.01);
+    flow_head->bias.zero_();
+  }
+  {
+    torch::NoGradGuard g;
+    state_head->weight.mul_(0.01);
+    state_head->bias.zero_();
+  }
+  if (o.nz() > 0) {
+    // q(z | x_t, x_t+1): a small strided encoder of the frame pair
+    q_convs = register_module("q_convs", torch::nn::ModuleList());
+    int64_t qin = 6;
+    for (int64_t i = 0; i < std::min<int64_t>(levels, 3); ++i) {
+      q_convs->push_back(conv(qin, enc[i], 2));
+      qin = enc[i];
+    }
+    q_head = register_module("q_head", torch::nn::Linear(qin, 2 * o.nz()));
+  }
+}
+
+int64_t VideoPredictorImpl::num_masks() const {
+  return (options.transform() == "flow" ? 2 * options.num_flows() : options.num_cdna_kernels()) + 2;
+}
+
+torch::Tensor VideoPredictorImpl::Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise,
+                                        torch::Tensor* kl) {
+  auto h = torch::cat({x0, x1}, 1);
+  for (const auto& m : *q_convs) h = torch::relu(m->as<torch::nn::Conv2d>()->forward(h));
+  auto stats = q_head(h.mean({2, 3}));
+  auto mu = stats.narrow(1, 0, options.nz()), logvar = stats.narrow(1, options.nz(), options.nz()).clamp(-8, 8);
+  *kl = *kl + 0.5 * (mu.pow(2) + logvar.exp() - 1 - logvar).sum(1).mean();
+  return mu + (0.5 * logvar).exp() * noise;  // reparameterised, noise from the seed
+}
+
+RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
+  const auto& o = options;
+  TORCH_CHECK(in.context.dim() == 5 && in.context.size(1) == 2 && in.context.size(2) == 3 &&
+                  in.context.size(3) == o.height() && in.context.size(4) == o.width(),
+              "VideoPredictor: context must be [N, 2, 3, ", o.height(), ", ", o.width(), "], got ", in.context.sizes());
+  const int64_t N = in.context.size(0), T = in.actions.size(1), H = o.height(), W = o.width();
+  TORCH_CHECK(in.actions.dim() == 3 && in.actions.size(0) == N && in.actions.size(2) == 4, "VideoPredictor: actions must be [N, T, 4]");
+  TORCH_CHECK(in.state.dim() == 2 && in.state.size(0) == N && in.state.size(1) == 5, "VideoPredictor: state must be [N, 5]");
+  const bool train = in.targets.defined();
+  const bool has_dist = in.distributions.defined();
+  const auto levels = static_cast<int64_t>(o.encoder_widths().size());
+  const auto dev = in.context.device();
+
+  // randomness from the seed, drawn on the CPU: equal on every device
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(in.seed);
+  auto cpu = torch::TensorOptions().dtype(torch::kFloat32);
+  torch::Tensor noise = o.nz() > 0 ? at::randn({N, T, o.nz()}, gen, cpu).to(dev) : torch::Tensor();
+  torch::Tensor coin = at::rand({N, T}, gen, cpu).to(dev);
+
+  torch::Tensor cam = o.camera_embedding() > 0 ? camera_embedding(in.camera.to(dev)) : torch::zeros({N, 0}, in.context.options());
+  std::vector<std::optional<LstmState>> lstm_state(levels);
+  torch::Tensor kl = torch::zeros({}, in.context.options()), tv = torch::zeros({}, in.context.options());
+
+  const torch::Tensor first = in.context.select(1, 1);  // background: the last real frame
+  torch::Tensor x_prev = in.context.select(1, 0), x = x_prev;
+  torch::Tensor p_first = in.distributions, p_prev = in.distributions, p = in.distributions;
+  torch::Tensor s = in.state;
+  std::vector<torch::Tensor> frames, dists, states, masks;
+
+  for (int64_t step = 0; step <= T; ++step) {
+    // step 0 absorbs the first context frame with a zero action; step k >= 1
+    // consumes action k and predicts frame k
+    torch::Tensor a = step == 0 ? torch::zeros({N, 4}, in.actions.options()) : in.actions.select(1, step - 1);
+    torch::Tensor z = torch::zeros({N, o.nz()}, in.context.options());
+    if (o.nz() > 0 && step > 0) {
+      if (train) {
+        const torch::Tensor now = step == 1 ? in.context.select(1, 1) : in.targets.select(1, step - 2);
+        z = Latent(now, in.targets.select(1, step - 1), noise.select(1, step - 1), &kl);
+      } else {
+        z = noise.select(1, step - 1);
+      }
+    }
+    // encoder
+    std::vector<torch::Tensor> skips;
+    torch::Tensor h = x;
+    for (int64_t i = 0; i < levels; ++i) {
+      h = torch::relu(enc_convs[i]->as<torch::nn::Conv2d>()->forward(h));
+      if (i == levels - 1) {
+        auto cond = torch::cat({a, s, cam, z}, 1).unsqueeze(-1).unsqueeze(-1).expand({N, cond_channels_, h.size(2), h.size(3)});
+        h = torch::cat({h, cond}, 1);
+      }
+      if (o.encoder_lstm()[i]) {
+        auto st = enc_lstms[i]->as<ConvLstmCell>()->forward(h, lstm_state[i]);
+        lstm_state[i] = st;
+        h = std::get<0>(st);
+      } else {
+        h = torch::relu(enc_lstms[i]->as<torch::nn::Conv2d>()->forward(h));
+      }
+      skips.push_back(h);
+    }
+    // decoder back to half resolution
+    torch::Tensor d = skips.back();
+    for (int64_t j = 0; j < levels - 1; ++j) {
+      const auto& skip = skips[levels - 2 - j];
+      d = torch::relu(dec_convs[j]->as<torch::nn::Conv2d>()->forward(torch::cat({Up2(d, skip.size(2), skip.size(3)), skip}, 1)));
+    }
+    const torch::Tensor bottleneck = skips.back().mean({2, 3});
+    const torch::Tensor s_next = s + state_head(bottleneck);
+    if (step == 0) {
+      x_prev = x;
+      x = in.context.select(1, 1);
+      continue;
+    }
+
+    // transformations of the last two input frames (and their distributions)
+    const int64_t M = num_masks();
+    torch::Tensor mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
+    std::vector<torch::Tensor> cand_img, cand_p;
+    if (o.transform() == "flow") {
+      const int64_t nf = o.num_flows();
+      // flows predicted at half resolution, in half-resolution pixels: up and ×2
+      auto flows = Up2(flow_head(d), H, W).mul(2.0).view({N, 2 * nf, 2, H, W});
+      tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
+           (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
+      auto src = torch::stack({x, x_prev}, 1).unsqueeze(2).expand({N, 2, nf, 3, H, W}).reshape({N * 2 * nf, 3, H, W});
+      auto warped = flow::Warp(src, flows.reshape({N * 2 * nf, 2, H, W})).view({N, 2 * nf, 3, H, W});
+      cand_img.push_back(warped);
+      if (has_dist) {
+        const int64_t K = p.size(1);
+        auto psrc = torch::stack({p, p_prev}, 1).unsqueeze(2).expand({N, 2, nf, K, H, W}).reshape({N * 2 * nf, K, H, W});
+        cand_p.push_back(flow::Warp(psrc, flows.reshape({N * 2 * nf, 2, H, W})).view({N, 2 * nf, K, H, W}));
+      }
+    } else {
+      const int64_t nk = o.num_cdna_kernels(), ks = o.cdna_kernel_size();
+      auto kernels = torch::softmax(cdna_head(bottleneck).view({N, nk, ks * ks}), 2).view({N, nk, ks, ks});
+      cand_img.push_back(ApplyKernels(x, kernels));
+      if (has_dist) cand_p.push_back(ApplyKernels(p, kernels));
+    }
+    cand_img.push_back(first.unsqueeze(1));
+    cand_img.push_back(x.unsqueeze(1));
+    auto candidates = torch::cat(cand_img, 1);  // [N, M, 3, H, W]
+    auto y = (candidates * mask.unsqueeze(2)).sum(1);
+    frames.push_back(y);
+    masks.push_back(mask);
+    states.push_back(s_next);
+    TORCH_CHECK(candidates.size(1) == M, "internal: candidate count");
+    if (has_dist) {
+      cand_p.push_back(p_first.unsqueeze(1));
+      cand_p.push_back(p.unsqueeze(1));
+      auto pn = flow::Renormalize((torch::cat(cand_p, 1) * mask.unsqueeze(2)).sum(1));
+      dists.push_back(pn);
+      p_prev = p;
+      p = pn;
+    }
+
+    // what goes in next: the prediction, or (scheduled sampling) the truth
+    x_prev = x;
+    x = y;
+    s = s_next;
+    if (train && step < T && in.teacher_forcing > 0) {
+      auto use_true = (coin.select(1, step - 1) < in.teacher_forcing).to(y.dtype());
+      auto m4 = use_true.view({N, 1, 1, 1});
+      x = m4 * in.targets.select(1, step - 1) + (1 - m4) * y;
+      if (in.target_states.defined()) {
+        auto m2 = use_true.view({N, 1});
+        s = m2 * in.target_states.select(1, step - 1) + (1 - m2) * s_next;
+      }
+    }
+  }
+  RolloutOutput out;
+  out.frames = torch::stack(frames, 1);
+  out.states = torch::stack(states, 1);
+  out.masks = torch::stack(masks, 1);
+  if (has_dist) out.distributions = torch::stack(dists, 1);
+  out.flow_tv = tv / static_cast<double>(T);
+  out.kl = kl;
+  return out;
+}
+
+double VideoPredictorImpl::MacsPerFrame() const {
+  const auto& o = options;
+  const double k2 = static_cast<double>(o.kernel_size() * o.kernel_size());
+  const auto& enc = o.encoder_widths();
+  const auto levels = static_cast<int64_t>(enc.size());
+  double macs = 0, in = 3;
+  std::vector<double> px(levels);
+  for (int64_t i = 0; i < levels; ++i) {
+    px[i] = static_cast<double>(o.height() * o.width()) / std::pow(4.0, i + 1);
+    macs += px[i] * in * enc[i] * k2;
+    const double lin = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
+    macs += o.encoder_lstm()[i] ? px[i] * (lin + enc[i]) * 4 * enc[i] * k2 : px[i] * lin * enc[i] * k2;
+    in = enc[i];
+  }
+  double prev = enc.back();
+  for (int64_t j = 0; j < levels - 1; ++j) {
+    const double p = px[levels - 2 - j];
+    macs += p * (prev + enc[levels - 2 - j]) * o.decoder_widths()[j] * k2;
+    prev = o.decoder_widths()[j];
+  }
+  const double half = px[0];
+  macs += half * prev * num_masks() * k2;
+  if (o.transform() == "flow") macs += half * prev * 4 * o.num_flows() * k2;
+  // compositing and warping: ~4 MACs per bilinear sample, 3 channels per candidate
+  const double full = static_cast<double>(o.height() * o.width());
+  macs += full * 3 * num_masks() * (o.transform() == "flow" ? 4 : o.cdna_kernel_size() * o.cdna_kernel_size());
+  return macs;
+}
+
+void VideoPredictorImpl::pretty_print(std::ostream& s) const {
+  s << "vmpc::VideoPredictor(cameras=" << options.num_cameras() << ", " << options.height() << "x" << options.width()
+    << ", transform=" << options.transform() << ", masks=" << num_masks() << ", nz=" << options.nz() << ")";
+}
+
+}  // namespace vmpc::predictor

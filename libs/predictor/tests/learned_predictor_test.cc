@@ -1,0 +1,76 @@
+#include "vmpc/predictor/learned_predictor.h"
+
+#include <torch/torch.h>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::predictor {
+namespace {
+
+PredictorRunInfo Info() {
+  PredictorRunInfo info;
+  info.camera_names = {"front", "side"};
+  info.image_height = 16;
+  info.image_width = 24;
+  info.action_low = {-0.07f, -0.07f, -0.2f, -0.78f};
+  info.action_high = {0.07f, 0.07f, 0.2f, 0.78f};
+  info.stats.action_std = {0.03, 0.03, 0.08, 0.17};
+  info.stats.state_std = {0.1, 0.1, 0.05, 1.0, 1.0};
+  return info;
+}
+
+PredictorInput Input(int64_t B) {
+  torch::manual_seed(1);
+  PredictorInput in;
+  in.context = torch::rand({1, 2, 2, 3, 16, 24}).expand({B, 2, 2, 3, 16, 24});  // broadcast, not copied
+  in.state = torch::zeros({B, 5});
+  in.actions = torch::randn({B, 3, 4}) * 0.03;
+  in.distributions = torch::full({B, 2, 1, 16, 24}, 1.0 / (16 * 24));
+  in.seed = 5;
+  return in;
+}
+
+TEST(LearnedPredictor, SaveLoadGivesIdenticalOutputs) {
+  vmpc::testing::TempDir dir;
+  VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(2));
+  LearnedPredictor::Save(dir.path(), net, Info());
+  LearnedPredictor a(net, Info(), torch::kCPU);
+  auto b = LearnedPredictor::Load(dir.path(), torch::kCPU);
+  const auto oa = a.Predict(Input(4)), ob = b->Predict(Input(4));
+  EXPECT_TRUE(torch::equal(oa.frames, ob.frames));
+  EXPECT_TRUE(torch::equal(oa.distributions, ob.distributions));
+  EXPECT_EQ(oa.frames.sizes(), (std::vector<int64_t>{4, 3, 2, 3, 16, 24}));
+  EXPECT_EQ(oa.distributions.sizes(), (std::vector<int64_t>{4, 3, 2, 1, 16, 24}));
+  EXPECT_EQ(oa.states.sizes(), (std::vector<int64_t>{4, 3, 5}));
+  EXPECT_EQ(b->info().stats.action_std[2], 0.08);
+  EXPECT_EQ(b->camera_names(), Info().camera_names);
+}
+
+TEST(LearnedPredictor, BadInputNamesTheTensor) {
+  VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}));
+  LearnedPredictor p(net, Info(), torch::kCPU);
+  auto in = Input(2);
+  in.context = torch::rand({2, 2, 1, 3, 16, 24});
+  try {
+    p.Predict(in);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "predictor context must be [B, 2, 2, 3, 16, 24], got [2, 2, 1, 3, 16, 24]");
+  }
+}
+
+TEST(LearnedPredictor, LoadFromAMissingFolder) {
+  try {
+    LearnedPredictor::Load("/nonexistent/run", torch::kCPU);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/run is not a predictor run folder (needs model.pt and predictor.toml; "
+                                     "train one with `vmpc train-predictor`)");
+  }
+}
+
+}  // namespace
+}  // namespace vmpc::predictor

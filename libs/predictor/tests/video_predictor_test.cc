@@ -1,0 +1,110 @@
+#include "vmpc/predictor/video_predictor.h"
+
+#include <torch/torch.h>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/flow/warp.h"
+
+namespace vmpc::predictor {
+namespace {
+
+VideoPredictorOptions Small(int64_t H = 16, int64_t W = 24) {
+  return VideoPredictorOptions(2, H, W).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).num_flows(2).nz(2);
+}
+
+RolloutInput Input(int64_t N, int64_t T, int64_t H, int64_t W, int64_t K = 2) {
+  torch::manual_seed(0);
+  RolloutInput in;
+  in.context = torch::rand({N, 2, 3, H, W});
+  in.camera = torch::arange(N, torch::kLong) % 2;
+  in.state = torch::randn({N, 5});
+  in.actions = torch::randn({N, T, 4});
+  in.distributions = flow::Renormalize(torch::rand({N, K, H, W}));
+  return in;
+}
+
+TEST(VideoPredictor, ShapesForSmallAndPaperConfigs) {
+  VideoPredictor small(Small());
+  auto out = small->forward(Input(3, 4, 16, 24));
+  EXPECT_EQ(out.frames.sizes(), (std::vector<int64_t>{3, 4, 3, 16, 24}));
+  EXPECT_EQ(out.distributions.sizes(), (std::vector<int64_t>{3, 4, 2, 16, 24}));
+  EXPECT_EQ(out.states.sizes(), (std::vector<int64_t>{3, 4, 5}));
+  EXPECT_EQ(out.masks.size(2), 2 * 2 + 2);
+  // the authors' widths (SPEC section 4) at 48×64
+  VideoPredictor paper(VideoPredictorOptions(2, 48, 64).encoder_widths({32, 64, 128}).encoder_lstm({1, 1, 1}).decoder_widths({64, 32}).kernel_size(5));
+  auto big = paper->forward(Input(1, 2, 48, 64));
+  EXPECT_EQ(big.frames.sizes(), (std::vector<int64_t>{1, 2, 3, 48, 64}));
+  EXPECT_EQ(big.masks.size(2), 10);  // 2 frames × 4 flows + 2 backgrounds
+}
+
+TEST(VideoPredictor, MasksAndDistributionsSumToOne) {
+  for (const std::string transform : {"flow", "cdna"}) {
+    torch::manual_seed(3);
+    VideoPredictor net(Small().transform(transform));
+    // random weights, far from the initialisation
+    {
+      torch::NoGradGuard g;
+      for (auto& p : net->parameters()) p.normal_(0, 0.3);
+    }
+    auto out = net->forward(Input(4, 5, 16, 24, 3));
+    EXPECT_TRUE(torch::allclose(out.masks.sum(2), torch::ones({4, 5, 16, 24}), 1e-5, 1e-5)) << transform;
+    EXPECT_LT((out.distributions.sum({-2, -1}) - 1).abs().max().item<float>(), 1e-4) << transform;
+    EXPECT_GE(out.distributions.min().item<float>(), 0.0f);
+  }
+}
+
+// Sets the heads so that every pixel takes candidate `mask` and every flow is (a, b).
+void ForceHeads(VideoPredictor& net, int64_t mask, double a, double b) {
+  torch::NoGradGuard g;
+  auto flow = net->named_parameters()["flow_head.weight"];
+  flow.zero_();
+  auto fb = net->named_parameters()["flow_head.bias"];
+  // channels are (candidate, x|y); flows come at half resolution, in half-resolution pixels
+  for (int64_t c = 0; c < fb.size(0); ++c) fb[c] = (c % 2 == 0 ? a : b) / 2.0;
+  net->named_parameters()["mask_head.weight"].zero_();
+  auto mb = net->named_parameters()["mask_head.bias"];
+  mb.fill_(-50);
+  mb[mask] = 50;
+}
+
+TEST(VideoPredictor, ZeroFlowWithPreviousImageMaskCopiesThePreviousFrame) {
+  VideoPredictor net(Small().nz(0));
+  ForceHeads(net, net->num_masks() - 1, 0, 0);  // the last candidate is the previous frame
+  auto in = Input(2, 3, 16, 24);
+  auto out = net->forward(in);
+  for (int t = 0; t < 3; ++t)
+    EXPECT_TRUE(torch::allclose(out.frames.select(1, t), in.context.select(1, 1), 1e-5, 1e-5)) << "step " << t;
+}
+
+TEST(VideoPredictor, ConstantFlowMovesContentAndDeltaByMinusFlow) {
+  const int64_t H = 16, W = 24;
+  VideoPredictor net(Small(H, W).nz(0));
+  ForceHeads(net, 0, 2.0, -1.0);  // candidate 0: the last frame warped by F = (2, -1)
+  auto in = Input(1, 1, H, W, 1);
+  in.distributions = flow::SplatPoints(torch::tensor({{{10.0f, 6.0f}}}), H, W);
+  auto out = net->forward(in);
+  auto expected = flow::Warp(in.context.select(1, 1), torch::tensor({2.0f, -1.0f}).view({1, 2, 1, 1}).expand({1, 2, H, W}));
+  EXPECT_TRUE(torch::allclose(out.frames.select(1, 0), expected, 1e-4, 1e-4));
+  // content at (x, y) shows up at (x - 2, y + 1): the delta at (10, 6) is now at (8, 7)
+  EXPECT_NEAR(out.distributions[0][0][0][7][8].item<float>(), 1.0f, 1e-4);
+}
+
+TEST(VideoPredictor, CountsMacs) {
+  VideoPredictor net(Small());
+  EXPECT_GT(net->MacsPerFrame(), 1e3);
+}
+
+TEST(VideoPredictor, BadOptionsAreClearErrors) {
+  EXPECT_THROW(VideoPredictor(Small().decoder_widths({8})), c10::Error);
+  EXPECT_THROW(VideoPredictor(VideoPredictorOptions(1, 20, 24)), c10::Error);  // 20 not divisible by 8
+  try {
+    VideoPredictor net(Small().transform("affine"));
+    FAIL();
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("transform must be \"flow\" or \"cdna\""), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace vmpc::predictor
