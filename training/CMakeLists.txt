@@ -1,1 +1,7 @@
-# populated by later work
+vmpc_library(training
+  SOURCES src/train_loop.cc src/image_metrics.cc src/predictor_trainer.cc
+  PUBLIC_DEPS vmpc::predictor vmpc::dataset vmpc::viz)
+
+vmpc_test(training
+  SOURCES tests/train_loop_test.cc tests/image_metrics_test.cc tests/predictor_trainer_test.cc
+  DEPS vmpc::training)

@@ -17,8 +17,7 @@ int main(int argc, char** argv) {
 
   std::map<std::string, Runner> runners;
   runners["collect"] = AddCollect(app);
-  runners["train-predictor"] = AddPending(app, "train-predictor", "train the action-conditioned video predictor",
-                                          "the video-predictor issue");
+  runners["train-predictor"] = AddTrainPredictor(app);
   runners["train-registration"] = AddPending(app, "train-registration", "train the self-supervised registration network",
                                              "the registration-network issue");
   runners["make-task"] = AddPending(app, "make-task", "write a task file (goal images and designated points)",

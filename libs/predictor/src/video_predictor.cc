@@ -9,6 +9,10 @@ namespace F = torch::nn::functional;
 
 namespace {
 
+// leaky, so that no decoder channel dies for good: the flow and mask heads
+// read them, and a dead decoder leaves only spatially constant transforms
+torch::Tensor Act(const torch::Tensor& x) { return torch::leaky_relu(x, 0.2); }
+
 torch::Tensor Up2(const torch::Tensor& x, int64_t H, int64_t W) {
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kBilinear).align_corners(false));
 }
@@ -80,6 +84,9 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
     torch::NoGradGuard g;
     state_head->weight.mul_(0.01);
     state_head->bias.zero_();
+    // and the masks favour the previous frame: training starts at copy-last
+    mask_head->bias.zero_();
+    mask_head->bias[num_masks() - 1] = 2.0;
   }
   if (o.nz() > 0) {
     // q(z | x_t, x_t+1): a small strided encoder of the frame pair
@@ -100,7 +107,7 @@ int64_t VideoPredictorImpl::num_masks() const {
 torch::Tensor VideoPredictorImpl::Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise,
                                         torch::Tensor* kl) {
   auto h = torch::cat({x0, x1}, 1);
-  for (const auto& m : *q_convs) h = torch::relu(m->as<torch::nn::Conv2d>()->forward(h));
+  for (const auto& m : *q_convs) h = Act(m->as<torch::nn::Conv2d>()->forward(h));
   auto stats = q_head(h.mean({2, 3}));
   auto mu = stats.narrow(1, 0, options.nz()), logvar = stats.narrow(1, options.nz(), options.nz()).clamp(-8, 8);
   *kl = *kl + 0.5 * (mu.pow(2) + logvar.exp() - 1 - logvar).sum(1).mean();
@@ -153,7 +160,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     std::vector<torch::Tensor> skips;
     torch::Tensor h = x;
     for (int64_t i = 0; i < levels; ++i) {
-      h = torch::relu(enc_convs[i]->as<torch::nn::Conv2d>()->forward(h));
+      h = Act(enc_convs[i]->as<torch::nn::Conv2d>()->forward(h));
       if (i == levels - 1) {
         auto cond = torch::cat({a, s, cam, z}, 1).unsqueeze(-1).unsqueeze(-1).expand({N, cond_channels_, h.size(2), h.size(3)});
         h = torch::cat({h, cond}, 1);
@@ -163,7 +170,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
         lstm_state[i] = st;
         h = std::get<0>(st);
       } else {
-        h = torch::relu(enc_lstms[i]->as<torch::nn::Conv2d>()->forward(h));
+        h = Act(enc_lstms[i]->as<torch::nn::Conv2d>()->forward(h));
       }
       skips.push_back(h);
     }
@@ -171,7 +178,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     torch::Tensor d = skips.back();
     for (int64_t j = 0; j < levels - 1; ++j) {
       const auto& skip = skips[levels - 2 - j];
-      d = torch::relu(dec_convs[j]->as<torch::nn::Conv2d>()->forward(torch::cat({Up2(d, skip.size(2), skip.size(3)), skip}, 1)));
+      d = Act(dec_convs[j]->as<torch::nn::Conv2d>()->forward(torch::cat({Up2(d, skip.size(2), skip.size(3)), skip}, 1)));
     }
     const torch::Tensor bottleneck = skips.back().mean({2, 3});
     const torch::Tensor s_next = s + state_head(bottleneck);

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
@@ -89,6 +91,29 @@ void DrawLabel(Image& image, const std::string& text, std::array<std::uint8_t, 3
   const double scale = std::max(0.25, image.height / 160.0);
   cv::putText(m, text, {2, std::max(8, static_cast<int>(12 * scale * 2))}, cv::FONT_HERSHEY_SIMPLEX, scale,
               cv::Scalar(rgb[0], rgb[1], rgb[2]), 1, cv::LINE_AA);
+}
+
+void WriteVideo(const std::string& path, const std::vector<Image>& frames, double fps, int scale) {
+  VMPC_CHECK(!frames.empty(), path, ": no frames to write");
+  VMPC_CHECK(scale >= 1, "WriteVideo: scale must be >= 1");
+  const int H = frames[0].height, W = frames[0].width;
+  AtomicFile out(path);
+  // OpenCV picks the container from the extension: keep it on the temporary
+  const std::string temp = out.temp_path() + ".mp4";
+  {
+    cv::VideoWriter writer(temp, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(W * scale, H * scale));
+    VMPC_CHECK(writer.isOpened(), path, ": cannot open a video writer (OpenCV built without FFmpeg?)");
+    for (const Image& f : frames) {
+      VMPC_CHECK(f.height == H && f.width == W, path, ": all frames must be ", H, "×", W);
+      Image copy = f;
+      cv::Mat bgr, big;
+      cv::cvtColor(AsMat(copy), bgr, cv::COLOR_RGB2BGR);
+      cv::resize(bgr, big, cv::Size(W * scale, H * scale), 0, 0, cv::INTER_NEAREST);
+      writer.write(big);
+    }
+  }
+  std::rename(temp.c_str(), out.temp_path().c_str());
+  out.Commit();
 }
 
 Image ResizeArea(const Image& image, int height, int width) {

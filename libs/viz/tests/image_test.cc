@@ -34,6 +34,17 @@ TEST(Image, PngRoundTrip) {
   EXPECT_EQ(back.rgb, img.rgb);
 }
 
+TEST(Image, VideoIsWritten) {
+  testing::TempDir dir;
+  std::vector<Image> frames(4, Image(8, 8, {0, 128, 255}));
+  WriteVideo(dir.path() + "/v.mp4", frames, 5.0, 4);
+  std::FILE* f = std::fopen((dir.path() + "/v.mp4").c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  std::fseek(f, 0, SEEK_END);
+  EXPECT_GT(std::ftell(f), 100);
+  std::fclose(f);
+}
+
 TEST(Image, ReadMissingNamesPath) {
   try {
     ReadImage("/nonexistent/goal.png");

@@ -46,6 +46,8 @@ Image ReadImage(const std::string& path);
 void DrawMarker(Image& image, double x, double y, std::array<std::uint8_t, 3> rgb, int size = 3);
 /// Writes a short label in the top-left corner.
 void DrawLabel(Image& image, const std::string& text, std::array<std::uint8_t, 3> rgb = {255, 255, 255});
+/// Writes frames (all of one size) as an MP4 video (OpenCV, mp4v), atomically.
+void WriteVideo(const std::string& path, const std::vector<Image>& frames, double fps = 5.0, int scale = 2);
 /// Area resize (what the dataset uses to go from native to 48×64).
 Image ResizeArea(const Image& image, int height, int width);
 

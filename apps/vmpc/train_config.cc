@@ -1,0 +1,62 @@
+#include "train_config.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include "vmpc/core/error.h"
+
+namespace vmpc::app {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnStop(int) {
+  if (g_stop.exchange(true)) _exit(130);
+}
+}  // namespace
+
+void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_config) {
+  AddCommonFlags(cmd, flags.common, default_config);
+  cmd->add_option("--data", flags.data, "dataset directory, DIR or DIR:WEIGHT (repeatable: mixed by weight)")->required();
+  cmd->add_option("--out", flags.out, "run folder (checkpoints, metrics.csv, images, the model)")->required();
+  cmd->add_option("--steps", flags.steps, "training steps (train.steps)");
+  cmd->add_option("--device", flags.device, "cpu or cuda (train.device)");
+  cmd->add_flag("--resume", flags.resume, "continue the run in --out from its checkpoint");
+}
+
+std::vector<training::DataSource> ParseDataFlags(const std::vector<std::string>& data) {
+  std::vector<training::DataSource> out;
+  for (const std::string& d : data) {
+    training::DataSource s;
+    const auto colon = d.rfind(':');
+    s.dir = d;
+    if (colon != std::string::npos) {
+      char* end = nullptr;
+      const double w = std::strtod(d.c_str() + colon + 1, &end);
+      if (end && *end == '\0' && colon + 1 < d.size()) {
+        VMPC_CHECK(w > 0, "--data ", d, ": the weight must be > 0");
+        s.dir = d.substr(0, colon);
+        s.weight = w;
+      }
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& flags) {
+  training::TrainLoopOptions o;
+  o.out_dir = flags.out;
+  o.resume = flags.resume;
+  o.steps = cfg.Get<std::int64_t>("train.steps", o.steps);
+  o.log_every = cfg.Get<std::int64_t>("train.log_every", o.log_every);
+  o.eval_every = cfg.Get<std::int64_t>("train.eval_every", o.eval_every);
+  o.checkpoint_every = cfg.Get<std::int64_t>("train.checkpoint_every", o.checkpoint_every);
+  return o;
+}
+
+const std::atomic<bool>* InstallStopFlag() {
+  signal(SIGINT, OnStop);
+  signal(SIGTERM, OnStop);
+  return &g_stop;
+}
+
+}  // namespace vmpc::app

@@ -1,0 +1,31 @@
+#pragma once
+// Flags and config keys shared by the trainers.
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "vmpc/training/predictor_trainer.h"
+#include "vmpc/training/train_loop.h"
+
+namespace vmpc::app {
+
+struct TrainFlags {
+  CommonFlags common;
+  std::vector<std::string> data;  ///< DIR or DIR:WEIGHT
+  std::string out;
+  std::optional<std::int64_t> steps;
+  std::optional<std::string> device;
+  bool resume = false;
+};
+
+void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_config);
+/// "DIR" or "DIR:WEIGHT" -> sources.  @throws vmpc::Error naming the flag.
+std::vector<training::DataSource> ParseDataFlags(const std::vector<std::string>& data);
+/// [train] loop keys (steps, log/eval/checkpoint intervals).
+training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& flags);
+/// The SIGINT/SIGTERM flag the loop polls (installed by this call).
+const std::atomic<bool>* InstallStopFlag();
+
+}  // namespace vmpc::app

@@ -1,0 +1,77 @@
+#pragma once
+/// Training the video predictor (SPEC section 4): windows of context 2 +
+/// horizon 15 frames, L1 + flow total variation + KL + state MSE, Adam,
+/// scheduled sampling with inverse-sigmoid decay; validation PSNR/SSIM per
+/// predicted step against copy-last-frame, image strips and a video.
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vmpc/dataset/loader.h"
+#include "vmpc/predictor/learned_predictor.h"
+#include <torch/optim/adam.h>
+
+#include "vmpc/training/train_loop.h"
+
+namespace vmpc::training {
+
+struct PredictorTrainOptions {
+  int context = 2;
+  int horizon = 15;
+  int batch_size = 16;
+  double learning_rate = 1e-3;
+  double kl_weight = 1e-3;
+  double tv_weight = 1e-3;
+  double state_weight = 1e-3;
+  double schedule_k = 900;  ///< scheduled sampling decay; <= 0: always feed predictions
+  std::uint64_t seed = 0;
+  int loader_threads = 2;
+  double validation_fraction = 0.1;
+  int val_batches = 4;
+  int strip_samples = 3;
+};
+
+/// A dataset directory and its weight in the mix.
+struct DataSource {
+  std::string dir;
+  double weight = 1.0;
+};
+
+class PredictorTask : public TrainTask {
+ public:
+  /// Indexes and splits the data, computes the normalisation statistics.
+  /// @throws vmpc::Error if a directory has no usable trajectories, cameras
+  /// or image sizes differ, or the model's cameras do not match the data.
+  PredictorTask(predictor::VideoPredictorOptions model, PredictorTrainOptions options, std::vector<DataSource> data,
+                torch::Device device);
+  ~PredictorTask() override;
+
+  std::string name() const override { return "train-predictor"; }
+  torch::nn::Module& model() override { return *net_; }
+  torch::optim::Optimizer& optimizer() override { return *optimizer_; }
+  Metrics TrainStep(std::int64_t step) override;
+  Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
+  void Export(const std::string& out_dir) override;
+
+  const predictor::PredictorRunInfo& info() const { return info_; }
+  predictor::VideoPredictor& net() { return net_; }
+  /// Validation L1 of the model and of copy-last on the validation batches.
+  std::pair<double, double> ValidationL1();
+
+ private:
+  struct Prepared;
+  Prepared Prepare(const dataset::Batch& batch) const;
+
+  predictor::VideoPredictorOptions model_options_;
+  PredictorTrainOptions options_;
+  torch::Device device_;
+  std::vector<std::unique_ptr<dataset::DatasetIndex>> indexes_;
+  std::vector<dataset::LoaderSource> train_sources_, val_sources_;
+  std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_;
+  predictor::PredictorRunInfo info_;
+  predictor::VideoPredictor net_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+};
+
+}  // namespace vmpc::training

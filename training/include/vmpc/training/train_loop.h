@@ -1,0 +1,67 @@
+#pragma once
+/// The training loop shared by the predictor and registration trainers:
+/// progress, metrics.csv, atomic checkpoints (model, optimiser, step) every N
+/// steps and at exit, exact resume, Ctrl-C = save and exit, a NaN/Inf loss
+/// stops the run and keeps the last good checkpoint.
+///
+/// Determinism: a task draws everything random for step s from (seed, s) —
+/// the data loader's batch s, latent noise, scheduled-sampling coins — so a
+/// resumed run continues exactly where it stopped.
+#include <torch/nn/module.h>
+#include <torch/optim/optimizer.h>
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vmpc::training {
+
+using Metrics = std::vector<std::pair<std::string, double>>;
+
+class TrainTask {
+ public:
+  virtual ~TrainTask() = default;
+  virtual std::string name() const = 0;
+  virtual torch::nn::Module& model() = 0;
+  virtual torch::optim::Optimizer& optimizer() = 0;
+  /// One optimisation step at `step` (0-based); the first entry is the total loss.
+  virtual Metrics TrainStep(std::int64_t step) = 0;
+  /// Validation metrics; may write images into `out_dir`.
+  virtual Metrics Evaluate(std::int64_t step, const std::string& out_dir) = 0;
+  /// Writes the files deploy loads (weights and their description).
+  virtual void Export(const std::string& out_dir) = 0;
+};
+
+struct TrainLoopOptions {
+  std::string out_dir;
+  std::int64_t steps = 1000;
+  std::int64_t log_every = 25;
+  std::int64_t eval_every = 500;
+  std::int64_t checkpoint_every = 500;
+  bool resume = false;
+  bool show_progress = true;
+};
+
+struct TrainResult {
+  std::int64_t first_step = 0;  ///< where this run started (after a resume)
+  std::int64_t last_step = 0;   ///< steps completed in all
+  bool interrupted = false;
+  bool diverged = false;        ///< stopped on a NaN/Inf loss
+  double steps_per_second = 0;
+};
+
+/// @throws vmpc::Error on bad options, a checkpoint that does not load, or
+/// an output folder that holds a run but --resume was not given.
+TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& options, const std::atomic<bool>* stop = nullptr);
+
+/// Parses "cpu", "cuda", "cuda:1".  @throws vmpc::Error if CUDA is asked for
+/// but this LibTorch has none.
+torch::Device ParseDevice(const std::string& name);
+
+/// SPEC section 4: probability of feeding the truth at `step`,
+/// k / (k + exp(step / k)) (inverse sigmoid decay); k <= 0 disables it.
+double TeacherForcingProbability(std::int64_t step, double k);
+
+}  // namespace vmpc::training

@@ -1,0 +1,27 @@
+#include "vmpc/training/image_metrics.h"
+
+#include <torch/torch.h>
+
+namespace vmpc::training {
+
+at::Tensor Psnr(const at::Tensor& a, const at::Tensor& b) {
+  auto mse = (a - b).pow(2).mean({1, 2, 3}).clamp_min(1e-10);
+  return -10.0 * torch::log10(mse);
+}
+
+at::Tensor Ssim(const at::Tensor& a, const at::Tensor& b) {
+  const int64_t N = a.size(0), C = a.size(1), H = a.size(2), W = a.size(3);
+  auto g = torch::arange(11, a.options()) - 5.0;
+  g = torch::exp(-g.pow(2) / (2 * 1.5 * 1.5));
+  g = g / g.sum();
+  auto window = (g.unsqueeze(1) * g.unsqueeze(0)).view({1, 1, 11, 11});
+  auto x = a.reshape({N * C, 1, H, W}), y = b.reshape({N * C, 1, H, W});
+  auto blur = [&](const at::Tensor& t) { return torch::conv2d(t, window); };
+  auto mx = blur(x), my = blur(y);
+  auto sxx = blur(x * x) - mx * mx, syy = blur(y * y) - my * my, sxy = blur(x * y) - mx * my;
+  const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
+  auto map = ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sxx + syy + c2));
+  return map.view({N, C, -1}).mean({1, 2});
+}
+
+}  // namespace vmpc::training

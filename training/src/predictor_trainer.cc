@@ -1,0 +1,250 @@
+#include "vmpc/training/predictor_trainer.h"
+
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/log.h"
+#include "vmpc/core/random.h"
+#include "vmpc/training/image_metrics.h"
+#include "vmpc/viz/image.h"
+
+namespace vmpc::training {
+namespace fs = std::filesystem;
+using predictor::RolloutInput;
+
+struct PredictorTask::Prepared {
+  RolloutInput input;
+  torch::Tensor targets;  // [N, T, 3, H, W]
+};
+
+PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTrainOptions o, std::vector<DataSource> data,
+                             torch::Device device)
+    : model_options_(std::move(model)), options_(o), device_(device) {
+  VMPC_CHECK(o.context == 2, "train.context must be 2 (the predictor conditions on two frames), got ", o.context);
+  VMPC_CHECK(o.horizon >= 1, "train.horizon must be >= 1, got ", o.horizon);
+  VMPC_CHECK(o.batch_size >= 1, "train.batch_size must be >= 1, got ", o.batch_size);
+  VMPC_CHECK(o.learning_rate > 0, "train.learning_rate must be > 0, got ", o.learning_rate);
+  VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
+  std::vector<std::size_t> all_train;
+  for (const DataSource& d : data) {
+    auto index = std::make_unique<dataset::DatasetIndex>(dataset::IndexDataset(d.dir));
+    VMPC_CHECK(!index->trajectories.empty(), d.dir, ": no valid trajectories (see `vmpc inspect ", d.dir, "`)");
+    VMPC_CHECK(index->trajectories.size() >= 2, d.dir, ": needs at least 2 trajectories (train and validation)");
+    const auto split = dataset::SplitByName(*index, o.validation_fraction);
+    train_sources_.push_back({index.get(), split.train, d.weight});
+    val_sources_.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
+    indexes_.push_back(std::move(index));
+  }
+  // statistics of the training split of the first dataset's layout, over all datasets
+  const auto& first = indexes_.front()->trajectories.front();
+  info_.camera_names = first.meta.camera_names;
+  info_.image_height = first.dims.H;
+  info_.image_width = first.dims.W;
+  info_.action_low = first.meta.action_low;
+  info_.action_high = first.meta.action_high;
+  {
+    // pool the statistics over datasets, weighted by their trajectory counts
+    dataset::NormStats pooled{};
+    double total = 0;
+    for (const auto& src : train_sources_) {
+      const auto s = dataset::ComputeNormStats(*src.index, src.trajectories);
+      const double n = static_cast<double>(src.trajectories.size());
+      for (int k = 0; k < 4; ++k) {
+        pooled.action_mean[k] += n * s.action_mean[k];
+        pooled.action_std[k] += n * s.action_std[k];
+      }
+      for (int k = 0; k < 5; ++k) {
+        pooled.state_mean[k] += n * s.state_mean[k];
+        pooled.state_std[k] += n * s.state_std[k];
+      }
+      total += n;
+    }
+    for (int k = 0; k < 4; ++k) {
+      pooled.action_mean[k] /= total;
+      pooled.action_std[k] /= total;
+    }
+    for (int k = 0; k < 5; ++k) {
+      pooled.state_mean[k] /= total;
+      pooled.state_std[k] /= total;
+    }
+    info_.stats = pooled;
+  }
+  VMPC_CHECK(model_options_.num_cameras() == static_cast<int64_t>(info_.camera_names.size()) &&
+                 model_options_.height() == info_.image_height && model_options_.width() == info_.image_width,
+             "internal: model options do not match the data");
+  net_ = predictor::VideoPredictor(model_options_);
+  net_->to(device_);
+  optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(o.learning_rate));
+
+  dataset::LoaderOptions lo;
+  lo.window_length = o.context + o.horizon;
+  lo.batch_size = o.batch_size;
+  lo.seed = DeriveSeed(o.seed, {7});
+  lo.num_threads = 0;
+  val_loader_ = std::make_unique<dataset::SequenceLoader>(val_sources_, lo);
+  Logger("train-predictor")->info("data: {} dataset(s), {} cameras, {}x{}; model: {} ({:.2f} MMAC per frame)", data.size(),
+                                  info_.camera_names.size(), info_.image_height, info_.image_width,
+                                  model_options_.transform(), net_->MacsPerFrame() / 1e6);
+}
+
+PredictorTask::~PredictorTask() = default;
+
+PredictorTask::Prepared PredictorTask::Prepare(const dataset::Batch& batch) const {
+  const int64_t B = batch.images.size(0), L = batch.images.size(1), V = batch.images.size(2);
+  const int64_t H = batch.images.size(4), W = batch.images.size(5), T = options_.horizon;
+  Prepared p;
+  auto seqs = batch.images.to(device_).permute({0, 2, 1, 3, 4, 5}).reshape({B * V, L, 3, H, W});
+  p.input.context = seqs.narrow(1, 0, 2);
+  p.targets = seqs.narrow(1, 2, T);
+  p.input.camera = torch::arange(V, torch::kLong).repeat({B});
+  auto states = predictor::NormalizeStates(batch.states.to(device_), info_.stats);
+  auto actions = predictor::NormalizeActions(batch.actions.to(device_), info_.stats);
+  auto per_camera = [&](const torch::Tensor& t) {
+    auto sizes = t.sizes().vec();
+    std::vector<int64_t> expanded = {B, V};
+    expanded.insert(expanded.end(), sizes.begin() + 1, sizes.end());
+    std::vector<int64_t> flat = {B * V};
+    flat.insert(flat.end(), sizes.begin() + 1, sizes.end());
+    return t.unsqueeze(1).expand(expanded).reshape(flat);
+  };
+  p.input.state = per_camera(states.select(1, 1));
+  p.input.actions = per_camera(actions.narrow(1, 1, T));       // a_1 .. a_T
+  p.input.target_states = per_camera(states.narrow(1, 2, T));  // s_2 .. s_{T+1}
+  return p;
+}
+
+Metrics PredictorTask::TrainStep(std::int64_t step) {
+  if (!train_loader_) {
+    dataset::LoaderOptions lo;
+    lo.window_length = options_.context + options_.horizon;
+    lo.batch_size = options_.batch_size;
+    lo.seed = options_.seed;
+    lo.num_threads = options_.loader_threads;
+    train_loader_ = std::make_unique<dataset::SequenceLoader>(train_sources_, lo);
+    train_loader_->SeekTo(step);  // batch k is trained at step k, also after a resume
+  }
+  Prepared p = Prepare(train_loader_->Next());
+  p.input.targets = p.targets;
+  p.input.teacher_forcing = TeacherForcingProbability(step, options_.schedule_k);
+  p.input.seed = DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1});
+  auto out = net_->forward(p.input);
+  auto l1 = (out.frames - p.targets).abs().mean();
+  auto state = (out.states - p.input.target_states).pow(2).mean();
+  auto loss = l1 + options_.tv_weight * out.flow_tv + options_.kl_weight * out.kl + options_.state_weight * state;
+  optimizer_->zero_grad();
+  loss.backward();
+  optimizer_->step();
+  return {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
+          {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
+          {"teacher_forcing", p.input.teacher_forcing}};
+}
+
+std::pair<double, double> PredictorTask::ValidationL1() {
+  torch::NoGradGuard g;
+  net_->eval();
+  double model = 0, copy = 0;
+  for (int k = 0; k < options_.val_batches; ++k) {
+    Prepared p = Prepare(val_loader_->Get(k));
+    p.input.seed = 0;
+    auto out = net_->forward(p.input);
+    model += (out.frames.clamp(0, 1) - p.targets).abs().mean().item<double>();
+    copy += (p.input.context.select(1, 1).unsqueeze(1) - p.targets).abs().mean().item<double>();
+  }
+  return {model / options_.val_batches, copy / options_.val_batches};
+}
+
+Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
+  const int64_t T = options_.horizon;
+  std::vector<double> psnr(T, 0), ssim(T, 0), base_psnr(T, 0), base_ssim(T, 0);
+  double l1 = 0, base_l1 = 0, n = 0;
+  std::vector<std::vector<viz::Image>> strip;
+  std::vector<viz::Image> video;
+  auto to_image = [](const torch::Tensor& chw) {
+    auto hwc = (chw.clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
+    return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());
+  };
+  for (int k = 0; k < options_.val_batches; ++k) {
+    Prepared p = Prepare(val_loader_->Get(k));
+    p.input.seed = 0;
+    auto out = net_->forward(p.input);
+    auto pred = out.frames.clamp(0, 1);
+    auto last = p.input.context.select(1, 1);
+    for (int64_t t = 0; t < T; ++t) {
+      auto truth = p.targets.select(1, t);
+      psnr[t] += Psnr(pred.select(1, t), truth).mean().item<double>();
+      ssim[t] += Ssim(pred.select(1, t), truth).mean().item<double>();
+      base_psnr[t] += Psnr(last, truth).mean().item<double>();
+      base_ssim[t] += Ssim(last, truth).mean().item<double>();
+    }
+    l1 += (pred - p.targets).abs().mean().item<double>();
+    base_l1 += (last.unsqueeze(1) - p.targets).abs().mean().item<double>();
+    ++n;
+    if (k == 0) {
+      // strips: truth, then samples with different latents, for sequence 0
+      std::vector<viz::Image> truth_row = {to_image(p.input.context[0][0]), to_image(p.input.context[0][1])};
+      for (int64_t t = 0; t < T; ++t) truth_row.push_back(to_image(p.targets[0][t]));
+      strip.push_back(truth_row);
+      for (int s = 0; s < options_.strip_samples; ++s) {
+        RolloutInput one = p.input;
+        one.seed = static_cast<std::uint64_t>(s);
+        auto sample = net_->forward(one).frames;
+        std::vector<viz::Image> row = {to_image(p.input.context[0][0]), to_image(p.input.context[0][1])};
+        for (int64_t t = 0; t < T; ++t) row.push_back(to_image(sample[0][t]));
+        strip.push_back(row);
+      }
+      // video: truth | prediction for the first sequences, side by side
+      const int64_t seqs = std::min<int64_t>(4, pred.size(0));
+      for (int64_t t = 0; t < T; ++t) {
+        std::vector<viz::Image> row;
+        for (int64_t i = 0; i < seqs; ++i) {
+          row.push_back(to_image(p.targets[i][t]));
+          row.push_back(to_image(pred[i][t]));
+        }
+        viz::TileOptions to;
+        to.pad = 1;
+        video.push_back(viz::Tile({row}, to));
+      }
+    }
+  }
+  Metrics m;
+  double mp = 0, ms = 0, bp = 0, bs = 0;
+  for (int64_t t = 0; t < T; ++t) {
+    mp += psnr[t] / n;
+    ms += ssim[t] / n;
+    bp += base_psnr[t] / n;
+    bs += base_ssim[t] / n;
+  }
+  m.emplace_back("l1", l1 / n);
+  m.emplace_back("copy_last_l1", base_l1 / n);
+  m.emplace_back("psnr", mp / T);
+  m.emplace_back("copy_last_psnr", bp / T);
+  m.emplace_back("ssim", ms / T);
+  m.emplace_back("copy_last_ssim", bs / T);
+  for (int64_t t = 0; t < T; ++t) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "psnr_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, psnr[t] / n);
+    std::snprintf(name, sizeof(name), "copy_last_psnr_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, base_psnr[t] / n);
+    std::snprintf(name, sizeof(name), "ssim_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, ssim[t] / n);
+    std::snprintf(name, sizeof(name), "copy_last_ssim_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, base_ssim[t] / n);
+  }
+  const fs::path samples = fs::path(out_dir) / "samples";
+  fs::create_directories(samples);
+  viz::TileOptions to;
+  to.scale = 2;
+  const viz::Image sheet = viz::Tile(strip, to);
+  viz::WritePng((samples / ("strip_" + std::to_string(step) + ".png")).string(), sheet);
+  viz::WritePng((fs::path(out_dir) / "strip.png").string(), sheet);
+  viz::WriteVideo((fs::path(out_dir) / "validation.mp4").string(), video, 3.0, 3);
+  return m;
+}
+
+void PredictorTask::Export(const std::string& out_dir) { predictor::LearnedPredictor::Save(out_dir, net_, info_); }
+
+}  // namespace vmpc::training

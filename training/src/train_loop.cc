@@ -1,0 +1,191 @@
+#include "vmpc/training/train_loop.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/core/log.h"
+
+namespace vmpc::training {
+namespace fs = std::filesystem;
+
+torch::Device ParseDevice(const std::string& name) {
+  VMPC_CHECK(name == "cpu" || name.rfind("cuda", 0) == 0, "--device '", name, "' is not a device; valid values are: cpu, cuda, cuda:N");
+  if (name != "cpu")
+    VMPC_CHECK(torch::cuda::is_available(), "--device ", name,
+               ": this LibTorch has no CUDA (Debian's libtorch-dev is CPU-only); build against a CUDA LibTorch "
+               "(CMAKE_PREFIX_PATH) or use --device cpu");
+  return torch::Device(name);
+}
+
+double TeacherForcingProbability(std::int64_t step, double k) {
+  if (k <= 0) return 0.0;
+  return k / (k + std::exp(static_cast<double>(step) / k));
+}
+
+namespace {
+
+std::string CheckpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }
+std::string MetricsPath(const std::string& dir) { return (fs::path(dir) / "metrics.csv").string(); }
+
+void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_done) {
+  torch::serialize::OutputArchive archive, model, optim;
+  task.model().save(model);
+  task.optimizer().save(optim);
+  archive.write("model", model);
+  archive.write("optimizer", optim);
+  archive.write("steps_done", torch::tensor(steps_done, torch::kLong));
+  AtomicFile file(CheckpointPath(dir));
+  archive.save_to(file.temp_path());
+  file.Commit();
+}
+
+std::int64_t LoadCheckpoint(TrainTask& task, const std::string& dir) {
+  torch::serialize::InputArchive archive, model, optim;
+  try {
+    archive.load_from(CheckpointPath(dir));
+    archive.read("model", model);
+    archive.read("optimizer", optim);
+    task.model().load(model);
+    task.optimizer().load(optim);
+    torch::Tensor steps;
+    archive.read("steps_done", steps);
+    return steps.item<std::int64_t>();
+  } catch (const c10::Error& e) {
+    Fail(CheckpointPath(dir), ": cannot resume from this checkpoint (", e.what_without_backtrace(),
+         "); was it written with other model settings?");
+  }
+}
+
+// Keeps the metrics of steps up to `steps_done`: a resumed run continues the
+// same curve without the rows written after the checkpoint it resumes from.
+void TrimMetrics(const std::string& dir, std::int64_t steps_done) {
+  const std::string path = MetricsPath(dir);
+  if (!fs::exists(path)) return;
+  std::ifstream in(path);
+  std::ostringstream kept;
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) {
+      kept << line << "\n";
+      header = false;
+      continue;
+    }
+    if (std::stoll(line.substr(0, line.find(','))) <= steps_done) kept << line << "\n";
+  }
+  WriteTextFile(path, kept.str());
+}
+
+class MetricsWriter {
+ public:
+  explicit MetricsWriter(const std::string& dir) : path_(MetricsPath(dir)) {
+    if (!fs::exists(path_)) WriteTextFile(path_, "step,split,metric,value\n");
+    out_.open(path_, std::ios::app);
+    VMPC_CHECK(out_.good(), "cannot append to ", path_);
+  }
+  void Write(std::int64_t step, const char* split, const Metrics& m) {
+    out_.precision(8);
+    for (const auto& [name, value] : m) out_ << step << ',' << split << ',' << name << ',' << value << '\n';
+    out_.flush();
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+std::string Describe(const Metrics& m) {
+  std::ostringstream os;
+  os.precision(4);
+  for (size_t i = 0; i < m.size(); ++i) os << (i ? "  " : "") << m[i].first << " " << m[i].second;
+  return os.str();
+}
+
+}  // namespace
+
+TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::atomic<bool>* stop) {
+  VMPC_CHECK(o.steps >= 0 && o.log_every >= 1 && o.eval_every >= 1 && o.checkpoint_every >= 1,
+             "training: steps must be >= 0 and log_every, eval_every, checkpoint_every >= 1");
+  auto log = Logger(task.name());
+  MakeDirs(o.out_dir);
+  TrainResult result;
+  const bool has_checkpoint = fs::exists(CheckpointPath(o.out_dir));
+  if (o.resume) {
+    VMPC_CHECK(has_checkpoint, o.out_dir, ": --resume given but there is no checkpoint.pt to resume from");
+    result.first_step = LoadCheckpoint(task, o.out_dir);
+    TrimMetrics(o.out_dir, result.first_step);
+    log->info("resuming {} from step {}", o.out_dir, result.first_step);
+  } else {
+    VMPC_CHECK(!has_checkpoint, o.out_dir, " already holds a training run (checkpoint.pt); pass --resume to continue it, "
+                                           "or choose a new --out");
+    if (fs::exists(MetricsPath(o.out_dir))) fs::remove(MetricsPath(o.out_dir));
+  }
+  MetricsWriter metrics(o.out_dir);
+  result.last_step = result.first_step;
+
+  const auto start = std::chrono::steady_clock::now();
+  auto last_log = start;
+  std::int64_t steps_at_last_log = result.first_step;
+  for (std::int64_t step = result.first_step; step < o.steps; ++step) {
+    if (stop && stop->load()) {
+      result.interrupted = true;
+      break;
+    }
+    task.model().train();
+    const Metrics m = task.TrainStep(step);
+    VMPC_CHECK(!m.empty(), "training task returned no loss");
+    if (!std::isfinite(m.front().second)) {
+      log->error("step {}: the loss is {} — stopping; the last good checkpoint ({}) is kept. Lower the learning rate "
+                 "or check the data.",
+                 step, m.front().second, CheckpointPath(o.out_dir));
+      result.diverged = true;
+      return result;
+    }
+    result.last_step = step + 1;
+    if (result.last_step % o.log_every == 0 || result.last_step == o.steps) {
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - last_log).count();
+      const double rate = dt > 0 ? (result.last_step - steps_at_last_log) / dt : 0;
+      Metrics row = m;
+      row.emplace_back("steps_per_s", rate);
+      metrics.Write(result.last_step, "train", row);
+      if (o.show_progress) {
+        const double eta = rate > 0 ? (o.steps - result.last_step) / rate : 0;
+        log->info("step {}/{}  {}  {:.2f} steps/s  ETA {}:{:02d}", result.last_step, o.steps, Describe(m), rate,
+                  static_cast<int>(eta / 60), static_cast<int>(eta) % 60);
+      }
+      last_log = now;
+      steps_at_last_log = result.last_step;
+    }
+    if (result.last_step % o.checkpoint_every == 0) SaveCheckpoint(task, o.out_dir, result.last_step);
+    if (result.last_step % o.eval_every == 0 && result.last_step < o.steps) {
+      torch::NoGradGuard g;
+      task.model().eval();
+      const Metrics v = task.Evaluate(result.last_step, o.out_dir);
+      metrics.Write(result.last_step, "val", v);
+      log->info("validation at step {}: {}", result.last_step, Describe(v));
+    }
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.steps_per_second = secs > 0 ? (result.last_step - result.first_step) / secs : 0;
+  // at exit (done or Ctrl-C): checkpoint, a last evaluation, the deployable files
+  SaveCheckpoint(task, o.out_dir, result.last_step);
+  {
+    torch::NoGradGuard g;
+    task.model().eval();
+    const Metrics v = task.Evaluate(result.last_step, o.out_dir);
+    metrics.Write(result.last_step, "val", v);
+    log->info("validation at step {}: {}", result.last_step, Describe(v));
+  }
+  task.Export(o.out_dir);
+  return result;
+}
+
+}  // namespace vmpc::training

@@ -1,0 +1,68 @@
+#include "vmpc/training/predictor_trainer.h"
+
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/dataset/io.h"
+#include "vmpc/dataset/synth.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::training {
+namespace {
+
+// Synthetic squares at 24×32: the gripper square moves ~2 px per step by the action.
+void WriteSquares(const std::string& dir, int n) {
+  dataset::SynthOptions s;
+  s.image_height = 24;
+  s.image_width = 32;
+  s.square_size_px = 5;
+  s.pixels_per_meter = 80;
+  s.num_objects = 1;
+  s.workspace_x = 0.15;
+  s.workspace_y = 0.1;
+  for (int i = 0; i < n; ++i)
+    dataset::WriteTrajectory(dir + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+}
+
+predictor::VideoPredictorOptions TinyModel() {
+  return predictor::VideoPredictorOptions(1, 24, 32).encoder_widths({8, 16, 16}).decoder_widths({16, 8}).num_flows(1).nz(0);
+}
+
+// A short training run on the synthetic squares beats copy-last on the
+// validation L1: 500 Adam steps at 2e-3, batch 8, horizon 4; the margin is asserted.
+TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
+  vmpc::testing::TempDir data, run;
+  WriteSquares(data.path(), 24);
+  PredictorTrainOptions o;
+  o.horizon = 4;
+  o.batch_size = 8;
+  o.learning_rate = 2e-3;
+  o.schedule_k = 0;
+  o.loader_threads = 0;
+  o.val_batches = 2;
+  o.strip_samples = 1;
+  o.validation_fraction = 0.25;
+  PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  const auto before = task.ValidationL1();
+  TrainLoopOptions lo;
+  lo.out_dir = run.path();
+  lo.steps = 500;
+  lo.eval_every = 1000;
+  lo.checkpoint_every = 1000;
+  lo.show_progress = false;
+  RunTraining(task, lo);
+  const auto after = task.ValidationL1();
+  EXPECT_LT(after.first, after.second * 0.85) << "model " << after.first << " vs copy-last " << after.second
+                                             << " (before training: " << before.first << ")";
+  EXPECT_TRUE(std::filesystem::exists(run.path() + "/model.pt"));
+  EXPECT_TRUE(std::filesystem::exists(run.path() + "/strip.png"));
+  EXPECT_TRUE(std::filesystem::exists(run.path() + "/validation.mp4"));
+  auto loaded = predictor::LearnedPredictor::Load(run.path(), torch::kCPU);
+  EXPECT_EQ(loaded->image_height(), 24);
+}
+
+}  // namespace
+}  // namespace vmpc::training

@@ -1,0 +1,138 @@
+#include "vmpc/training/train_loop.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::training {
+namespace {
+
+// y = 3x - 1 by SGD-with-Adam on data drawn from (step): deterministic.
+class LineTask : public TrainTask {
+ public:
+  LineTask() : net_(torch::nn::Linear(1, 1)), opt_(net_->parameters(), torch::optim::AdamOptions(0.05)) {
+    torch::NoGradGuard g;
+    net_->weight.fill_(0.5);
+    net_->bias.fill_(0.0);
+  }
+  std::string name() const override { return "line"; }
+  torch::nn::Module& model() override { return *net_; }
+  torch::optim::Optimizer& optimizer() override { return opt_; }
+  Metrics TrainStep(std::int64_t step) override {
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(static_cast<uint64_t>(step));
+    auto x = at::rand({8, 1}, gen);
+    auto loss = (net_(x) - (3 * x - 1)).pow(2).mean();
+    if (step == nan_at) loss = loss * std::nan("");
+    opt_.zero_grad();
+    loss.backward();
+    opt_.step();
+    return {{"loss", loss.item<double>()}};
+  }
+  Metrics Evaluate(std::int64_t, const std::string&) override { return {{"w", net_->weight.item<double>()}}; }
+  void Export(const std::string& dir) override { WriteTextFile(dir + "/exported.txt", "ok"); }
+  torch::nn::Linear net_;
+  torch::optim::Adam opt_;
+  std::int64_t nan_at = -1;
+};
+
+TrainLoopOptions Options(const std::string& dir, std::int64_t steps) {
+  TrainLoopOptions o;
+  o.out_dir = dir;
+  o.steps = steps;
+  o.log_every = 1;
+  o.eval_every = 1000;
+  o.checkpoint_every = 3;
+  o.show_progress = false;
+  return o;
+}
+
+std::string TrainRows(const std::string& dir) {
+  std::ifstream in(dir + "/metrics.csv");
+  std::ostringstream rows;
+  std::string line;
+  while (std::getline(in, line))
+    if (line.find(",train,loss,") != std::string::npos) rows << line << "\n";
+  return rows.str();
+}
+
+TEST(TrainLoop, ResumeContinuesTheSameCurve) {
+  vmpc::testing::TempDir a, b;
+  LineTask straight;
+  RunTraining(straight, Options(a.path(), 10));
+  // 4 steps, "killed", then resumed to 10 (the checkpoint at exit holds step 4)
+  {
+    LineTask first;
+    const auto r = RunTraining(first, Options(b.path(), 4));
+    EXPECT_EQ(r.last_step, 4);
+  }
+  LineTask resumed;
+  auto o = Options(b.path(), 10);
+  o.resume = true;
+  const auto r = RunTraining(resumed, o);
+  EXPECT_EQ(r.first_step, 4);
+  EXPECT_EQ(r.last_step, 10);
+  EXPECT_TRUE(torch::equal(straight.net_->weight, resumed.net_->weight));
+  EXPECT_EQ(TrainRows(a.path()), TrainRows(b.path()));
+  EXPECT_TRUE(std::filesystem::exists(b.path() + "/exported.txt"));
+}
+
+TEST(TrainLoop, RefusesToOverwriteARunWithoutResume) {
+  vmpc::testing::TempDir dir;
+  LineTask t;
+  RunTraining(t, Options(dir.path(), 2));
+  LineTask again;
+  try {
+    RunTraining(again, Options(dir.path(), 2));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), dir.path() + " already holds a training run (checkpoint.pt); pass --resume to "
+                                                  "continue it, or choose a new --out");
+  }
+  auto o = Options(dir.path() + "/other", 2);
+  o.resume = true;
+  EXPECT_THROW(RunTraining(again, o), Error);
+}
+
+TEST(TrainLoop, NanStopsAndKeepsTheLastGoodCheckpoint) {
+  vmpc::testing::TempDir dir;
+  LineTask t;
+  t.nan_at = 4;  // after the checkpoint at step 3
+  const auto r = RunTraining(t, Options(dir.path(), 10));
+  EXPECT_TRUE(r.diverged);
+  EXPECT_EQ(r.last_step, 4);
+  LineTask resumed;
+  auto o = Options(dir.path(), 3);
+  o.resume = true;
+  EXPECT_EQ(RunTraining(resumed, o).first_step, 3);
+  EXPECT_TRUE(std::isfinite(resumed.net_->weight.item<double>()));
+}
+
+TEST(TrainLoop, StopFlagSavesAndExits) {
+  vmpc::testing::TempDir dir;
+  std::atomic<bool> stop{true};
+  LineTask t;
+  const auto r = RunTraining(t, Options(dir.path(), 10), &stop);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() + "/checkpoint.pt"));
+}
+
+TEST(TrainLoop, TeacherForcingScheduleAndDevices) {
+  EXPECT_NEAR(TeacherForcingProbability(0, 900), 900.0 / 901.0, 1e-12);
+  EXPECT_NEAR(TeacherForcingProbability(6122, 900), 0.5, 1e-3);  // 900 ln 900 ≈ 6122
+  EXPECT_EQ(TeacherForcingProbability(100, 0), 0.0);
+  EXPECT_EQ(ParseDevice("cpu"), torch::Device(torch::kCPU));
+  EXPECT_THROW(ParseDevice("gpu"), Error);
+  if (!torch::cuda::is_available()) EXPECT_THROW(ParseDevice("cuda"), Error);
+}
+
+}  // namespace
+}  // namespace vmpc::training
