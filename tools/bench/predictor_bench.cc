@@ -22,7 +22,7 @@ using Clock = std::chrono::steady_clock;
 static double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 static VideoPredictorOptions Small() {
-  return VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}).encoder_lstm({0, 1, 1}).decoder_widths({16, 16}).num_flows(2);
+  return VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}).encoder_lstm({0, 1, 1}).decoder_widths({16, 8}).num_flows(1);
 }
 static VideoPredictorOptions Paper() {
   return VideoPredictorOptions(2, 48, 64).encoder_widths({32, 64, 128}).encoder_lstm({1, 1, 1}).decoder_widths({64, 32}).kernel_size(5).num_flows(4);
