@@ -1,0 +1,40 @@
+#pragma once
+/// The trained registration network behind the Registration interface, and
+/// its run folder: `model.pt` and `registration.toml` (widths, image size,
+/// cameras).
+#include <torch/types.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/registration/registration.h"
+#include "vmpc/registration/registration_net.h"
+
+namespace vmpc::registration {
+
+struct RegistrationRunInfo {
+  std::vector<std::string> camera_names;
+  int image_height = 48;
+  int image_width = 64;
+};
+
+class LearnedRegistration : public Registration {
+ public:
+  LearnedRegistration(RegistrationNet net, RegistrationRunInfo info, torch::Device device);
+  /// @throws vmpc::Error naming the missing or bad file.
+  static std::unique_ptr<LearnedRegistration> Load(const std::string& dir, torch::Device device);
+  static void Save(const std::string& dir, RegistrationNet& net, const RegistrationRunInfo& info);
+
+  at::Tensor Register(const at::Tensor& sources, const at::Tensor& targets) override;
+  int image_height() const override { return info_.image_height; }
+  int image_width() const override { return info_.image_width; }
+  const RegistrationRunInfo& info() const { return info_; }
+
+ private:
+  RegistrationNet net_;
+  RegistrationRunInfo info_;
+  torch::Device device_;
+};
+
+}  // namespace vmpc::registration

@@ -1,0 +1,39 @@
+#pragma once
+/// The self-supervised registration losses (UnFlow, Meister et al. 2018;
+/// SPEC section 5) and the temporal-distance curriculum (the paper).
+#include <ATen/core/Tensor.h>
+
+#include <cstdint>
+
+namespace vmpc::registration {
+
+/// Generalised Charbonnier ρ(x) = (x² + ε²)^α − (ε²)^α, elementwise; zero at
+/// x = 0 (the constant is subtracted so that a perfect match costs nothing).
+at::Tensor Charbonnier(const at::Tensor& x, double alpha = 0.45, double eps = 1e-3);
+
+/// mean ρ(warp(a, F) − b) over pixels (and over `mask` [M, 1, H, W] where given).
+at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow,
+                           const at::Tensor& mask = {});
+
+/// Second-order smoothness: ρ of the second differences of the flow along x,
+/// y and both diagonals, averaged.  Zero for any affine flow.
+at::Tensor SecondOrderSmoothness(const at::Tensor& flow);
+
+/// UnFlow's forward–backward occlusion test: 1 where
+/// |F_ab + warp(F_ba, F_ab)|² < α₁(|F_ab|² + |warp(F_ba, F_ab)|²) + α₂, else 0
+/// (α₁ = 0.01, α₂ = 0.5).  [M, 1, H, W], no gradient.
+at::Tensor NonOccludedMask(const at::Tensor& flow_ab, const at::Tensor& flow_ba);
+
+/// Mean squared forward–backward inconsistency over non-occluded pixels.
+at::Tensor ForwardBackwardLoss(const at::Tensor& flow_ab, const at::Tensor& flow_ba, const at::Tensor& mask);
+
+/// The curriculum: h_max(step) = min(h_cap, h_start + floor((h_cap − h_start) · step / ramp_steps))
+/// — with the paper's numbers (1, 8, 20,000): 1 at step 0, 4 at 10k, 8 from 20k.
+struct CurriculumOptions {
+  int h_start = 1;
+  int h_cap = 8;
+  std::int64_t ramp_steps = 20000;
+};
+int HMax(const CurriculumOptions& options, std::int64_t step);
+
+}  // namespace vmpc::registration

@@ -1,0 +1,41 @@
+#pragma once
+/// The registration network of the paper (section on registration; SPEC
+/// section 5): the two images stacked on channels; 3 convolutions each
+/// followed by bilinear down-sampling ×0.5, then 3 convolutions each followed
+/// by bilinear up-sampling ×2, stride 1 everywhere, and a convolution to the
+/// 2-channel flow (in pixels, x then y).  The authors' widths are
+/// 128/256/512 then 256/128/64 (code).
+///
+///   RegistrationNet net(RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 16}));
+///   auto flow = net->forward(a, b);   // warp(a, flow) ≈ b
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/conv.h>
+#include <torch/nn/pimpl.h>
+
+#include <vector>
+
+namespace vmpc::registration {
+
+struct RegistrationNetOptions {
+  TORCH_ARG(std::vector<int64_t>, down_widths) = std::vector<int64_t>{128, 256, 512};
+  TORCH_ARG(std::vector<int64_t>, up_widths) = std::vector<int64_t>{256, 128, 64};
+  TORCH_ARG(int64_t, kernel_size) = 3;
+};
+
+class RegistrationNetImpl : public torch::nn::Module {
+ public:
+  explicit RegistrationNetImpl(const RegistrationNetOptions& options = {});
+  /// a, b [M, 3, H, W] (H, W divisible by 8) -> F [M, 2, H, W] with warp(a, F) ≈ b.
+  torch::Tensor forward(const torch::Tensor& a, const torch::Tensor& b);
+  void pretty_print(std::ostream& stream) const override;
+  /// Multiply-accumulates of one registration at H×W.
+  double Macs(int64_t H, int64_t W) const;
+
+  RegistrationNetOptions options;
+  torch::nn::ModuleList down{nullptr}, up{nullptr};
+  torch::nn::Conv2d head{nullptr};
+};
+TORCH_MODULE(RegistrationNet);
+
+}  // namespace vmpc::registration

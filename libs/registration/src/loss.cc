@@ -1,0 +1,55 @@
+#include "vmpc/registration/loss.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "vmpc/core/error.h"
+#include "vmpc/flow/warp.h"
+
+namespace vmpc::registration {
+
+at::Tensor Charbonnier(const at::Tensor& x, double alpha, double eps) {
+  return (x * x + eps * eps).pow(alpha) - std::pow(eps * eps, alpha);
+}
+
+at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow, const at::Tensor& mask) {
+  auto r = Charbonnier(flow::Warp(a, flow) - b);
+  if (!mask.defined()) return r.mean();
+  auto m = mask.expand_as(r);
+  return (r * m).sum() / (m.sum() + 1e-6);
+}
+
+at::Tensor SecondOrderSmoothness(const at::Tensor& f) {
+  const int64_t H = f.size(2), W = f.size(3);
+  auto c = f.narrow(2, 1, H - 2).narrow(3, 1, W - 2);
+  auto at = [&](int64_t dy, int64_t dx) { return f.narrow(2, 1 + dy, H - 2).narrow(3, 1 + dx, W - 2); };
+  auto dxx = at(0, -1) - 2 * c + at(0, 1);
+  auto dyy = at(-1, 0) - 2 * c + at(1, 0);
+  auto d1 = at(-1, -1) - 2 * c + at(1, 1);
+  auto d2 = at(-1, 1) - 2 * c + at(1, -1);
+  return (Charbonnier(dxx).mean() + Charbonnier(dyy).mean() + Charbonnier(d1).mean() + Charbonnier(d2).mean()) / 4.0;
+}
+
+at::Tensor NonOccludedMask(const at::Tensor& fab, const at::Tensor& fba) {
+  torch::NoGradGuard g;
+  auto back = flow::Warp(fba, fab);  // F_ba at the point F_ab leads to
+  auto sum = (fab + back).pow(2).sum(1, true);
+  auto mag = fab.pow(2).sum(1, true) + back.pow(2).sum(1, true);
+  return (sum < 0.01 * mag + 0.5).to(fab.dtype());
+}
+
+at::Tensor ForwardBackwardLoss(const at::Tensor& fab, const at::Tensor& fba, const at::Tensor& mask) {
+  auto d = (fab + flow::Warp(fba, fab)).pow(2).sum(1, true);
+  return (d * mask).sum() / (mask.sum() + 1e-6);
+}
+
+int HMax(const CurriculumOptions& o, std::int64_t step) {
+  VMPC_CHECK(o.h_start >= 1 && o.h_cap >= o.h_start && o.ramp_steps >= 1, "curriculum: need 1 <= h_start <= h_cap and "
+                                                                           "ramp_steps >= 1");
+  const std::int64_t h = o.h_start + (static_cast<std::int64_t>(o.h_cap - o.h_start) * std::max<std::int64_t>(step, 0)) / o.ramp_steps;
+  return static_cast<int>(std::min<std::int64_t>(o.h_cap, h));
+}
+
+}  // namespace vmpc::registration

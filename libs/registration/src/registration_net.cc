@@ -1,0 +1,73 @@
+#include "vmpc/registration/registration_net.h"
+
+#include <torch/torch.h>
+
+namespace vmpc::registration {
+namespace F = torch::nn::functional;
+
+RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : options(o) {
+  TORCH_CHECK(o.down_widths().size() == 3 && o.up_widths().size() == 3,
+              "RegistrationNet: down_widths and up_widths need 3 entries each (the paper's 3 + 3 convolutions)");
+  TORCH_CHECK(o.kernel_size() % 2 == 1, "RegistrationNet: kernel_size must be odd, got ", o.kernel_size());
+  const int64_t k = o.kernel_size();
+  auto conv = [k](int64_t in, int64_t out) { return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).padding(k / 2)); };
+  down = register_module("down", torch::nn::ModuleList());
+  up = register_module("up", torch::nn::ModuleList());
+  int64_t in = 6;
+  for (int64_t w : o.down_widths()) {
+    down->push_back(conv(in, w));
+    in = w;
+  }
+  for (int64_t w : o.up_widths()) {
+    up->push_back(conv(in, w));
+    in = w;
+  }
+  head = register_module("head", conv(in, 2));
+  torch::NoGradGuard g;
+  head->weight.mul_(0.1);  // start near the zero flow
+  head->bias.zero_();
+}
+
+torch::Tensor RegistrationNetImpl::forward(const torch::Tensor& a, const torch::Tensor& b) {
+  TORCH_CHECK(a.dim() == 4 && a.sizes() == b.sizes() && a.size(1) == 3, "RegistrationNet: a and b must be [M, 3, H, W] of "
+              "one size, got ", a.sizes(), " and ", b.sizes());
+  TORCH_CHECK(a.size(2) % 8 == 0 && a.size(3) % 8 == 0, "RegistrationNet: H and W must be divisible by 8, got ", a.size(2),
+              "x", a.size(3));
+  auto h = torch::cat({a, b}, 1);
+  auto resize = [](const torch::Tensor& x, double s) {
+    return F::interpolate(x, F::InterpolateFuncOptions()
+                                 .scale_factor(std::vector<double>{s, s})
+                                 .mode(torch::kBilinear)
+                                 .align_corners(false)
+                                 .recompute_scale_factor(false));
+  };
+  for (const auto& m : *down) h = resize(torch::relu(m->as<torch::nn::Conv2d>()->forward(h)), 0.5);
+  for (const auto& m : *up) h = resize(torch::relu(m->as<torch::nn::Conv2d>()->forward(h)), 2.0);
+  return head(h);
+}
+
+double RegistrationNetImpl::Macs(int64_t H, int64_t W) const {
+  const double k2 = static_cast<double>(options.kernel_size() * options.kernel_size());
+  double px = static_cast<double>(H * W), in = 6, macs = 0;
+  for (int64_t w : options.down_widths()) {
+    macs += px * in * w * k2;
+    in = w;
+    px /= 4;
+  }
+  for (int64_t w : options.up_widths()) {
+    macs += px * in * w * k2;
+    in = w;
+    px *= 4;
+  }
+  return macs + px * in * 2 * k2;
+}
+
+void RegistrationNetImpl::pretty_print(std::ostream& s) const {
+  s << "vmpc::RegistrationNet(down=[";
+  for (size_t i = 0; i < options.down_widths().size(); ++i) s << (i ? ", " : "") << options.down_widths()[i];
+  s << "], up=[";
+  for (size_t i = 0; i < options.up_widths().size(); ++i) s << (i ? ", " : "") << options.up_widths()[i];
+  s << "])";
+}
+
+}  // namespace vmpc::registration
