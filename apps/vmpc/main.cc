@@ -18,8 +18,7 @@ int main(int argc, char** argv) {
   std::map<std::string, Runner> runners;
   runners["collect"] = AddCollect(app);
   runners["train-predictor"] = AddTrainPredictor(app);
-  runners["train-registration"] = AddPending(app, "train-registration", "train the self-supervised registration network",
-                                             "the registration-network issue");
+  runners["train-registration"] = AddTrainRegistration(app);
   runners["make-task"] = AddPending(app, "make-task", "write a task file (goal images and designated points)",
                                     "the planner/deploy issue");
   runners["deploy"] = AddPending(app, "deploy", "run visual MPC with retrying on a robot", "the planner/deploy issue");

@@ -41,8 +41,8 @@ torch::Tensor RegistrationNetImpl::forward(const torch::Tensor& a, const torch::
                                  .align_corners(false)
                                  .recompute_scale_factor(false));
   };
-  for (const auto& m : *down) h = resize(torch::relu(m->as<torch::nn::Conv2d>()->forward(h)), 0.5);
-  for (const auto& m : *up) h = resize(torch::relu(m->as<torch::nn::Conv2d>()->forward(h)), 2.0);
+  for (const auto& m : *down) h = resize(torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1), 0.5);
+  for (const auto& m : *up) h = resize(torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1), 2.0);
   return head(h);
 }
 

@@ -1,0 +1,58 @@
+// vmpc train-registration: the self-supervised registration network.
+#include <filesystem>
+#include <iostream>
+
+#include "commands.h"
+#include "train_config.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/training/registration_trainer.h"
+
+namespace vmpc::app {
+namespace {
+
+int RunTrainRegistration(const TrainFlags& flags) {
+  ConfigReader cfg = StartCommand(flags.common);
+  OverrideIf(cfg, "train.steps", flags.steps);
+  OverrideIf(cfg, "train.device", flags.device);
+  registration::RegistrationNetOptions m;
+  m.down_widths(cfg.Get<std::vector<std::int64_t>>("model.down_widths", m.down_widths()));
+  m.up_widths(cfg.Get<std::vector<std::int64_t>>("model.up_widths", m.up_widths()));
+  m.kernel_size(cfg.Get<std::int64_t>("model.kernel_size", m.kernel_size()));
+  training::RegistrationTrainOptions o;
+  o.batch_size = cfg.Get("train.batch_size", o.batch_size);
+  o.learning_rate = cfg.Get("train.learning_rate", o.learning_rate);
+  o.smoothness_weight = cfg.Get("train.smoothness_weight", o.smoothness_weight);
+  o.forward_backward = cfg.Get("train.forward_backward", o.forward_backward);
+  o.forward_backward_weight = cfg.Get("train.forward_backward_weight", o.forward_backward_weight);
+  o.curriculum.h_start = cfg.Get("curriculum.h_start", o.curriculum.h_start);
+  o.curriculum.h_cap = cfg.Get("curriculum.h_max", o.curriculum.h_cap);
+  o.curriculum.ramp_steps = cfg.Get<std::int64_t>("curriculum.ramp_steps", o.curriculum.ramp_steps);
+  o.window = cfg.Get("train.window", o.window);
+  o.seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("train.seed", 0));
+  o.loader_threads = cfg.Get("train.loader_threads", o.loader_threads);
+  o.validation_fraction = cfg.Get("train.validation_fraction", o.validation_fraction);
+  o.val_batches = cfg.Get("train.val_batches", o.val_batches);
+  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
+  training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
+  cfg.CheckAllUsed();
+
+  training::RegistrationTask task(m, o, ParseDataFlags(flags.data), device);
+  MakeDirs(flags.out);
+  WriteTextFile((std::filesystem::path(flags.out) / "config.toml").string(), cfg.EffectiveToml());
+  const auto r = training::RunTraining(task, loop, InstallStopFlag());
+  std::cout << "train-registration: " << flags.out << ": steps " << r.first_step << " -> " << r.last_step << " at "
+            << r.steps_per_second << " steps/s\n";
+  if (r.diverged) return 1;
+  return r.interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+Runner AddTrainRegistration(CLI::App& app) {
+  auto flags = std::make_shared<TrainFlags>();
+  CLI::App* cmd = app.add_subcommand("train-registration", "train the self-supervised registration network");
+  AddTrainFlags(cmd, *flags, "configs/train/registration_small.toml");
+  return [flags] { return RunTrainRegistration(*flags); };
+}
+
+}  // namespace vmpc::app

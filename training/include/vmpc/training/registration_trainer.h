@@ -1,0 +1,66 @@
+#pragma once
+/// Training the registration network (SPEC section 5): pairs (t, t + h) from
+/// one trajectory with h drawn from the curriculum, registered in both
+/// directions; Charbonnier photometric loss + second-order smoothness
+/// (+ forward–backward consistency with occlusion masking, optional).
+/// Validation: the tracking error of `obj_pixels` registered across
+/// h = 1, 2, 4, 8, 16 against the zero-flow baseline, and warped-frame strips.
+#include <torch/optim/adam.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/dataset/loader.h"
+#include "vmpc/registration/learned_registration.h"
+#include "vmpc/registration/loss.h"
+#include "vmpc/training/predictor_trainer.h"
+#include "vmpc/training/train_loop.h"
+
+namespace vmpc::training {
+
+struct RegistrationTrainOptions {
+  int batch_size = 16;
+  double learning_rate = 1e-4;
+  double smoothness_weight = 0.1;
+  bool forward_backward = false;  ///< UnFlow's consistency term and occlusion masking
+  double forward_backward_weight = 0.01;
+  registration::CurriculumOptions curriculum;
+  int window = 0;  ///< frames read per example; 0 = the shortest trajectory
+  std::uint64_t seed = 0;
+  int loader_threads = 2;
+  double validation_fraction = 0.1;
+  int val_batches = 4;
+  std::vector<int> track_horizons = {1, 2, 4, 8, 16};
+};
+
+class RegistrationTask : public TrainTask {
+ public:
+  RegistrationTask(registration::RegistrationNetOptions model, RegistrationTrainOptions options,
+                   std::vector<DataSource> data, torch::Device device);
+  ~RegistrationTask() override;
+
+  std::string name() const override { return "train-registration"; }
+  torch::nn::Module& model() override { return *net_; }
+  torch::optim::Optimizer& optimizer() override { return *optimizer_; }
+  Metrics TrainStep(std::int64_t step) override;
+  Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
+  void Export(const std::string& out_dir) override;
+
+  registration::RegistrationNet& net() { return net_; }
+  const registration::RegistrationRunInfo& info() const { return info_; }
+
+ private:
+  registration::RegistrationNetOptions model_options_;
+  RegistrationTrainOptions options_;
+  torch::Device device_;
+  std::vector<std::unique_ptr<dataset::DatasetIndex>> indexes_;
+  std::vector<dataset::LoaderSource> train_sources_, val_sources_;
+  std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_;
+  registration::RegistrationRunInfo info_;
+  registration::RegistrationNet net_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  int window_ = 0;
+};
+
+}  // namespace vmpc::training

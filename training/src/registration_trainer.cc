@@ -1,0 +1,189 @@
+#include "vmpc/training/registration_trainer.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/log.h"
+#include "vmpc/core/random.h"
+#include "vmpc/flow/warp.h"
+#include "vmpc/viz/image.h"
+
+namespace vmpc::training {
+namespace fs = std::filesystem;
+using registration::PhotometricLoss;
+using registration::SecondOrderSmoothness;
+
+RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, RegistrationTrainOptions o,
+                                   std::vector<DataSource> data, torch::Device device)
+    : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
+  VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
+  VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
+  VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
+  int shortest = 1 << 30;
+  for (const DataSource& d : data) {
+    auto index = std::make_unique<dataset::DatasetIndex>(dataset::IndexDataset(d.dir));
+    VMPC_CHECK(index->trajectories.size() >= 2, d.dir, ": needs at least 2 valid trajectories (train and validation)");
+    for (const auto& t : index->trajectories) shortest = std::min(shortest, t.dims.T);
+    const auto split = dataset::SplitByName(*index, options_.validation_fraction);
+    train_sources_.push_back({index.get(), split.train, d.weight});
+    val_sources_.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
+    indexes_.push_back(std::move(index));
+  }
+  window_ = options_.window > 0 ? options_.window : shortest;
+  VMPC_CHECK(window_ >= 2 && window_ <= shortest, "train.window must be in [2, ", shortest, "] (the shortest trajectory), got ",
+             window_);
+  const auto& first = indexes_.front()->trajectories.front();
+  info_.camera_names = first.meta.camera_names;
+  info_.image_height = first.dims.H;
+  info_.image_width = first.dims.W;
+  VMPC_CHECK(info_.image_height % 8 == 0 && info_.image_width % 8 == 0, "registration: image size ", info_.image_height,
+             "x", info_.image_width, " must be divisible by 8");
+  net_ = registration::RegistrationNet(model_options_);
+  net_->to(device_);
+  optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(options_.learning_rate));
+  dataset::LoaderOptions lo;
+  lo.window_length = window_;
+  lo.batch_size = options_.batch_size;
+  lo.seed = DeriveSeed(options_.seed, {7});
+  lo.num_threads = 0;
+  val_loader_ = std::make_unique<dataset::SequenceLoader>(val_sources_, lo);
+  Logger("train-registration")->info("data: {} dataset(s), {} cameras, {}x{}, windows of {} frames; model: {:.1f} MMAC",
+                                     data.size(), info_.camera_names.size(), info_.image_height, info_.image_width, window_,
+                                     net_->Macs(info_.image_height, info_.image_width) / 1e6);
+}
+
+RegistrationTask::~RegistrationTask() = default;
+
+Metrics RegistrationTask::TrainStep(std::int64_t step) {
+  if (!train_loader_) {
+    dataset::LoaderOptions lo;
+    lo.window_length = window_;
+    lo.batch_size = options_.batch_size;
+    lo.seed = options_.seed;
+    lo.num_threads = options_.loader_threads;
+    train_loader_ = std::make_unique<dataset::SequenceLoader>(train_sources_, lo);
+    train_loader_->SeekTo(step);
+  }
+  const dataset::Batch batch = train_loader_->Next();
+  const int64_t B = batch.images.size(0), V = batch.images.size(2);
+  const int h_max = std::min(registration::HMax(options_.curriculum, step), window_ - 1);
+  // per example: t uniform over the window, t + h with h uniform in {1..h_max}
+  Rng rng(DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2}));
+  std::vector<int64_t> src_index, dst_index;
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t v = 0; v < V; ++v) {
+      const int h = static_cast<int>(rng.Int(1, h_max));
+      const int t = static_cast<int>(rng.Int(0, window_ - 1 - h));
+      src_index.push_back((b * window_ + t) * V + v);
+      dst_index.push_back((b * window_ + t + h) * V + v);
+    }
+  auto frames = batch.images.to(device_).reshape({-1, 3, info_.image_height, info_.image_width});
+  auto a = frames.index_select(0, torch::tensor(src_index, torch::kLong).to(device_));
+  auto c = frames.index_select(0, torch::tensor(dst_index, torch::kLong).to(device_));
+  // both directions in one batch
+  auto flows = net_->forward(torch::cat({a, c}), torch::cat({c, a}));
+  const int64_t M = a.size(0);
+  auto f_ac = flows.narrow(0, 0, M), f_ca = flows.narrow(0, M, M);
+  torch::Tensor mask_ac, mask_ca, fb = torch::zeros({}, flows.options());
+  if (options_.forward_backward) {
+    mask_ac = registration::NonOccludedMask(f_ac, f_ca);
+    mask_ca = registration::NonOccludedMask(f_ca, f_ac);
+    fb = registration::ForwardBackwardLoss(f_ac, f_ca, mask_ac) + registration::ForwardBackwardLoss(f_ca, f_ac, mask_ca);
+  }
+  auto photo = PhotometricLoss(a, c, f_ac, mask_ac) + PhotometricLoss(c, a, f_ca, mask_ca);
+  auto smooth = SecondOrderSmoothness(flows);
+  auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
+  optimizer_->zero_grad();
+  loss.backward();
+  optimizer_->step();
+  return {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()}, {"smoothness", smooth.item<double>()},
+          {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)}};
+}
+
+Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir) {
+  const int H = info_.image_height, W = info_.image_width;
+  Metrics m;
+  double photo = 0, photo_zero = 0;
+  int photo_n = 0;
+  std::vector<double> err(options_.track_horizons.size(), 0), zero(options_.track_horizons.size(), 0),
+      count(options_.track_horizons.size(), 0);
+  std::vector<std::vector<viz::Image>> strip(3);
+  auto to_image = [](const torch::Tensor& chw) {
+    auto hwc = (chw.clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
+    return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());
+  };
+  for (int k = 0; k < options_.val_batches; ++k) {
+    const dataset::Batch batch = val_loader_->Get(k);
+    const int64_t B = batch.images.size(0), V = batch.images.size(2);
+    auto images = batch.images.to(device_);  // [B, L, V, 3, H, W]
+    for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
+      const int h = options_.track_horizons[hi];
+      if (h >= window_) continue;
+      const int t = (k * 5) % (window_ - h);
+      auto a = images.select(1, t).reshape({B * V, 3, H, W}), c = images.select(1, t + h).reshape({B * V, 3, H, W});
+      auto f = net_->forward(a, c);  // warp(a, f) ≈ c: a point d of c is at d + f(d) in a
+      if (h == 1) {
+        photo += PhotometricLoss(a, c, f).item<double>();
+        photo_zero += PhotometricLoss(a, c, torch::zeros_like(f)).item<double>();
+        ++photo_n;
+      }
+      if (!batch.obj_pixels.defined()) continue;
+      const int64_t N = batch.obj_pixels.size(3);
+      auto p_src = batch.obj_pixels.select(1, t).to(device_).reshape({B * V, N, 2});
+      auto p_dst = batch.obj_pixels.select(1, t + h).to(device_).reshape({B * V, N, 2});
+      auto found = p_dst + flow::SampleAt(f, p_dst);
+      auto e = (found - p_src).norm(2, -1), z = (p_dst - p_src).norm(2, -1);
+      // objects that moved: the rest are tracked by the zero flow for free
+      auto moved = (z > 1.0).to(torch::kFloat32);
+      err[hi] += (e * moved).sum().item<double>();
+      zero[hi] += (z * moved).sum().item<double>();
+      count[hi] += moved.sum().item<double>();
+    }
+    if (k == 0) {
+      // strips: frames, warped to the first frame, warped to the last frame
+      auto seq = images[0].select(1, 0);  // camera 0: [L, 3, H, W]
+      const int64_t L = seq.size(0);
+      std::vector<int64_t> ts;
+      for (int64_t t = 0; t < L; t += std::max<int64_t>(1, L / 8)) ts.push_back(t);
+      auto pick = seq.index_select(0, torch::tensor(ts, torch::kLong).to(device_));
+      auto first = seq[0].unsqueeze(0).expand_as(pick), last = seq[L - 1].unsqueeze(0).expand_as(pick);
+      auto to_first = flow::Warp(pick, net_->forward(pick, first.contiguous()));
+      auto to_last = flow::Warp(pick, net_->forward(pick, last.contiguous()));
+      for (size_t i = 0; i < ts.size(); ++i) {
+        strip[0].push_back(to_image(pick[i]));
+        strip[1].push_back(to_image(to_first[i]));
+        strip[2].push_back(to_image(to_last[i]));
+      }
+    }
+  }
+  m.emplace_back("photometric_h1", photo / std::max(1, photo_n));
+  m.emplace_back("zero_flow_photometric_h1", photo_zero / std::max(1, photo_n));
+  for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
+    if (count[hi] <= 0) continue;
+    char name[40];
+    std::snprintf(name, sizeof(name), "track_err_h%02d", options_.track_horizons[hi]);
+    m.emplace_back(name, err[hi] / count[hi]);
+    std::snprintf(name, sizeof(name), "zero_flow_track_err_h%02d", options_.track_horizons[hi]);
+    m.emplace_back(name, zero[hi] / count[hi]);
+    std::snprintf(name, sizeof(name), "moving_pairs_h%02d", options_.track_horizons[hi]);
+    m.emplace_back(name, count[hi]);
+  }
+  const fs::path samples = fs::path(out_dir) / "samples";
+  fs::create_directories(samples);
+  viz::TileOptions to;
+  to.scale = 2;
+  const viz::Image sheet = viz::Tile(strip, to);
+  viz::WritePng((samples / ("warped_" + std::to_string(step) + ".png")).string(), sheet);
+  viz::WritePng((fs::path(out_dir) / "warped.png").string(), sheet);
+  return m;
+}
+
+void RegistrationTask::Export(const std::string& out_dir) {
+  registration::LearnedRegistration::Save(out_dir, net_, info_);
+}
+
+}  // namespace vmpc::training

@@ -1,0 +1,90 @@
+#include "vmpc/training/registration_trainer.h"
+
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/dataset/io.h"
+#include "vmpc/dataset/synth.h"
+#include "vmpc/flow/warp.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::training {
+namespace {
+
+dataset::SynthOptions Squares() {
+  dataset::SynthOptions s;  // one textured-background scene, the gripper square translating
+  s.image_height = 24;
+  s.image_width = 32;
+  s.square_size_px = 6;
+  s.pixels_per_meter = 50;  // ~1.75 px per step
+  s.num_objects = 0;
+  s.workspace_x = 0.2;
+  s.workspace_y = 0.12;
+  return s;
+}
+
+// A short run (400 steps, batch 8, curriculum to h = 4 over the first 200)
+// recovers the square's translation within 1 px on average for h = 1..4,
+// where the zero flow is off by the whole displacement.
+TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
+  vmpc::testing::TempDir data, run;
+  const auto s = Squares();
+  for (int i = 0; i < 24; ++i)
+    dataset::WriteTrajectory(data.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+  RegistrationTrainOptions o;
+  o.batch_size = 8;
+  o.learning_rate = 1e-3;
+  o.smoothness_weight = 0.05;
+  o.curriculum.h_cap = 4;
+  o.curriculum.ramp_steps = 200;
+  o.loader_threads = 0;
+  o.val_batches = 1;
+  o.validation_fraction = 0.2;
+  RegistrationTask task(registration::RegistrationNetOptions().down_widths({16, 32, 32}).up_widths({32, 16, 16}), o,
+                        {{data.path(), 1.0}}, torch::kCPU);
+  TrainLoopOptions lo;
+  lo.out_dir = run.path();
+  lo.steps = 400;
+  lo.eval_every = 10000;
+  lo.checkpoint_every = 10000;
+  lo.show_progress = false;
+  RunTraining(task, lo);
+  ASSERT_TRUE(std::filesystem::exists(run.path() + "/warped.png"));
+
+  // the square's centre in pixels, from the gripper state
+  const double cx = (32 - 1) / 2.0, cy = (24 - 1) / 2.0;
+  torch::NoGradGuard g;
+  task.net()->eval();
+  for (int h = 1; h <= 4; ++h) {
+    double err = 0, zero = 0;
+    int n = 0;
+    for (int i = 100; i < 110; ++i) {  // unseen trajectories
+      const auto t = dataset::SynthTrajectory(s, i);
+      for (int f = 0; f + h < t.num_frames; f += 3) {
+        const double x0 = cx + t.states[f * 5] * 50, y0 = cy + t.states[f * 5 + 1] * 50;
+        const double x1 = cx + t.states[(f + h) * 5] * 50, y1 = cy + t.states[(f + h) * 5 + 1] * 50;
+        if (std::hypot(x1 - x0, y1 - y0) < 1.0) continue;
+        auto img = [&](int k) {
+          return torch::from_blob(const_cast<uint8_t*>(&t.images[static_cast<size_t>(k) * 24 * 32 * 3]), {24, 32, 3}, torch::kUInt8)
+              .permute({2, 0, 1}).to(torch::kFloat32).div(255).unsqueeze(0);
+        };
+        auto flow = task.net()->forward(img(f), img(f + h));
+        auto found = flow::SampleAt(flow, torch::tensor({{{static_cast<float>(x1), static_cast<float>(y1)}}}));
+        err += std::hypot(x1 + found[0][0][0].item<double>() - x0, y1 + found[0][0][1].item<double>() - y0);
+        zero += std::hypot(x1 - x0, y1 - y0);
+        ++n;
+      }
+    }
+    ASSERT_GT(n, 5);
+    std::printf("h=%d: mean error %.2f px over %d pairs (zero flow %.2f px)\n", h, err / n, n, zero / n);
+    EXPECT_LT(err / n, 1.0) << "h=" << h << ": mean error " << err / n << " px, zero flow " << zero / n << " px";
+    EXPECT_GT(zero / n, 1.5) << "h=" << h;
+  }
+}
+
+}  // namespace
+}  // namespace vmpc::training
