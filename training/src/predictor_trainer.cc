@@ -75,6 +75,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(model_options_.num_cameras() == static_cast<int64_t>(info_.camera_names.size()) &&
                  model_options_.height() == info_.image_height && model_options_.width() == info_.image_width,
              "internal: model options do not match the data");
+  torch::manual_seed(o.seed);  // the initial weights come from the seed too
   net_ = predictor::VideoPredictor(model_options_);
   net_->to(device_);
   optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(o.learning_rate));

@@ -42,6 +42,7 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
   info_.image_width = first.dims.W;
   VMPC_CHECK(info_.image_height % 8 == 0 && info_.image_width % 8 == 0, "registration: image size ", info_.image_height,
              "x", info_.image_width, " must be divisible by 8");
+  torch::manual_seed(options_.seed);  // the initial weights come from the seed too
   net_ = registration::RegistrationNet(model_options_);
   net_->to(device_);
   optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(options_.learning_rate));

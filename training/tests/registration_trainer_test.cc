@@ -19,7 +19,7 @@ dataset::SynthOptions Squares() {
   dataset::SynthOptions s;  // one textured-background scene, the gripper square translating
   s.image_height = 24;
   s.image_width = 32;
-  s.square_size_px = 6;
+  s.square_size_px = 8;
   s.pixels_per_meter = 50;  // ~1.75 px per step
   s.num_objects = 0;
   s.workspace_x = 0.2;
@@ -27,7 +27,7 @@ dataset::SynthOptions Squares() {
   return s;
 }
 
-// A short run (400 steps, batch 8, curriculum to h = 4 over the first 200)
+// A short run (600 steps, batch 8, curriculum to h = 4 over the first 150; Adam 1.5e-3)
 // recovers the square's translation within 1 px on average for h = 1..4,
 // where the zero flow is off by the whole displacement.
 TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
@@ -37,10 +37,10 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
     dataset::WriteTrajectory(data.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
   RegistrationTrainOptions o;
   o.batch_size = 8;
-  o.learning_rate = 1e-3;
+  o.learning_rate = 1.5e-3;
   o.smoothness_weight = 0.05;
   o.curriculum.h_cap = 4;
-  o.curriculum.ramp_steps = 200;
+  o.curriculum.ramp_steps = 150;
   o.loader_threads = 0;
   o.val_batches = 1;
   o.validation_fraction = 0.2;
@@ -48,7 +48,7 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
                         {{data.path(), 1.0}}, torch::kCPU);
   TrainLoopOptions lo;
   lo.out_dir = run.path();
-  lo.steps = 400;
+  lo.steps = 600;
   lo.eval_every = 10000;
   lo.checkpoint_every = 10000;
   lo.show_progress = false;
@@ -81,7 +81,7 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
     }
     ASSERT_GT(n, 5);
     std::printf("h=%d: mean error %.2f px over %d pairs (zero flow %.2f px)\n", h, err / n, n, zero / n);
-    EXPECT_LT(err / n, 1.0) << "h=" << h << ": mean error " << err / n << " px, zero flow " << zero / n << " px";
+    EXPECT_LT(err / n, 1.0) << "h=" << h;
     EXPECT_GT(zero / n, 1.5) << "h=" << h;
   }
 }
