@@ -1,18 +1,36 @@
 #!/usr/bin/env bash
 # The main job end to end, from an empty machine: install, build (Release),
-# then run the pipeline.  Each stage is skipped when its output exists, so a
-# second run only redoes what is missing.
+# collect experience in the MuJoCo simulation, train the video predictor and
+# the registration network on it.  Each stage is skipped when its output
+# exists, so a second run only redoes what is missing.
 #
-#   tools/demo.sh            # small settings
+#   tools/demo.sh                 # small settings (CPU)
+#   tools/demo.sh --quick         # toy scale, a few minutes
+#   tools/demo.sh --profile paper # the paper-size models, for a machine with a GPU
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
-# Today the pipeline is: `vmpc collect` in the MuJoCo simulation ->
-# `vmpc inspect` with a contact sheet.  train-predictor -> train-registration
-# -> benchmark join as their stages land.
+# The planner (`vmpc deploy`) and the benchmark table join this script when
+# their stages land; until then it ends with the trained models and their plots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 demo_dir=${DEMO_DIR:-demo}
 jobs=${JOBS:-$(nproc)}
+profile=small
+quick=0
+while (($#)); do
+  case "$1" in
+    --quick) quick=1 ;;
+    --profile) profile=$2; shift ;;
+    *) echo "demo.sh: unknown argument $1 (use --quick or --profile small|paper)" >&2; exit 2 ;;
+  esac
+  shift
+done
+case "$profile" in small|paper) ;; *) echo "demo.sh: --profile must be small or paper" >&2; exit 2 ;; esac
+
+trajectories=1000 pred_steps=2000 reg_steps=3000
+if ((quick)); then trajectories=120 pred_steps=150 reg_steps=300; fi
+device=cpu
+[[ $profile == paper ]] && device=cuda
 
 step() { echo; echo "=== [demo] $* ==="; }
 
@@ -22,13 +40,37 @@ step "build (Release)"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$jobs" --target vmpc
 vmpc=build/bin/vmpc
+data="$demo_dir/data/push"
 
-trajectories=${DEMO_TRAJECTORIES:-400}
-step "collect $trajectories simulated trajectories into $demo_dir/data/push (resumable)"
-$vmpc collect --config configs/collect/sim.toml --out "$demo_dir/data/push" --trajectories "$trajectories"
+step "collect $trajectories simulated trajectories into $data (resumable)"
+$vmpc collect --config configs/collect/sim.toml --out "$data" --trajectories "$trajectories"
+$vmpc inspect "$data" --sheet "$demo_dir/push_sheet.png"
 
-step "inspect"
-$vmpc inspect "$demo_dir/data/push" --sheet "$demo_dir/push_sheet.png"
+pred="$demo_dir/runs/predictor_$profile"
+if [[ -f $pred/model.pt && -f $pred/checkpoint.pt ]]; then
+  step "video predictor: $pred exists, skipped"
+else
+  step "train the video predictor ($profile, $pred_steps steps) into $pred"
+  resume=(); [[ -f $pred/checkpoint.pt ]] && resume=(--resume)
+  $vmpc train-predictor --config "configs/train/predictor_$profile.toml" --data "$data" --out "$pred" \
+    --steps "$pred_steps" --device "$device" "${resume[@]}"
+fi
+/usr/bin/python3 tools/plot_metrics.py "$pred/metrics.csv" -o "$pred/metrics.png"
 
-echo
-echo "[demo] done: dataset in $demo_dir/data/push, contact sheet at $demo_dir/push_sheet.png"
+reg="$demo_dir/runs/registration_$profile"
+if [[ -f $reg/model.pt && -f $reg/checkpoint.pt ]]; then
+  step "registration: $reg exists, skipped"
+else
+  step "train the registration network ($profile, $reg_steps steps) into $reg"
+  resume=(); [[ -f $reg/checkpoint.pt ]] && resume=(--resume)
+  $vmpc train-registration --config "configs/train/registration_$profile.toml" --data "$data" --out "$reg" \
+    --steps "$reg_steps" --device "$device" --set curriculum.ramp_steps=$((reg_steps / 3 + 1)) "${resume[@]}"
+fi
+/usr/bin/python3 tools/plot_metrics.py "$reg/metrics.csv" -o "$reg/metrics.png"
+
+step "results"
+echo "dataset:      $data ($demo_dir/push_sheet.png)"
+echo "predictor:    $pred (strip.png, validation.mp4, metrics.png)"
+echo "registration: $reg (warped.png, metrics.png)"
+grep -E ",val,(psnr|copy_last_psnr)," "$pred/metrics.csv" | tail -2
+grep -E ",val,(zero_flow_)?track_err_h08," "$reg/metrics.csv" | tail -2 || true

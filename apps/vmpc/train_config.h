@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "vmpc/training/predictor_trainer.h"
+#include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
 
 namespace vmpc::app {

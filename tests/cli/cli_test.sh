@@ -1,15 +1,6 @@
 #!/usr/bin/env bash
 # Usage: cli_test.sh path/to/vmpc.  Exercises the CLI as a user would.
-set -uo pipefail
-vmpc=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-check() {  # check NAME CONDITION-COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
-}
-contains() { grep -qF -- "$2" <<<"$1"; }
+source "$(dirname "$0")/lib.sh"
 
 # every subcommand has --help
 for sub in collect train-predictor train-registration make-task deploy benchmark inspect synth; do
@@ -57,5 +48,4 @@ out=$("$vmpc" synth --out "$tmp/e" --log-level loud 2>&1)
 check "bad log level" contains "$out" "valid values are: trace, debug, info, warn, error, off"
 check "no output on error" test ! -e "$tmp/e/traj_000000.h5"
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

@@ -1,12 +1,6 @@
 #!/usr/bin/env bash
 # Usage: collect_test.sh path/to/vmpc.  `vmpc collect` as a user runs it.
-set -uo pipefail
-vmpc=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-check() { local name=$1; shift; if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi; }
-contains() { grep -qF -- "$2" <<<"$1" || { echo "  output was: $1"; false; }; }
+source "$(dirname "$0")/lib.sh"
 small=(--set explore.macro_actions=2 --set render.native_height=48 --set render.native_width=64 --log-level warn)
 
 out=$("$vmpc" collect --out "$tmp/d" --trajectories 3 --workers 2 "${small[@]}" 2>&1)
@@ -37,5 +31,4 @@ check "sawyer exit 1" test $rc -eq 1
 out=$("$vmpc" collect --out "$tmp/e" --shard 3/2 2>&1)
 check "bad shard" contains "$out" "--shard '3/2' must be i/n with 0 <= i < n"
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

@@ -60,9 +60,17 @@ int main(int argc, char** argv) {
   auto t = Clock::now();
   for (int i = 0; i < 10; ++i) torch::mm(a, b);
   const double matmul = 10 * 2.0 * 1024 * 1024 * 1024 / Since(t) / 1e9;
-  std::printf("video predictor on %d threads; fp32 matmul 1024^3: %.1f GFLOP/s\n\n", used, matmul);
+  // and a large 3x3 convolution (oneDNN, which may use wider vector units
+  // than the BLAS kernels OpenBLAS is pinned to here: OPENBLAS_CORETYPE)
+  auto x = torch::rand({32, 64, 48, 64}), w = torch::rand({64, 64, 3, 3});
+  torch::conv2d(x, w, {}, 1, 1);
+  t = Clock::now();
+  for (int i = 0; i < 5; ++i) torch::conv2d(x, w, {}, 1, 1);
+  const double conv = 5 * 2.0 * 32 * 64 * 64 * 9 * 48 * 64 / Since(t) / 1e9;
+  std::printf("video predictor on %d threads; fp32 matmul 1024^3: %.1f GFLOP/s; conv 3x3 64->64 at 48x64, batch 32: "
+              "%.1f GFLOP/s\n\n", used, matmul, conv);
   std::printf("| config | MFLOP/frame | train samples/s (B=16, 17 frames) | rollouts/s (B=200, T=15) | inference GFLOP/s | "
-              "vs matmul | CEM replan (800 x 15 x 2 cams) |\n|---|---:|---:|---:|---:|---:|---:|\n");
+              "vs matmul | vs conv | CEM replan (800 x 15 x 2 cams) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& [name, opts] : {std::pair{"small", Small()}, std::pair{"paper", Paper()}}) {
     torch::manual_seed(0);
     VideoPredictor net(opts);
@@ -92,8 +100,8 @@ int main(int argc, char** argv) {
     const double rollouts = 200 / secs;
     const double gflops = 200 * 16 * flop / secs / 1e9;  // 15 predicted + 1 warm-up step
     const double replan = 2 * 800 / rollouts;
-    std::printf("| %s | %.1f | %.1f | %.0f | %.1f | %.0f%% | %.1f s |\n", name, flop / 1e6, train_sps, rollouts, gflops,
-                100 * gflops / matmul, replan);
+    std::printf("| %s | %.1f | %.1f | %.0f | %.1f | %.0f%% | %.0f%% | %.1f s |\n", name, flop / 1e6, train_sps, rollouts,
+                gflops, 100 * gflops / matmul, 100 * gflops / conv, replan);
     std::fflush(stdout);
   }
   return 0;

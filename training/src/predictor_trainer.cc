@@ -27,19 +27,9 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.horizon >= 1, "train.horizon must be >= 1, got ", o.horizon);
   VMPC_CHECK(o.batch_size >= 1, "train.batch_size must be >= 1, got ", o.batch_size);
   VMPC_CHECK(o.learning_rate > 0, "train.learning_rate must be > 0, got ", o.learning_rate);
-  VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
-  std::vector<std::size_t> all_train;
-  for (const DataSource& d : data) {
-    auto index = std::make_unique<dataset::DatasetIndex>(dataset::IndexDataset(d.dir));
-    VMPC_CHECK(!index->trajectories.empty(), d.dir, ": no valid trajectories (see `vmpc inspect ", d.dir, "`)");
-    VMPC_CHECK(index->trajectories.size() >= 2, d.dir, ": needs at least 2 trajectories (train and validation)");
-    const auto split = dataset::SplitByName(*index, o.validation_fraction);
-    train_sources_.push_back({index.get(), split.train, d.weight});
-    val_sources_.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
-    indexes_.push_back(std::move(index));
-  }
+  data_ = LoadTrainData(data, o.validation_fraction);
   // statistics of the training split of the first dataset's layout, over all datasets
-  const auto& first = indexes_.front()->trajectories.front();
+  const auto& first = data_.first();
   info_.camera_names = first.meta.camera_names;
   info_.image_height = first.dims.H;
   info_.image_width = first.dims.W;
@@ -49,7 +39,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
     // pool the statistics over datasets, weighted by their trajectory counts
     dataset::NormStats pooled{};
     double total = 0;
-    for (const auto& src : train_sources_) {
+    for (const auto& src : data_.train) {
       const auto s = dataset::ComputeNormStats(*src.index, src.trajectories);
       const double n = static_cast<double>(src.trajectories.size());
       for (int k = 0; k < 4; ++k) {
@@ -85,7 +75,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   lo.batch_size = o.batch_size;
   lo.seed = DeriveSeed(o.seed, {7});
   lo.num_threads = 0;
-  val_loader_ = std::make_unique<dataset::SequenceLoader>(val_sources_, lo);
+  val_loader_ = std::make_unique<dataset::SequenceLoader>(data_.validation, lo);
   Logger("train-predictor")->info("data: {} dataset(s), {} cameras, {}x{}; model: {} ({:.2f} MMAC per frame)", data.size(),
                                   info_.camera_names.size(), info_.image_height, info_.image_width,
                                   model_options_.transform(), net_->MacsPerFrame() / 1e6);
@@ -124,7 +114,7 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
     lo.batch_size = options_.batch_size;
     lo.seed = options_.seed;
     lo.num_threads = options_.loader_threads;
-    train_loader_ = std::make_unique<dataset::SequenceLoader>(train_sources_, lo);
+    train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
     train_loader_->SeekTo(step);  // batch k is trained at step k, also after a resume
   }
   Prepared p = Prepare(train_loader_->Next());
@@ -163,10 +153,7 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   double l1 = 0, base_l1 = 0, n = 0;
   std::vector<std::vector<viz::Image>> strip;
   std::vector<viz::Image> video;
-  auto to_image = [](const torch::Tensor& chw) {
-    auto hwc = (chw.clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
-    return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());
-  };
+  const auto to_image = TensorToImage;
   for (int k = 0; k < options_.val_batches; ++k) {
     Prepared p = Prepare(val_loader_->Get(k));
     p.input.seed = 0;

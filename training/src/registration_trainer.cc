@@ -22,21 +22,12 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
     : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
   VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
   VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
-  VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
-  int shortest = 1 << 30;
-  for (const DataSource& d : data) {
-    auto index = std::make_unique<dataset::DatasetIndex>(dataset::IndexDataset(d.dir));
-    VMPC_CHECK(index->trajectories.size() >= 2, d.dir, ": needs at least 2 valid trajectories (train and validation)");
-    for (const auto& t : index->trajectories) shortest = std::min(shortest, t.dims.T);
-    const auto split = dataset::SplitByName(*index, options_.validation_fraction);
-    train_sources_.push_back({index.get(), split.train, d.weight});
-    val_sources_.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
-    indexes_.push_back(std::move(index));
-  }
+  data_ = LoadTrainData(data, options_.validation_fraction);
+  const int shortest = data_.shortest_trajectory;
   window_ = options_.window > 0 ? options_.window : shortest;
   VMPC_CHECK(window_ >= 2 && window_ <= shortest, "train.window must be in [2, ", shortest, "] (the shortest trajectory), got ",
              window_);
-  const auto& first = indexes_.front()->trajectories.front();
+  const auto& first = data_.first();
   info_.camera_names = first.meta.camera_names;
   info_.image_height = first.dims.H;
   info_.image_width = first.dims.W;
@@ -51,7 +42,7 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
   lo.batch_size = options_.batch_size;
   lo.seed = DeriveSeed(options_.seed, {7});
   lo.num_threads = 0;
-  val_loader_ = std::make_unique<dataset::SequenceLoader>(val_sources_, lo);
+  val_loader_ = std::make_unique<dataset::SequenceLoader>(data_.validation, lo);
   Logger("train-registration")->info("data: {} dataset(s), {} cameras, {}x{}, windows of {} frames; model: {:.1f} MMAC",
                                      data.size(), info_.camera_names.size(), info_.image_height, info_.image_width, window_,
                                      net_->Macs(info_.image_height, info_.image_width) / 1e6);
@@ -66,7 +57,7 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
     lo.batch_size = options_.batch_size;
     lo.seed = options_.seed;
     lo.num_threads = options_.loader_threads;
-    train_loader_ = std::make_unique<dataset::SequenceLoader>(train_sources_, lo);
+    train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
     train_loader_->SeekTo(step);
   }
   const dataset::Batch batch = train_loader_->Next();
@@ -113,10 +104,7 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
   std::vector<double> err(options_.track_horizons.size(), 0), zero(options_.track_horizons.size(), 0),
       count(options_.track_horizons.size(), 0);
   std::vector<std::vector<viz::Image>> strip(3);
-  auto to_image = [](const torch::Tensor& chw) {
-    auto hwc = (chw.clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
-    return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());
-  };
+  const auto to_image = TensorToImage;
   for (int k = 0; k < options_.val_batches; ++k) {
     const dataset::Batch batch = val_loader_->Get(k);
     const int64_t B = batch.images.size(0), V = batch.images.size(2);

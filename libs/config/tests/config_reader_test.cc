@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -17,14 +18,7 @@ repeat = 3
 cameras = ["front", "side"]
 )";
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using vmpc::testing::ErrorOf;
 
 TEST(ConfigReader, ReadsTypedValuesAndDefaults) {
   auto cfg = ConfigReader::FromString(kToml, "test.toml");

@@ -12,6 +12,7 @@
 
 #include "fixtures.h"
 #include "vmpc/core/error.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -19,14 +20,7 @@ namespace vmpc::dataset {
 namespace {
 namespace fs = std::filesystem;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using vmpc::testing::ErrorOf;
 
 class IoTest : public ::testing::Test {
  protected:

@@ -9,18 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/testing/error_of.h"
 
 namespace vmpc::sim {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using vmpc::testing::ErrorOf;
 
 TEST(Scene, XmlCompiles) {
   SceneOptions o;

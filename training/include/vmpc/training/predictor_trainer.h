@@ -12,6 +12,7 @@
 #include "vmpc/predictor/learned_predictor.h"
 #include <torch/optim/adam.h>
 
+#include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
 
 namespace vmpc::training {
@@ -30,12 +31,6 @@ struct PredictorTrainOptions {
   double validation_fraction = 0.1;
   int val_batches = 4;
   int strip_samples = 3;
-};
-
-/// A dataset directory and its weight in the mix.
-struct DataSource {
-  std::string dir;
-  double weight = 1.0;
 };
 
 class PredictorTask : public TrainTask {
@@ -66,8 +61,7 @@ class PredictorTask : public TrainTask {
   predictor::VideoPredictorOptions model_options_;
   PredictorTrainOptions options_;
   torch::Device device_;
-  std::vector<std::unique_ptr<dataset::DatasetIndex>> indexes_;
-  std::vector<dataset::LoaderSource> train_sources_, val_sources_;
+  TrainData data_;
   std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_;
   predictor::PredictorRunInfo info_;
   predictor::VideoPredictor net_{nullptr};

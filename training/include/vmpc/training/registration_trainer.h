@@ -54,8 +54,7 @@ class RegistrationTask : public TrainTask {
   registration::RegistrationNetOptions model_options_;
   RegistrationTrainOptions options_;
   torch::Device device_;
-  std::vector<std::unique_ptr<dataset::DatasetIndex>> indexes_;
-  std::vector<dataset::LoaderSource> train_sources_, val_sources_;
+  TrainData data_;
   std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_;
   registration::RegistrationRunInfo info_;
   registration::RegistrationNet net_{nullptr};

@@ -1,0 +1,33 @@
+#include "vmpc/training/train_data.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+
+#include "vmpc/core/error.h"
+
+namespace vmpc::training {
+
+TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_fraction) {
+  VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
+  TrainData out;
+  out.shortest_trajectory = 1 << 30;
+  for (const DataSource& d : data) {
+    auto index = std::make_unique<dataset::DatasetIndex>(dataset::IndexDataset(d.dir));
+    VMPC_CHECK(index->trajectories.size() >= 2, d.dir, ": needs at least 2 valid trajectories (train and validation), has ",
+               index->trajectories.size(), " (see `vmpc inspect ", d.dir, "`)");
+    for (const auto& t : index->trajectories) out.shortest_trajectory = std::min(out.shortest_trajectory, t.dims.T);
+    const auto split = dataset::SplitByName(*index, validation_fraction);
+    out.train.push_back({index.get(), split.train, d.weight});
+    out.validation.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
+    out.indexes.push_back(std::move(index));
+  }
+  return out;
+}
+
+viz::Image TensorToImage(const at::Tensor& chw) {
+  auto hwc = (chw.detach().clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
+  return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());
+}
+
+}  // namespace vmpc::training
