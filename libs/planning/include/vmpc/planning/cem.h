@@ -1,0 +1,95 @@
+#pragma once
+/// The cross-entropy method over macro-action sequences (SPEC section 7,
+/// the paper's appendix): 5 macro-actions × 4-D actions = 20 variables, a
+/// Gaussian over them (diagonal covariance by default; full with a ridge),
+/// 3 iterations of 400 then 200 samples, refit to the best 5 %, samples
+/// outside the action bounds clipped or re-drawn.  The cost is an interface,
+/// so CEM is testable on toy costs.  Buffers are sized once, for the largest
+/// sample count, and reused across iterations and replans.
+///
+///   CemPlanner cem(CemOptions{});            // defaults: the paper's numbers
+///   auto plan = cem.Plan(cost);              // best macro-action sequence
+///   cem.ShiftWarmStart();                    // before the next replan
+#include <Eigen/Dense>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vmpc/core/random.h"
+
+namespace vmpc::planning {
+
+/// Scores a population of action sequences: samples [N, D] -> costs [N].
+class CostFunction {
+ public:
+  virtual ~CostFunction() = default;
+  virtual void Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, Eigen::Ref<Eigen::VectorXd> costs) = 0;
+};
+
+struct CemOptions {
+  int macro_actions = 5;  ///< horizon 15 = 5 macro-actions × repeat 3
+  int action_dim = 4;
+  int repeat = 3;
+  std::vector<int> samples = {400, 200, 200};  ///< per iteration
+  double elite_fraction = 0.05;
+  bool full_covariance = false;
+  double ridge = 1e-4;  ///< added to the full covariance's diagonal
+  /// Initial standard deviation per action dimension (repeated over macro-actions).
+  std::vector<double> initial_std = {0.035, 0.035, 0.08, 0.17453292519943295};
+  std::vector<double> action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
+  std::vector<double> action_high = {0.07, 0.07, 0.2, 0.785398163397448};
+  bool redraw_out_of_bounds = false;  ///< false: clip; true: re-draw (up to 10 times, then clip)
+  double warm_start_std_scale = 0.2;  ///< all but the last macro-action (code)
+  std::uint64_t seed = 0;
+};
+
+struct CemResult {
+  Eigen::VectorXd best;  ///< [D] the best sample seen (macro-actions, row-major)
+  double best_cost = 0;
+  std::vector<double> iteration_best;  ///< best cost per iteration
+};
+
+class CemPlanner {
+ public:
+  /// @throws vmpc::Error naming the option.
+  explicit CemPlanner(CemOptions options);
+
+  /// Runs the iterations from the current distribution (warm or reset).
+  CemResult Plan(CostFunction& cost);
+  /// Back to mean 0 and the initial standard deviation.
+  void Reset();
+  /// Replanning every macro-action: shift the mean by one macro-action, mean
+  /// 0 at the new last one; the std of all but the last scaled by
+  /// warm_start_std_scale, the last at the initial std.
+  void ShiftWarmStart();
+  /// Replanning every real step: the mean expanded to per-step actions,
+  /// shifted by one step, padded with a zero step, re-grouped into blocks of
+  /// `repeat` by averaging; std as in ShiftWarmStart.
+  void ShiftWarmStartByStep();
+
+  int dimension() const { return dim_; }
+  const Eigen::VectorXd& mean() const { return mean_; }
+  /// Per-variable standard deviation (the diagonal for full covariance).
+  Eigen::VectorXd stddev() const;
+  const CemOptions& options() const { return options_; }
+  /// Expands macro-actions [D] to per-step actions [macro_actions·repeat, action_dim].
+  Eigen::MatrixXd Expand(const Eigen::VectorXd& macro) const;
+
+ private:
+  void Sample(int n);
+  void Refit(int n);
+  Eigen::VectorXd InitialStd() const;
+
+  CemOptions options_;
+  int dim_ = 0;
+  Rng rng_;
+  Eigen::VectorXd mean_, std_, low_, high_;
+  Eigen::MatrixXd cov_, chol_;
+  // reused buffers, sized for the largest population
+  Eigen::MatrixXd samples_;
+  Eigen::VectorXd costs_;
+  std::vector<int> order_;
+};
+
+}  // namespace vmpc::planning
