@@ -13,6 +13,8 @@
 # their stages land; until then it ends with the trained models and their plots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache: paths relative to the checkout, so clones in other folders share the cache
+export CCACHE_BASEDIR="$PWD"
 demo_dir=${DEMO_DIR:-demo}
 jobs=${JOBS:-$(nproc)}
 profile=small

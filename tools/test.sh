@@ -6,6 +6,8 @@
 #   BUILD_DIR=build-dbg CMAKE_BUILD_TYPE=Debug tools/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache: paths relative to the checkout, so clones in other folders share the cache
+export CCACHE_BASEDIR="$PWD"
 build_dir=${BUILD_DIR:-build}
 jobs=${JOBS:-$(nproc)}
 
