@@ -1,11 +1,7 @@
 // vmpc train-predictor: the action-conditioned video predictor.
-#include <filesystem>
-#include <iostream>
-
 #include "commands.h"
 #include "train_config.h"
 #include "vmpc/core/error.h"
-#include "vmpc/core/fs.h"
 #include "vmpc/dataset/index.h"
 
 namespace vmpc::app {
@@ -54,14 +50,10 @@ int RunTrainPredictor(const TrainFlags& flags) {
   cfg.CheckAllUsed();
 
   training::PredictorTask task(m, o, data, device);
-  MakeDirs(flags.out);
-  WriteTextFile((std::filesystem::path(flags.out) / "config.toml").string(), cfg.EffectiveToml());
-  const auto r = training::RunTraining(task, loop, InstallStopFlag());
-  const auto [model_l1, copy_l1] = task.ValidationL1();
-  std::cout << "train-predictor: " << flags.out << ": steps " << r.first_step << " -> " << r.last_step << " at "
-            << r.steps_per_second << " steps/s; validation L1 " << model_l1 << " (copy-last " << copy_l1 << ")\n";
-  if (r.diverged) return 1;
-  return r.interrupted ? 130 : 0;
+  return RunTrainTask(task, loop, cfg, [&task] {
+    const auto [model_l1, copy_l1] = task.ValidationL1();
+    return StrCat("; validation L1 ", model_l1, " (copy-last ", copy_l1, ")");
+  });
 }
 
 }  // namespace

@@ -1,10 +1,6 @@
 // vmpc train-registration: the self-supervised registration network.
-#include <filesystem>
-#include <iostream>
-
 #include "commands.h"
 #include "train_config.h"
-#include "vmpc/core/fs.h"
 #include "vmpc/training/registration_trainer.h"
 
 namespace vmpc::app {
@@ -37,13 +33,7 @@ int RunTrainRegistration(const TrainFlags& flags) {
   cfg.CheckAllUsed();
 
   training::RegistrationTask task(m, o, ParseDataFlags(flags.data), device);
-  MakeDirs(flags.out);
-  WriteTextFile((std::filesystem::path(flags.out) / "config.toml").string(), cfg.EffectiveToml());
-  const auto r = training::RunTraining(task, loop, InstallStopFlag());
-  std::cout << "train-registration: " << flags.out << ": steps " << r.first_step << " -> " << r.last_step << " at "
-            << r.steps_per_second << " steps/s\n";
-  if (r.diverged) return 1;
-  return r.interrupted ? 130 : 0;
+  return RunTrainTask(task, loop, cfg);
 }
 
 }  // namespace

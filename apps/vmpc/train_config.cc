@@ -3,7 +3,11 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <filesystem>
+#include <iostream>
+
 #include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
 
 namespace vmpc::app {
 namespace {
@@ -53,10 +57,17 @@ training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& 
   return o;
 }
 
-const std::atomic<bool>* InstallStopFlag() {
+int RunTrainTask(training::TrainTask& task, const training::TrainLoopOptions& loop, const ConfigReader& cfg,
+                 const std::function<std::string()>& summary) {
+  MakeDirs(loop.out_dir);
+  WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
   signal(SIGINT, OnStop);
   signal(SIGTERM, OnStop);
-  return &g_stop;
+  const auto r = training::RunTraining(task, loop, &g_stop);
+  std::cout << task.name() << ": " << loop.out_dir << ": steps " << r.first_step << " -> " << r.last_step << " at "
+            << r.steps_per_second << " steps/s" << (summary ? summary() : "") << "\n";
+  if (r.diverged) return 1;
+  return r.interrupted ? 130 : 0;
 }
 
 }  // namespace vmpc::app

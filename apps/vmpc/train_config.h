@@ -1,6 +1,7 @@
 #pragma once
 // Flags and config keys shared by the trainers.
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,7 +27,10 @@ void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_
 std::vector<training::DataSource> ParseDataFlags(const std::vector<std::string>& data);
 /// [train] loop keys (steps, log/eval/checkpoint intervals).
 training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& flags);
-/// The SIGINT/SIGTERM flag the loop polls (installed by this call).
-const std::atomic<bool>* InstallStopFlag();
+/// Writes the effective config into the run folder, runs the loop with
+/// SIGINT/SIGTERM as the stop flag, prints "<name>: <out>: steps a -> b at r
+/// steps/s<summary()>" and returns the exit code (1 diverged, 130 interrupted).
+int RunTrainTask(training::TrainTask& task, const training::TrainLoopOptions& loop, const ConfigReader& cfg,
+                 const std::function<std::string()>& summary = {});
 
 }  // namespace vmpc::app
