@@ -28,7 +28,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.batch_size >= 1, "train.batch_size must be >= 1, got ", o.batch_size);
   VMPC_CHECK(o.learning_rate > 0, "train.learning_rate must be > 0, got ", o.learning_rate);
   data_ = LoadTrainData(data, o.validation_fraction);
-  // statistics of the training split of the first dataset's layout, over all datasets
+  // cameras, image size and action bounds from the first dataset
   const auto& first = data_.first();
   info_.camera_names = first.meta.camera_names;
   info_.image_height = first.dims.H;
@@ -36,31 +36,10 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   info_.action_low = first.meta.action_low;
   info_.action_high = first.meta.action_high;
   {
-    // pool the statistics over datasets, weighted by their trajectory counts
-    dataset::NormStats pooled{};
-    double total = 0;
-    for (const auto& src : data_.train) {
-      const auto s = dataset::ComputeNormStats(*src.index, src.trajectories);
-      const double n = static_cast<double>(src.trajectories.size());
-      for (int k = 0; k < 4; ++k) {
-        pooled.action_mean[k] += n * s.action_mean[k];
-        pooled.action_std[k] += n * s.action_std[k];
-      }
-      for (int k = 0; k < 5; ++k) {
-        pooled.state_mean[k] += n * s.state_mean[k];
-        pooled.state_std[k] += n * s.state_std[k];
-      }
-      total += n;
-    }
-    for (int k = 0; k < 4; ++k) {
-      pooled.action_mean[k] /= total;
-      pooled.action_std[k] /= total;
-    }
-    for (int k = 0; k < 5; ++k) {
-      pooled.state_mean[k] /= total;
-      pooled.state_std[k] /= total;
-    }
-    info_.stats = pooled;
+    // pooled over every training trajectory of every directory
+    std::vector<dataset::StatsPart> parts;
+    for (const auto& src : data_.train) parts.push_back({src.index, src.trajectories});
+    info_.stats = dataset::ComputeNormStats(parts);
   }
   VMPC_CHECK(model_options_.num_cameras() == static_cast<int64_t>(info_.camera_names.size()) &&
                  model_options_.height() == info_.image_height && model_options_.width() == info_.image_width,

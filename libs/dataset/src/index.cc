@@ -74,14 +74,20 @@ Split SplitByName(const DatasetIndex& index, double validation_fraction) {
 
 NormStats ComputeNormStats(const DatasetIndex& index, const std::vector<std::size_t>& which) {
   VMPC_CHECK(!which.empty(), index.dir, ": no trajectories to compute normalisation statistics from");
+  return ComputeNormStats(std::vector<StatsPart>{{&index, which}});
+}
+
+NormStats ComputeNormStats(const std::vector<StatsPart>& parts) {
   std::array<double, kActionDim> as{}, aq{};
   std::array<double, kStateDim> ss{}, sq{};
   double na = 0, ns = 0;
   TrajectoryWindow w;
-  for (std::size_t i : which) {
-    const TrajectoryInfo& info = index.trajectories.at(i);
-    const int T = info.dims.T;
-    ReadWindow(info, 0, T, w, /*with_images=*/false);
+  std::vector<const TrajectoryInfo*> infos;
+  for (const StatsPart& part : parts)
+    for (std::size_t i : part.trajectories) infos.push_back(&part.index->trajectories.at(i));
+  for (const TrajectoryInfo* info : infos) {
+    const int T = info->dims.T;
+    ReadWindow(*info, 0, T, w, /*with_images=*/false);
     for (int r = 0; r + 1 < T; ++r)
       for (int k = 0; k < kActionDim; ++k) {
         const double v = w.actions[r * kActionDim + k];
@@ -97,6 +103,7 @@ NormStats ComputeNormStats(const DatasetIndex& index, const std::vector<std::siz
     na += T - 1;
     ns += T;
   }
+  VMPC_CHECK(ns > 0, "no trajectories to compute normalisation statistics from");
   NormStats s;
   auto finish = [](double sum, double sumsq, double n, double& mean, double& std) {
     mean = sum / n;

@@ -91,6 +91,10 @@ TEST(Index, NormStatsMatchHandComputation) {
   }
   EXPECT_NEAR(s.action_mean[0], sum / n, 1e-9);
   EXPECT_NEAR(s.action_std[0], std::sqrt(sq / n - (sum / n) * (sum / n)), 1e-9);
+  // pooling parts is the same as one index over the same trajectories
+  const NormStats pooled = ComputeNormStats(std::vector<StatsPart>{{&index, {0}}, {&index, {1}}});
+  EXPECT_NEAR(pooled.action_std[0], s.action_std[0], 1e-12);
+  EXPECT_NEAR(pooled.state_mean[1], s.state_mean[1], 1e-12);
   EXPECT_EQ(s.state_std[4], 1.0);  // the gripper never closes in synthetic data: constant -> std 1
   EXPECT_EQ(s.state_mean[4], 0.0);
 }

@@ -14,7 +14,7 @@
 #include "vmpc/dataset/loader.h"
 #include "vmpc/registration/learned_registration.h"
 #include "vmpc/registration/loss.h"
-#include "vmpc/training/predictor_trainer.h"
+#include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
 
 namespace vmpc::training {

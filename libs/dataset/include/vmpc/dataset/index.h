@@ -50,4 +50,11 @@ struct NormStats {
 /// normalising it is the identity shift.
 NormStats ComputeNormStats(const DatasetIndex& index, const std::vector<std::size_t>& which);
 
+/// Over trajectories of several directories pooled (every step counts once).
+struct StatsPart {
+  const DatasetIndex* index = nullptr;
+  std::vector<std::size_t> trajectories;
+};
+NormStats ComputeNormStats(const std::vector<StatsPart>& parts);
+
 }  // namespace vmpc::dataset
