@@ -143,6 +143,14 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
     return out;
   }
 
+  std::vector<std::array<double, 2>> ProjectToCameras(const std::array<double, 3>& world) const override {
+    std::vector<std::array<double, 2>> out(cameras_.size());
+    for (size_t c = 0; c < cameras_.size(); ++c)
+      ProjectPoint(world.data(), &d_->cam_xpos[3 * cameras_[c]], &d_->cam_xmat[9 * cameras_[c]],
+                   m_->cam_fovy[cameras_[c]], o_.image_height, o_.image_width, out[c].data());
+    return out;
+  }
+
   Observation PlaceObject(int i, const robot::Pose& pose) override {
     VMPC_CHECK(i >= 0 && i < num_objects(), "PlaceObject: object ", i, " does not exist (", num_objects(), " objects)");
     const int adr = m_->jnt_qposadr[object_joints_[i]], dof = m_->jnt_dofadr[object_joints_[i]];

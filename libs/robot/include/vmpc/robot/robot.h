@@ -66,6 +66,9 @@ class SimPrivileged {
   virtual std::vector<std::vector<std::array<double, 2>>> ObjectPixels() const = 0;
   /// Moves object `i` to `pose` (at rest) and re-renders; for goal images.
   virtual Observation PlaceObject(int i, const Pose& pose) = 0;
+  /// [camera] -> (x, y) pixel of a world point at the stored size; for the
+  /// gripper (whose origin is at the fingertips, at the state's x, y, z).
+  virtual std::vector<std::array<double, 2>> ProjectToCameras(const std::array<double, 3>& world) const = 0;
 };
 
 class Robot {

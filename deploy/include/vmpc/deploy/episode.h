@@ -1,0 +1,80 @@
+#pragma once
+/// One closed-loop episode of visual MPC with retrying (SPEC sections 6–7):
+/// at every real step the estimator finds the designated points again, and
+/// at every macro-action (or every step) CEM replans with the predictor, from
+/// a warm start.  Writes the episode folder:
+///
+///   steps.csv       per step: action, estimated points, λ, best cost,
+///                   planning time and its split, (sim) true pixel distance
+///   frames/NNN.png  the executed frames with the start-registered (red) and
+///                   goal-registered (blue) estimates and the goal (green)
+///   episode.mp4     the same frames as a video
+///   plans/NNN.png   the best plan's predicted frames at a few replans
+///   i0_<cam>.png    the first frame (I_0);  task.toml (+ images): the task used
+///   result.json     final pixel distance per camera, success, (sim) cm
+///
+///   EpisodeRun run{robot, predictor, estimator, task, out_dir};
+///   EpisodeResult r = RunEpisode(run, EpisodeOptions{});
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vmpc/deploy/estimators.h"
+#include "vmpc/deploy/predictor_cost.h"
+#include "vmpc/planning/cem.h"
+
+namespace vmpc::deploy {
+
+struct EpisodeOptions {
+  int steps = 50;                  ///< real steps (120 in the sim benchmark)
+  bool replan_every_step = false;  ///< false: at every macro-action (the authors' code)
+  double success_px = 15;          ///< at 48×64, first camera (SPEC section 9)
+  /// Stop once the estimated distance has stayed under success_px this many
+  /// steps in a row; 0 = never stop early.
+  int early_stop_steps = 0;
+  planning::CemOptions cem;
+  PredictorCostOptions cost;
+  int plan_previews = 4;  ///< replans whose best predicted frames are saved
+  bool write_frames = true;
+  int picture_scale = 4;  ///< upscaling of saved frames
+  std::uint64_t seed = 0;  ///< CEM and latent samples
+  std::atomic<bool>* stop = nullptr;  ///< set (e.g. by Ctrl-C) to end after the current step
+};
+
+struct EpisodeRun {
+  robot::Robot* robot = nullptr;
+  predictor::Predictor* predictor = nullptr;
+  PointEstimator* estimator = nullptr;
+  const task::Task* task = nullptr;
+  /// The first observation (after the reset / the task's start scene): I_0.
+  robot::Observation first;
+  std::string out_dir;
+  /// Simulation: the true pixels of the designated object, for the result;
+  /// empty on a real robot (the result then uses the estimates).
+  TruthFunction truth;
+  /// Simulation: the object's true world position, for the distance in cm.
+  std::function<std::array<double, 3>()> truth_position;
+  std::array<double, 3> goal_position{};
+};
+
+struct EpisodeResult {
+  int steps = 0;
+  std::string end;  ///< "steps", "early_stop", "interrupted", or a StepStatus name
+  std::vector<double> final_px;  ///< per camera: distance of the object to the goal point, px at 48×64
+  bool final_px_true = false;    ///< from the simulator (true) or from the estimates
+  bool success = false;          ///< final_px[0] < success_px
+  double final_cm = -1;          ///< simulation only
+  double start_cm = -1;
+  double plan_seconds_mean = 0;  ///< per replan
+  int replans = 0;
+  /// Mean per replan: estimator, predictor, cost, the rest (sampling, refit).
+  double estimate_s = 0, predict_s = 0, cost_s = 0, sampling_s = 0;
+  std::string ToJson() const;
+};
+
+/// @throws vmpc::Error on a missing part or mismatched shapes; robot step
+/// failures end the episode with their status (not an exception).
+EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& options);
+
+}  // namespace vmpc::deploy

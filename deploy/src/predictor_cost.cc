@@ -1,0 +1,97 @@
+#include "vmpc/deploy/predictor_cost.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+
+#include "vmpc/core/error.h"
+#include "vmpc/flow/warp.h"
+
+namespace vmpc::deploy {
+namespace {
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+PredictorCost::PredictorCost(predictor::Predictor& p, const planning::CemOptions& cem, PredictorCostOptions o)
+    : predictor_(p), macro_actions_(cem.macro_actions), repeat_(cem.repeat), action_dim_(cem.action_dim), options_(o) {
+  VMPC_CHECK(action_dim_ == 4, "planning: the predictor takes 4-D actions (dx, dy, dz, dyaw), cem.action_dim is ",
+             action_dim_);
+  VMPC_CHECK(o.batch > 0, "cost.batch must be > 0, got ", o.batch);
+  VMPC_CHECK(o.final_step_weight >= 0, "cost.final_step_weight must be >= 0, got ", o.final_step_weight);
+  const int T = horizon();
+  actions_ = torch::zeros({o.batch, T, 4});
+  step_weights_ = torch::ones({T});
+  step_weights_[T - 1] = o.final_step_weight;
+}
+
+void PredictorCost::Set(const at::Tensor& context, const robot::State& state, const Estimates& e, std::uint64_t seed) {
+  VMPC_CHECK(context.dim() == 5 && context.size(0) == 2, "planning: context must be [2, V, 3, H, W]");
+  context_ = context.to(torch::kFloat32).unsqueeze(0);  // [1, 2, V, 3, H, W]
+  std::vector<float> s(state.begin(), state.end());
+  state_ = torch::tensor(s).unsqueeze(0);
+  distributions_ = e.distributions.to(torch::kFloat32).unsqueeze(0);  // [1, V, K, H, W]
+  goals_ = e.goals.to(torch::kFloat32);                                 // [V, K, 2]
+  weights_ = e.weights.to(torch::kFloat32);                             // [V, K]
+  seed_ = seed;
+}
+
+void PredictorCost::FillActions(const Eigen::Ref<const Eigen::MatrixXd>& samples, int first, int count) {
+  auto a = actions_.accessor<float, 3>();
+  const int T = horizon();
+  for (int n = 0; n < count; ++n)
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < 4; ++k) a[n][t][k] = static_cast<float>(samples(first + n, (t / repeat_) * 4 + k));
+}
+
+void PredictorCost::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, Eigen::Ref<Eigen::VectorXd> costs) {
+  VMPC_CHECK(context_.defined(), "planning: PredictorCost::Set must be called before planning");
+  VMPC_CHECK(samples.cols() == macro_actions_ * 4, "planning: samples have ", samples.cols(), " columns, expected ",
+             macro_actions_ * 4);
+  torch::NoGradGuard no_grad;
+  const int N = static_cast<int>(samples.rows()), T = horizon();
+  const int64_t V = goals_.size(0), K = goals_.size(1), H = distributions_.size(3), W = distributions_.size(4);
+  for (int first = 0; first < N; first += options_.batch) {
+    const int b = std::min(options_.batch, N - first);
+    FillActions(samples, first, b);
+    predictor::PredictorInput in;
+    in.context = context_.expand({b, -1, -1, -1, -1, -1});
+    in.state = state_.expand({b, -1});
+    in.actions = actions_.narrow(0, 0, b);
+    in.distributions = distributions_.expand({b, -1, -1, -1, -1});
+    in.seed = seed_;
+    auto t0 = Clock::now();
+    const predictor::PredictorOutput out = predictor_.Predict(in);
+    timings_.predict += Since(t0);
+    t0 = Clock::now();
+    // [b, T, V, K, H, W] -> expected distance to each estimate's goal
+    const at::Tensor P = out.distributions.to(torch::kCPU, torch::kFloat32).reshape({b * T * V, K, H, W});
+    const at::Tensor g = goals_.unsqueeze(0).expand({b * T, V, K, 2}).reshape({b * T * V, K, 2});
+    const at::Tensor d = flow::ExpectedDistance(P, g).view({b, T, V, K});
+    const at::Tensor c = (d * weights_.view({1, 1, V, K})).sum({2, 3}).mul(step_weights_.view({1, T})).sum(1);
+    const at::Tensor cd = c.to(torch::kFloat64).contiguous();
+    const double* cp = cd.data_ptr<double>();
+    for (int n = 0; n < b; ++n) costs(first + n) = cp[n];
+    timings_.cost += Since(t0);
+  }
+  timings_.samples += N;
+}
+
+predictor::PredictorOutput PredictorCost::Rollout(const Eigen::VectorXd& macro) {
+  torch::NoGradGuard no_grad;
+  Eigen::MatrixXd one = macro.transpose();
+  FillActions(one, 0, 1);
+  predictor::PredictorInput in;
+  in.context = context_;
+  in.state = state_;
+  in.actions = actions_.narrow(0, 0, 1).clone();
+  in.distributions = distributions_;
+  in.seed = seed_;
+  predictor::PredictorOutput out = predictor_.Predict(in);
+  out.frames = out.frames[0];
+  if (out.distributions.defined()) out.distributions = out.distributions[0];
+  out.states = out.states[0];
+  return out;
+}
+
+}  // namespace vmpc::deploy

@@ -1,0 +1,112 @@
+#include "vmpc/deploy/episode.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "test_doubles.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/sim/sim_robot.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::deploy {
+namespace {
+
+// The closed loop in simulation with the known-dynamics predictor: the task
+// is to bring a point on the gripper to a goal point 10 cm away (24 steps), seen in both
+// cameras.  With the oracle and with registration (the true-flow double) the
+// planner gets there within a few pixels.
+class ClosedLoop : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClosedLoop, BringsTheGripperToTheGoalPoint) {
+  sim::SimRobotOptions so;
+  so.start_near_object = 0;
+  so.scene.objects.count = 1;
+  auto robot = sim::MakeSimRobot(so);
+  robot::Observation first = robot->Reset(11);
+  // a start high above the table, away from the object
+  for (int i = 0; i < 3 && first.state[2] < 0.1; ++i) first = robot->Step({0, 0, 0.05, 0}).observation;
+  const auto d0 = testing::GripperPixels(*robot, first.state);
+  robot::State goal_state = first.state;
+  goal_state[0] += first.state[0] > 0 ? -0.08 : 0.08;
+  goal_state[1] += first.state[1] > 0 ? -0.06 : 0.06;
+  const auto dg = testing::GripperPixels(*robot, goal_state);
+  task::Task task;
+  for (size_t v = 0; v < d0.size(); ++v)
+    task.cameras.push_back({first.cameras[v].name, first.cameras[v].image, {dg[v]}, first.cameras[v].image, {d0[v]}});
+
+  testing::KnownDynamicsPredictor model(*robot);
+  robot::State now = first.state;
+  testing::TrueFlowRegistration reg([&] {
+    const auto p = testing::GripperPixels(*robot, now);
+    std::vector<Point> f;
+    for (size_t v = 0; v < p.size(); ++v) f.push_back({p[v][0] - d0[v][0], p[v][1] - d0[v][1]});
+    for (size_t v = 0; v < p.size(); ++v) f.push_back({p[v][0] - dg[v][0], p[v][1] - dg[v][1]});
+    return f;
+  });
+  auto truth = [&](const robot::Observation& o) {
+    now = o.state;  // the registration double reads the state of the frame it registers
+    std::vector<std::vector<Point>> out;
+    for (const auto& p : testing::GripperPixels(*robot, o.state)) out.push_back({p});
+    return out;
+  };
+  std::unique_ptr<PointEstimator> est;
+  if (GetParam() == "oracle") est = MakeOracleEstimator(truth);
+  if (GetParam() == "registration") {
+    // the double must see the state of the frame being registered: wrap the estimator
+    struct Wrapped : PointEstimator {
+      std::unique_ptr<PointEstimator> inner;
+      std::function<void(const robot::Observation&)> see;
+      void Begin(const robot::Observation& f, const task::Task& t) override { inner->Begin(f, t); }
+      Estimates Estimate(const robot::Observation& o) override {
+        see(o);
+        return inner->Estimate(o);
+      }
+      std::string name() const override { return "registration"; }
+    };
+    auto w = std::make_unique<Wrapped>();
+    w->inner = MakeRegistrationEstimator(reg);
+    w->see = [&](const robot::Observation& o) { now = o.state; };
+    est = std::move(w);
+  }
+
+  vmpc::testing::TempDir dir;
+  EpisodeRun run;
+  run.robot = robot.get();
+  run.predictor = &model;
+  run.estimator = est.get();
+  run.task = &task;
+  run.first = first;
+  run.out_dir = dir.path() + "/episode";
+  run.truth = truth;
+  EpisodeOptions o;
+  o.steps = 24;
+  o.plan_previews = 1;
+  o.seed = 5;
+  const EpisodeResult r = RunEpisode(run, o);
+  EXPECT_EQ(r.end, "steps");
+  EXPECT_EQ(r.steps, 24);
+  EXPECT_EQ(r.replans, 8);
+  ASSERT_EQ(r.final_px.size(), 2u);
+  // registration weighs the cameras by λ (from the photometric errors), the
+  // oracle equally: both get there, the oracle more tightly
+  const double tolerance = GetParam() == "oracle" ? 1.5 : 4.0;
+  EXPECT_LT(r.final_px[0], tolerance) << GetParam();
+  EXPECT_LT(r.final_px[1], tolerance) << GetParam();
+  EXPECT_EQ(r.start_cm, -1);  // not a simulated task: no distance in cm
+  EXPECT_TRUE(r.success);
+  // the episode folder
+  for (const char* f : {"steps.csv", "result.json", "episode.mp4", "task.toml", "i0_front.png", "i0_side.png",
+                        "frames/000.png", "frames/023.png", "frames/final.png", "plans/000.png"})
+    EXPECT_TRUE(std::filesystem::exists(run.out_dir + "/" + f)) << f;
+  const std::string csv = ReadTextFile(run.out_dir + "/steps.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 25);
+  EXPECT_NE(csv.find(GetParam() == "oracle" ? "front_est0_x" : "side_goal0_lambda"), std::string::npos);
+  EXPECT_NE(ReadTextFile(run.out_dir + "/result.json").find("\"success\": true"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Costs, ClosedLoop, ::testing::Values("oracle", "registration"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace vmpc::deploy

@@ -1,0 +1,237 @@
+#include "vmpc/deploy/estimators.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "test_doubles.h"
+#include "vmpc/sim/sim_robot.h"
+#include "vmpc/testing/error_of.h"
+
+namespace vmpc::deploy {
+namespace {
+
+using vmpc::testing::ErrorOf;
+
+TEST(PatchMedian, IsTheMedianOfEachChannelOverThePatch) {
+  auto flow = torch::zeros({2, 8, 8});
+  // a 5x5 patch around (3, 4): x values 0..24, y all 2 except 12 outliers of 100
+  int n = 0;
+  for (int y = 2; y <= 6; ++y)
+    for (int x = 1; x <= 5; ++x) {
+      flow[0][y][x] = static_cast<float>(n);
+      flow[1][y][x] = n < 12 ? 100.0f : 2.0f;
+      ++n;
+    }
+  flow[0][0][0] = 1000;  // outside the patch
+  const Point m = PatchMedian(flow, {3.2, 3.6}, 5);  // nearest pixel (3, 4)
+  EXPECT_FLOAT_EQ(m[0], 12);
+  EXPECT_FLOAT_EQ(m[1], 2);
+  // at the corner the patch is clipped to 3x3 = pixels x, y in 0..2
+  auto g = torch::zeros({2, 8, 8});
+  g[0][0][0] = 9;
+  g[0][1][1] = 9;
+  g[0][2][2] = 9;
+  g[0][0][1] = 9;
+  g[0][0][2] = 9;  // 5 of 9 values are 9: the median is 9
+  EXPECT_FLOAT_EQ(PatchMedian(g, {0, 0}, 5)[0], 9);
+  // an even count takes the mean of the middle two: 2x2 patch of 1, 2, 3, 4
+  auto h = torch::zeros({2, 2, 2});
+  h[0][0][0] = 1;
+  h[0][0][1] = 2;
+  h[0][1][0] = 3;
+  h[0][1][1] = 4;
+  EXPECT_FLOAT_EQ(PatchMedian(h, {0, 0}, 5)[0], 2.5);
+  EXPECT_EQ(PatchSize(48), 5);
+  EXPECT_EQ(PatchSize(96), 11);
+}
+
+TEST(Lambda, FollowsThePapersFormulaWithEpsilon) {
+  // e = 0 (as at t = 0) stays finite
+  const auto w = LambdaWeights({0.0, 0.1}, 1e-3);
+  const double a = 1 / 1e-3, b = 1 / 0.101;
+  EXPECT_NEAR(w[0], a / (a + b), 1e-12);
+  EXPECT_NEAR(w[1], b / (a + b), 1e-12);
+  EXPECT_NEAR(w[0], 0.990196, 1e-6);
+  const auto eq = LambdaWeights({0.2, 0.2, 0.2, 0.2}, 1e-3);
+  for (double x : eq) EXPECT_DOUBLE_EQ(x, 0.25);
+  const auto three = LambdaWeights({0.1, 0.2, 0.4}, 1e-9);  // ∝ 10, 5, 2.5
+  EXPECT_NEAR(three[0], 10 / 17.5, 1e-6);
+  EXPECT_NEAR(three[2], 2.5 / 17.5, 1e-6);
+  EXPECT_EQ(ErrorOf([] { LambdaWeights({0.1}, 0); }),
+            "lambda: epsilon must be > 0 (it keeps the weights finite at zero error), got 0");
+  EXPECT_EQ(ErrorOf([] { LambdaWeights({-1}, 1e-3); }), "lambda: photometric errors must be finite and >= 0, got -1");
+}
+
+TEST(PatchError, IsTheMeanAbsoluteDifferenceOverThePatch) {
+  auto a = torch::zeros({3, 10, 10}), b = torch::zeros({3, 10, 10});
+  b[0][5][5] = 0.75;  // one value in a 5x5x3 patch
+  EXPECT_NEAR(PatchError(a, b, {5, 5}, 5), 0.75 / 75, 1e-7);
+  EXPECT_NEAR(PatchError(a, b, {0, 0}, 5), 0, 1e-9);
+}
+
+std::unique_ptr<robot::Robot> Robot() {
+  sim::SimRobotOptions o;
+  o.start_near_object = 0;
+  return sim::MakeSimRobot(o);
+}
+
+task::Task GripperTask(robot::Robot& robot, const robot::Observation& first, std::array<double, 3> offset) {
+  const auto d0 = testing::GripperPixels(robot, first.state);
+  robot::State goal_state = first.state;
+  for (int k = 0; k < 3; ++k) goal_state[k] += offset[k];
+  const auto dg = testing::GripperPixels(robot, goal_state);
+  task::Task t;
+  for (size_t v = 0; v < d0.size(); ++v) {
+    task::CameraTask c;
+    c.name = first.cameras[v].name;
+    c.goal_image = first.cameras[v].image;
+    c.goal_points = {dg[v]};
+    c.start_image = first.cameras[v].image;
+    c.start_points = {d0[v]};
+    t.cameras.push_back(c);
+  }
+  return t;
+}
+
+// With the true flow, registration finds the designated point exactly where
+// the oracle says it is: both the start- and the goal-registered estimate.
+TEST(RegistrationEstimator, WithTheTrueFlowEqualsTheOracle) {
+  auto robot = Robot();
+  const robot::Observation first = robot->Reset(3);
+  const task::Task task = GripperTask(*robot, first, {0.06, -0.05, 0});
+  robot::State now_state = first.state;
+  testing::TrueFlowRegistration reg([&] {
+    const auto p = testing::GripperPixels(*robot, now_state);
+    std::vector<Point> f;
+    for (size_t v = 0; v < p.size(); ++v) f.push_back({p[v][0] - task.cameras[v].start_points[0][0], p[v][1] - task.cameras[v].start_points[0][1]});
+    for (size_t v = 0; v < p.size(); ++v) f.push_back({p[v][0] - task.cameras[v].goal_points[0][0], p[v][1] - task.cameras[v].goal_points[0][1]});
+    return f;
+  });
+  auto registration = MakeRegistrationEstimator(reg);
+  auto oracle = MakeOracleEstimator([&](const robot::Observation& o) {
+    std::vector<std::vector<Point>> out;
+    for (const auto& p : testing::GripperPixels(*robot, o.state)) out.push_back({p});
+    return out;
+  });
+  registration->Begin(first, task);
+  oracle->Begin(first, task);
+  robot::Observation obs = first;
+  for (int step = 0; step < 3; ++step) {
+    obs = robot->Step({0.03, 0.02, 0.01, 0}).observation;
+    now_state = obs.state;
+    const Estimates r = registration->Estimate(obs), o = oracle->Estimate(obs);
+    ASSERT_EQ(r.labels, (std::vector<std::string>{"start0", "goal0"}));
+    for (int v = 0; v < 2; ++v) {
+      for (int k = 0; k < 2; ++k) {
+        EXPECT_NEAR(r.points[v][k][0], o.points[v][0][0], 1e-4) << "camera " << v << " estimate " << k;
+        EXPECT_NEAR(r.points[v][k][1], o.points[v][0][1], 1e-4);
+        EXPECT_NEAR(r.goals[v][k][0].item<double>(), task.cameras[v].goal_points[0][0], 1e-4);
+      }
+    }
+    EXPECT_NEAR(r.weights.sum().item<double>(), 1, 1e-6);
+    EXPECT_EQ(reg.calls, step + 1);  // one call per real step, all cameras and both targets
+  }
+}
+
+TEST(RegistrationEstimator, LambdaFavoursTheTargetThatRegistersBetter) {
+  // the current frame equals the goal image and differs from the start image:
+  // with zero flow the goal pair's photometric error is 0, so its λ dominates
+  task::Task t;
+  task::CameraTask c;
+  c.name = "front";
+  c.goal_image = viz::Image(48, 64, {100, 100, 100});
+  c.goal_points = {{30, 20}};
+  c.start_image = viz::Image(48, 64, {10, 10, 10});
+  c.start_points = {{10, 10}};
+  t.cameras = {c};
+  robot::Observation first, now;
+  first.cameras = {{"front", c.start_image, {}, 0}};
+  now.cameras = {{"front", c.goal_image, {}, 0}};
+  testing::TrueFlowRegistration zero([] { return std::vector<Point>{{0, 0}, {0, 0}}; });
+  auto est = MakeRegistrationEstimator(zero, {1e-3, 0});
+  est->Begin(first, t);
+  const Estimates e = est->Estimate(now);
+  const double e_start = 90.0 / 255;
+  EXPECT_NEAR(e.errors[0][0], e_start, 1e-5);
+  EXPECT_NEAR(e.errors[0][1], 0, 1e-7);
+  const double a = 1 / (e_start + 1e-3), b = 1 / 1e-3;
+  EXPECT_NEAR(e.weights[0][0].item<double>(), a / (a + b), 1e-5);
+  EXPECT_NEAR(e.weights[0][1].item<double>(), b / (a + b), 1e-5);
+}
+
+TEST(PropagationEstimator, CarriesTheDistributionWithThePredictor) {
+  auto robot = Robot();
+  const robot::Observation first = robot->Reset(4);
+  const task::Task task = GripperTask(*robot, first, {0.05, 0.05, 0});
+  testing::KnownDynamicsPredictor model(*robot);
+  auto est = MakePropagationEstimator(model);
+  est->Begin(first, task);
+  EXPECT_NEAR(est->Estimate(first).points[0][0][0], task.cameras[0].start_points[0][0], 1e-4);
+  robot::Observation obs = first;
+  for (int step = 0; step < 3; ++step) {
+    const robot::Action a{0.03, -0.02, 0, 0};
+    obs = robot->Step(a).observation;
+    est->Executed(a, obs);
+  }
+  const auto truth = testing::GripperPixels(*robot, obs.state);
+  const Estimates e = est->Estimate(obs);
+  for (int v = 0; v < 2; ++v) {
+    EXPECT_NEAR(e.points[v][0][0], truth[v][0], 1.0) << "camera " << v;
+    EXPECT_NEAR(e.points[v][0][1], truth[v][1], 1.0) << "camera " << v;
+  }
+  EXPECT_EQ(model.calls, 3);
+}
+
+TEST(TrackerEstimator, FollowsAMovingSquare) {
+  // an L-shaped object of one colour on a plain background (like the sim's),
+  // moving 4 native px (2 stored px) per frame
+  auto frame = [](int dx) {
+    robot::Observation o;
+    viz::Image native(96, 128, {40, 60, 40});
+    for (int y = 30; y < 54; ++y)
+      for (int x = 30 + dx; x < 54 + dx; ++x)
+        if (y >= 36 && y < 48 || x < 40 + dx) {
+          std::uint8_t* p = native.at(y, x);
+          p[0] = 250;
+          p[1] = 200;
+          p[2] = 30;
+        }
+    o.cameras = {{"front", viz::ResizeArea(native, 48, 64), native, 0}};
+    return o;
+  };
+  task::Task t;
+  task::CameraTask c;
+  c.name = "front";
+  c.goal_image = viz::Image(48, 64);
+  c.goal_points = {{50, 20}};
+  c.start_points = {{20.75, 20.75}};  // the square's centre at the stored size
+  t.cameras = {c};
+  auto est = MakeTrackerEstimator({14, 2});
+  est->Begin(frame(0), t);
+  EXPECT_NEAR(est->Estimate(frame(0)).points[0][0][0], 20.75, 1e-9);
+  Estimates e;
+  for (int i = 1; i <= 5; ++i) e = est->Estimate(frame(4 * i));
+  EXPECT_NEAR(e.points[0][0][0], 20.75 + 10, 1.0);
+  EXPECT_NEAR(e.points[0][0][1], 20.75, 1.0);
+}
+
+TEST(Estimators, NeedStartPoints) {
+  task::Task t;
+  task::CameraTask c;
+  c.name = "front";
+  c.goal_image = viz::Image(48, 64);
+  c.goal_points = {{50, 20}};
+  t.cameras = {c};
+  robot::Observation first;
+  first.cameras = {{"front", viz::Image(48, 64), {}, 0}};
+  auto est = MakeTrackerEstimator();
+  EXPECT_EQ(ErrorOf([&] { est->Begin(first, t); }),
+            "tracker: the task has no start_points (d_0); give them in the task file or with --point x,y on the first "
+            "frame");
+}
+
+}  // namespace
+}  // namespace vmpc::deploy
