@@ -5,3 +5,5 @@ add_test(NAME cli.collect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/collect_t
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.train COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_test.sh $<TARGET_FILE:vmpc>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME cli.deploy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/deploy_test.sh $<TARGET_FILE:vmpc>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

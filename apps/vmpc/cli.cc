@@ -1,8 +1,28 @@
 #include "cli.h"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include "vmpc/core/process.h"
 
 namespace vmpc::app {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) {
+  if (g_stop.exchange(true)) _exit(130);  // a second Ctrl-C: stop now
+}
+}  // namespace
+
+std::atomic<bool>* StopFlag() {
+  static const bool installed = [] {
+    signal(SIGINT, OnStopSignal);
+    signal(SIGTERM, OnStopSignal);
+    return true;
+  }();
+  (void)installed;
+  return &g_stop;
+}
+
 
 void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& default_config) {
   flags.config = default_config;

@@ -1,5 +1,6 @@
 #pragma once
 // Flags every subcommand shares: --config, --set, --log-level, --threads.
+#include <atomic>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -39,6 +40,11 @@ void OverrideIf(ConfigReader& cfg, const std::string& key, const std::optional<T
     os << *value;
   cfg.Override(key + "=" + os.str());
 }
+
+/// Ctrl-C / SIGTERM set the returned flag (long work saves and stops at the
+/// next safe point); a second one exits at once with 130.  Installs the
+/// handlers on first use.
+std::atomic<bool>* StopFlag();
 
 /// "vmpc <version>".
 std::string ProgramVersion();

@@ -16,12 +16,6 @@
 namespace vmpc::app {
 namespace {
 
-std::atomic<bool> g_stop{false};
-
-extern "C" void OnInterrupt(int) {
-  if (g_stop.exchange(true)) _exit(130);  // a second Ctrl-C: stop now
-}
-
 struct CollectFlags {
   CommonFlags common;
   std::string out;
@@ -64,11 +58,9 @@ int RunCollect(const CollectFlags& flags) {
   o.reflex = sim_options.reflex.enabled;
   o.config_hash = hash;
   o.make_robot = [sim_options] { return sim::MakeSimRobot(sim_options); };
-  o.stop = &g_stop;
+  o.stop = StopFlag();
 
   o.effective_config = cfg.EffectiveToml();
-  signal(SIGINT, OnInterrupt);
-  signal(SIGTERM, OnInterrupt);
   const data_collection::CollectSummary s = data_collection::Collect(o);
   std::cout << "collect: " << flags.out << "\n" << s.Report() << "\n";
   if (s.interrupted) {

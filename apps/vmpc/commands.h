@@ -14,7 +14,8 @@ Runner AddCollect(CLI::App& app);
 Runner AddTrainPredictor(CLI::App& app);
 Runner AddTrainRegistration(CLI::App& app);
 Runner AddInspect(CLI::App& app);
-/// Subcommands whose stage has not landed yet: they parse --help and say so.
-Runner AddPending(CLI::App& app, const std::string& name, const std::string& description, const std::string& arrives_with);
+Runner AddMakeTask(CLI::App& app);
+Runner AddDeploy(CLI::App& app);
+Runner AddBenchmark(CLI::App& app);
 
 }  // namespace vmpc::app

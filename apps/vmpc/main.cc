@@ -19,11 +19,9 @@ int main(int argc, char** argv) {
   runners["collect"] = AddCollect(app);
   runners["train-predictor"] = AddTrainPredictor(app);
   runners["train-registration"] = AddTrainRegistration(app);
-  runners["make-task"] = AddPending(app, "make-task", "write a task file (goal images and designated points)",
-                                    "the planner/deploy issue");
-  runners["deploy"] = AddPending(app, "deploy", "run visual MPC with retrying on a robot", "the planner/deploy issue");
-  runners["benchmark"] = AddPending(app, "benchmark", "run the seeded pushing benchmark with every cost",
-                                    "the benchmark issue");
+  runners["make-task"] = AddMakeTask(app);
+  runners["deploy"] = AddDeploy(app);
+  runners["benchmark"] = AddBenchmark(app);
   runners["inspect"] = AddInspect(app);
   runners["synth"] = AddSynth(app);
 

@@ -10,13 +10,6 @@
 #include "vmpc/core/fs.h"
 
 namespace vmpc::app {
-namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void OnStop(int) {
-  if (g_stop.exchange(true)) _exit(130);
-}
-}  // namespace
-
 void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_config) {
   AddCommonFlags(cmd, flags.common, default_config);
   cmd->add_option("--data", flags.data, "dataset directory, DIR or DIR:WEIGHT (repeatable: mixed by weight)")->required();
@@ -61,9 +54,7 @@ int RunTrainTask(training::TrainTask& task, const training::TrainLoopOptions& lo
                  const std::function<std::string()>& summary) {
   MakeDirs(loop.out_dir);
   WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
-  signal(SIGINT, OnStop);
-  signal(SIGTERM, OnStop);
-  const auto r = training::RunTraining(task, loop, &g_stop);
+  const auto r = training::RunTraining(task, loop, StopFlag());
   std::cout << task.name() << ": " << loop.out_dir << ": steps " << r.first_step << " -> " << r.last_step << " at "
             << r.steps_per_second << " steps/s" << (summary ? summary() : "") << "\n";
   if (r.diverged) return 1;

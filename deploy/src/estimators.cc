@@ -202,7 +202,10 @@ class TrackerEstimator : public PointEstimator {
     VMPC_CHECK(o_.box >= 3 && o_.upscale >= 1, "tracker: box must be >= 3 px and upscale >= 1, got ", o_.box, ", ",
                o_.upscale);
     task_ = task;
-    cv::theRNG().state = 0x5eed;  // MIL samples patches with OpenCV's RNG: the same episode tracks the same way
+    // MIL samples patches with OpenCV's (per-thread) RNG: one thread and a
+    // fixed seed, so the same episode tracks the same way
+    cv::setNumThreads(1);
+    cv::theRNG().state = 0x5eed;
     trackers_.clear();
     boxes_.clear();
     init_.clear();

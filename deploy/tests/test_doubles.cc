@@ -5,8 +5,30 @@
 #include <algorithm>
 
 #include "vmpc/flow/warp.h"
+#include "vmpc/predictor/learned_predictor.h"
+#include "vmpc/registration/learned_registration.h"
 
 namespace vmpc::deploy::testing {
+
+void SaveTinyModels(const std::string& dir, std::vector<std::string> cameras, int H) {
+  torch::manual_seed(0);
+  predictor::VideoPredictor net(predictor::VideoPredictorOptions(static_cast<int64_t>(cameras.size()), H, 64)
+                                    .encoder_widths({4, 4, 4}).encoder_lstm({0, 0, 1}).decoder_widths({4, 4})
+                                    .num_flows(1));
+  predictor::PredictorRunInfo info;
+  info.camera_names = cameras;
+  info.image_height = H;
+  const robot::Workspace ws;
+  for (int k = 0; k < 4; ++k) {
+    info.action_low[k] = static_cast<float>(ws.action_low[k]);
+    info.action_high[k] = static_cast<float>(ws.action_high[k]);
+    info.stats.action_std[k] = 0.03;
+  }
+  for (int k = 0; k < 5; ++k) info.stats.state_std[k] = 0.1;
+  predictor::LearnedPredictor::Save(dir + "/pred", net, info);
+  registration::RegistrationNet reg(registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4}));
+  registration::LearnedRegistration::Save(dir + "/reg", reg, {cameras, H, 64});
+}
 
 std::vector<task::Point> GripperPixels(robot::Robot& robot, const robot::State& s) {
   return robot.privileged()->ProjectToCameras({s[0], s[1], s[2]});

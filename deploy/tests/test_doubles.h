@@ -45,6 +45,10 @@ class TrueFlowRegistration : public registration::Registration {
   int H_, W_;
 };
 
+/// Tiny untrained run folders <dir>/pred and <dir>/reg with the sim's
+/// default cameras (or `cameras`) and action space.
+void SaveTinyModels(const std::string& dir, std::vector<std::string> cameras = {"front", "side"}, int H = 48);
+
 /// The gripper's pixel in every camera, from the robot's state.
 std::vector<task::Point> GripperPixels(robot::Robot& robot, const robot::State& state);
 

@@ -7,10 +7,10 @@ for sub in collect train-predictor train-registration make-task deploy benchmark
   out=$("$vmpc" "$sub" --help 2>&1); check "$sub --help exits 0" test $? -eq 0
 done
 
-# a stage that has not landed says so and exits non-zero
-out=$("$vmpc" benchmark 2>&1); rc=$?
-check "pending exits 2" test $rc -eq 2
-check "pending says not built" contains "$out" "not built yet"
+# a missing required flag names it and exits non-zero
+out=$("$vmpc" deploy --cost oracle --task-seed 1 2>&1); rc=$?
+check "missing flag exits non-zero" test $rc -ne 0
+check "missing flag named" contains "$out" "--predictor is required"
 
 # synth writes trajectories and its effective config, and resumes
 out=$("$vmpc" synth --out "$tmp/d" --trajectories 3 --seed 4 --cameras 2 --log-level warn 2>&1)

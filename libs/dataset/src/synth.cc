@@ -9,7 +9,12 @@
 #include "vmpc/core/random.h"
 
 namespace vmpc::dataset {
+
 namespace {
+
+/// dz bound: the robots' default action space (robot::Workspace), so that
+/// models trained on synthetic data fit the simulated robot.
+constexpr double kMaxZ = 0.2;
 
 struct Square {
   double x, y;  // centre in pixels (camera 0)
@@ -103,8 +108,10 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
   m.camera_names = C == 1 ? std::vector<std::string>{"front"} : std::vector<std::string>{"front", "side"};
   m.image_height = H;
   m.image_width = W;
-  m.action_low = {static_cast<float>(-o.max_xy), static_cast<float>(-o.max_xy), -0.25f, static_cast<float>(-o.max_yaw)};
-  m.action_high = {static_cast<float>(o.max_xy), static_cast<float>(o.max_xy), 0.25f, static_cast<float>(o.max_yaw)};
+  m.action_low = {static_cast<float>(-o.max_xy), static_cast<float>(-o.max_xy), static_cast<float>(-kMaxZ),
+                  static_cast<float>(-o.max_yaw)};
+  m.action_high = {static_cast<float>(o.max_xy), static_cast<float>(o.max_xy), static_cast<float>(kMaxZ),
+                   static_cast<float>(o.max_yaw)};
   m.reflex = false;
   m.seed = o.seed;
   m.config_hash = SynthConfigHash(o);
@@ -173,6 +180,7 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
     double a[4] = {rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_z), rng.Normal(0, o.sigma_yaw)};
     a[0] = std::clamp(a[0], -o.max_xy, o.max_xy);
     a[1] = std::clamp(a[1], -o.max_xy, o.max_xy);
+    a[2] = std::clamp(a[2], -kMaxZ, kMaxZ);
     a[3] = std::clamp(a[3], -o.max_yaw, o.max_yaw);
     for (int rep = 0; rep < o.action_repeat; ++rep, ++t) {
       float* act = &traj.actions[static_cast<std::size_t>(t) * kActionDim];

@@ -1,0 +1,102 @@
+// vmpc deploy: one episode of visual MPC with retrying on a robot (SPEC 6-8).
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.h"
+#include "commands.h"
+#include "deploy_config.h"
+#include "sim_config.h"
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/training/train_loop.h"
+
+namespace vmpc::app {
+namespace {
+
+
+struct DeployFlags {
+  CommonFlags common;
+  std::string predictor, registration, cost, task, task_set = "long", out;
+  std::optional<std::int64_t> task_seed, seed;
+  std::optional<std::string> robot, device;
+  std::optional<int> steps;
+  std::vector<std::string> points;
+};
+
+/// "x,y" -> a point.  @throws vmpc::Error naming the flag.
+task::Point ParsePoint(const std::string& s) {
+  double x = 0, y = 0;
+  char end = 0;
+  VMPC_CHECK(std::sscanf(s.c_str(), "%lf,%lf%c", &x, &y, &end) == 2, "--point '", s,
+             "': expected x,y in pixels at the stored size (e.g. --point 31.5,20)");
+  return {x, y};
+}
+
+int RunDeploy(const DeployFlags& f) {
+  ConfigReader cfg = StartCommand(f.common);
+  OverrideIf(cfg, "deploy.robot", f.robot);
+  OverrideIf(cfg, "deploy.device", f.device);
+  OverrideIf(cfg, "deploy.steps", f.steps);
+  OverrideIf(cfg, "deploy.seed", f.seed);
+  deploy::CheckCostName(f.cost);
+  ReadRobotName(cfg, "deploy.robot");
+  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
+  const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
+  const deploy::RunnerOptions options = [&] {
+    deploy::RunnerOptions o = ReadRunnerOptions(cfg);
+    o.episode.stop = StopFlag();
+    return o;
+  }();
+  cfg.CheckAllUsed();
+  VMPC_CHECK(f.cost != "registration" || !f.registration.empty(),
+             "--cost registration needs --registration runs/NAME (a run folder of `vmpc train-registration`)");
+
+  auto robot = sim::MakeSimRobot(sim_options);
+  task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set);
+  if (!f.points.empty()) {
+    VMPC_CHECK(f.points.size() == task.cameras.size(), "--point was given ", f.points.size(), " times; give one x,y "
+               "per camera (", task.cameras.size(), "), in the task's camera order");
+    for (size_t v = 0; v < f.points.size(); ++v) task.cameras[v].start_points = {ParsePoint(f.points[v])};
+  }
+  const std::string task_source = f.task.empty() ? "the generated task" : f.task;
+  task::ValidateTask(task, task_source);
+  task::CheckTaskMatchesRobot(task, robot->camera_names(), robot->image_height(), robot->image_width(), task_source);
+  // a model that does not fit is refused before anything is written
+  const deploy::Models models =
+      deploy::LoadModels(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot);
+  MakeDirs(f.out);
+  WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
+  const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, f.cost, task, options, f.out);
+  std::printf("deploy: %s: cost %s, %d steps (%s), final distance %.1f px%s, %s; %.2f s per replan (%d replans)\n",
+              f.out.c_str(), f.cost.c_str(), r.steps, r.end.c_str(), r.final_px[0],
+              r.final_cm >= 0 ? (" / " + std::to_string(r.final_cm).substr(0, 5) + " cm").c_str() : "",
+              r.success ? "success" : "not at the goal", r.plan_seconds_mean, r.replans);
+  return r.end == "interrupted" ? 130 : 0;
+}
+
+}  // namespace
+
+Runner AddDeploy(CLI::App& app) {
+  auto f = std::make_shared<DeployFlags>();
+  CLI::App* cmd = app.add_subcommand("deploy", "run one episode of visual MPC with retrying on a robot");
+  AddCommonFlags(cmd, f->common, "configs/deploy/sim.toml");
+  cmd->add_option("--predictor", f->predictor, "predictor run folder (vmpc train-predictor --out)")->required();
+  cmd->add_option("--registration", f->registration, "registration run folder (needed by --cost registration)");
+  cmd->add_option("--cost", f->cost, "registration (ours), propagation, tracker or oracle (sim)")->required();
+  cmd->add_option("--task", f->task, "task file (vmpc make-task)");
+  cmd->add_option("--task-seed", f->task_seed, "generate a simulated task from this seed instead");
+  cmd->add_option("--task-set", f->task_set, "long or short, with --task-seed")->capture_default_str();
+  cmd->add_option("--point", f->points, "designated point x,y in the first frame, one per camera (overrides d_0)");
+  cmd->add_option("--out", f->out, "episode folder")->required();
+  cmd->add_option("--robot", f->robot, "sim (default) or sawyer (deploy.robot)");
+  cmd->add_option("--device", f->device, "cpu or cuda (deploy.device)");
+  cmd->add_option("--steps", f->steps, "real steps (deploy.steps)");
+  cmd->add_option("--seed", f->seed, "planner seed (deploy.seed)");
+  return [f] { return RunDeploy(*f); };
+}
+
+}  // namespace vmpc::app

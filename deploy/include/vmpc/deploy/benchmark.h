@@ -1,0 +1,74 @@
+#pragma once
+/// The pushing benchmark (SPEC section 9): seeded simulated tasks of each
+/// task set, every task run with every cost, resumable, in parallel workers.
+/// Each task's seed depends only on (benchmark seed, set, index), and each
+/// episode's planner seed only on the task, so results do not depend on the
+/// worker count or on which episodes were resumed.
+///
+///   out/episodes/<set>_<NN>/<cost>/   the `vmpc deploy` folder of one episode (+ row.csv)
+///   out/episodes.csv                  one row per episode
+///   out/summary.md                    success rate per cost and task set (the paper's table)
+///
+///   BenchmarkReport r = RunBenchmark(options);
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/deploy/runner.h"
+
+namespace vmpc::deploy {
+
+struct EpisodeRow {
+  std::string task_set;
+  int task = 0;
+  std::uint64_t task_seed = 0;
+  std::string cost;
+  double start_px = 0;  ///< first camera, true, px at 48×64
+  double start_cm = 0;
+  double final_px = 0;
+  double final_cm = 0;
+  bool success = false;
+  int steps = 0;
+  double plan_s = 0;  ///< mean per replan
+  std::string end;
+};
+
+struct BenchmarkOptions {
+  std::vector<std::string> task_sets = {"long", "short"};
+  int tasks_per_set = 25;  ///< 50 tasks in all, as the paper's simulation
+  std::uint64_t seed = 0;
+  std::vector<std::string> costs = CostNames();
+  int workers = 1;
+  RunnerOptions runner;
+  std::string out_dir;
+  /// Called once per worker thread (a simulated robot owns a GL context).
+  std::function<std::unique_ptr<robot::Robot>()> make_robot;
+  std::function<Models(robot::Robot&)> load_models;
+  std::atomic<bool>* stop = nullptr;
+};
+
+struct BenchmarkReport {
+  std::vector<EpisodeRow> rows;  ///< every finished episode, in (set, task, cost) order
+  int ran = 0, reused = 0;
+  bool interrupted = false;
+};
+
+/// The seed of task `index` of `task_set`.
+std::uint64_t BenchmarkTaskSeed(std::uint64_t seed, const std::string& task_set, int index);
+
+/// @throws vmpc::Error on bad options (unknown set or cost, no tasks).
+BenchmarkReport RunBenchmark(const BenchmarkOptions& options);
+
+/// episodes.csv, written atomically; and back.  @throws vmpc::Error naming
+/// the file, line and column on a malformed file.
+void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeRow>& rows);
+std::vector<EpisodeRow> ReadEpisodesCsv(const std::string& path);
+
+/// The paper's table: success rate per cost (rows) and task set (columns),
+/// with the number of tasks, and the mean final distance in cm.
+std::string SummaryMarkdown(const std::vector<EpisodeRow>& rows, double success_px);
+
+}  // namespace vmpc::deploy

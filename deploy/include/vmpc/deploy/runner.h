@@ -1,0 +1,60 @@
+#pragma once
+/// What `vmpc deploy` and `vmpc benchmark` share: loading the two run folders
+/// and checking them against the robot, choosing the cost by name, and
+/// running one task's episode into a folder.
+///
+///   Models m = LoadModels("runs/pred", "runs/reg", c10::kCPU, *robot);
+///   EpisodeResult r = RunTaskEpisode(*robot, m, "registration", task, options, "out/ep0");
+#include <c10/core/Device.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/deploy/episode.h"
+#include "vmpc/deploy/estimators.h"
+
+namespace vmpc::deploy {
+
+/// The costs of SPEC section 6, by name.
+const std::vector<std::string>& CostNames();  // registration, propagation, tracker, oracle
+/// @throws vmpc::Error listing the valid names.
+void CheckCostName(const std::string& name);
+
+struct Models {
+  std::shared_ptr<predictor::Predictor> predictor;
+  std::shared_ptr<registration::Registration> registration;  ///< null when not loaded
+};
+
+/// What a run folder was trained with, for the checks below.
+struct ModelSpec {
+  std::string what;  ///< "predictor run runs/P"
+  std::vector<std::string> cameras;
+  int image_height = 0, image_width = 0;
+  bool has_actions = false;
+  std::array<double, 4> action_low{}, action_high{};
+};
+/// @throws vmpc::Error naming the mismatch (cameras, image size or action
+/// space) between the model and the robot.
+void CheckModelMatchesRobot(const ModelSpec& model, const robot::Robot& robot);
+
+/// Loads `predictor_dir` and, unless empty, `registration_dir`; both checked
+/// against the robot.  @throws vmpc::Error naming the folder and the mismatch.
+Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
+                  const robot::Robot& robot);
+
+struct RunnerOptions {
+  EpisodeOptions episode;
+  TrackerOptions tracker;
+  RegistrationEstimatorOptions registration;
+};
+
+/// Puts the robot into the task's start (simulation: its scene; a real
+/// robot: the current view), makes the cost's estimator, runs the episode
+/// into `out_dir`.  @throws vmpc::Error on a cost the models or the robot
+/// cannot serve (registration without a registration model, oracle on a
+/// real robot) or a task that does not fit the robot.
+EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, const std::string& cost,
+                             const task::Task& task, const RunnerOptions& options, const std::string& out_dir);
+
+}  // namespace vmpc::deploy

@@ -1,0 +1,259 @@
+#include "vmpc/deploy/benchmark.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <ATen/Parallel.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/core/hash.h"
+#include "vmpc/core/log.h"
+#include "vmpc/core/random.h"
+
+namespace vmpc::deploy {
+namespace fs = std::filesystem;
+namespace {
+
+const char* kHeader = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end";
+
+std::string RowLine(const EpisodeRow& r) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf), "%s,%d,%llu,%s,%.3f,%.3f,%.3f,%.3f,%d,%d,%.3f,%s", r.task_set.c_str(), r.task,
+                static_cast<unsigned long long>(r.task_seed), r.cost.c_str(), r.start_px, r.start_cm, r.final_px,
+                r.final_cm, r.success ? 1 : 0, r.steps, r.plan_s, r.end.c_str());
+  return buf;
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(f);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+EpisodeRow ParseRow(const std::string& line, const std::string& path, int lineno) {
+  const auto f = Split(line);
+  VMPC_CHECK(f.size() == 12, path, ":", lineno, ": expected 12 columns (", kHeader, "), got ", f.size());
+  auto num = [&](int i) {
+    char* end = nullptr;
+    const double v = std::strtod(f[i].c_str(), &end);
+    VMPC_CHECK(end && *end == '\0' && !f[i].empty(), path, ":", lineno, ": column ", i + 1, " ('", f[i],
+               "') is not a number");
+    return v;
+  };
+  EpisodeRow r;
+  r.task_set = f[0];
+  r.task = static_cast<int>(num(1));
+  r.task_seed = std::strtoull(f[2].c_str(), nullptr, 10);
+  r.cost = f[3];
+  r.start_px = num(4);
+  r.start_cm = num(5);
+  r.final_px = num(6);
+  r.final_cm = num(7);
+  r.success = num(8) != 0;
+  r.steps = static_cast<int>(num(9));
+  r.plan_s = num(10);
+  r.end = f[11];
+  return r;
+}
+
+std::string Percent(int k, int n) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.0f %% (%d/%d)", n ? 100.0 * k / n : 0.0, k, n);
+  return buf;
+}
+
+}  // namespace
+
+std::uint64_t BenchmarkTaskSeed(std::uint64_t seed, const std::string& task_set, int index) {
+  return DeriveSeed(seed, {Fnv1a64(task_set), static_cast<std::uint64_t>(index)});
+}
+
+void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeRow>& rows) {
+  std::string text = std::string(kHeader) + "\n";
+  for (const auto& r : rows) text += RowLine(r) + "\n";
+  WriteTextFile(path, text);
+}
+
+std::vector<EpisodeRow> ReadEpisodesCsv(const std::string& path) {
+  VMPC_CHECK(fs::exists(path), "episodes file ", path, " does not exist (run `vmpc benchmark` first)");
+  std::stringstream ss(ReadTextFile(path));
+  std::string line;
+  std::getline(ss, line);
+  VMPC_CHECK(line == kHeader, path, ":1: expected the header '", kHeader, "'");
+  std::vector<EpisodeRow> rows;
+  for (int n = 2; std::getline(ss, line); ++n)
+    if (!line.empty()) rows.push_back(ParseRow(line, path, n));
+  return rows;
+}
+
+std::string SummaryMarkdown(const std::vector<EpisodeRow>& rows, double success_px) {
+  std::vector<std::string> sets, costs;
+  for (const auto& r : rows) {
+    if (std::find(sets.begin(), sets.end(), r.task_set) == sets.end()) sets.push_back(r.task_set);
+    if (std::find(costs.begin(), costs.end(), r.cost) == costs.end()) costs.push_back(r.cost);
+  }
+  std::ostringstream os;
+  os << "Success rate (object's true final distance to the goal under " << success_px
+     << " px at 48x64 in the first camera), per cost and task set; (successes/tasks).\n\n| cost |";
+  for (const auto& s : sets) os << " " << s << " |";
+  os << " all | mean final distance (cm) | mean start distance (cm) |\n|---|";
+  for (size_t i = 0; i < sets.size() + 3; ++i) os << "---:|";
+  os << "\n";
+  for (const auto& c : costs) {
+    os << "| " << c << " |";
+    int all_k = 0, all_n = 0;
+    double cm = 0, start = 0;
+    for (const auto& s : sets) {
+      int k = 0, n = 0;
+      for (const auto& r : rows)
+        if (r.cost == c && r.task_set == s) {
+          ++n;
+          k += r.success;
+          cm += r.final_cm;
+          start += r.start_cm;
+        }
+      all_k += k;
+      all_n += n;
+      os << " " << Percent(k, n) << " |";
+    }
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), " %s | %.1f | %.1f |\n", Percent(all_k, all_n).c_str(), all_n ? cm / all_n : 0.0,
+                  all_n ? start / all_n : 0.0);
+    os << buf;
+  }
+  return os.str();
+}
+
+BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
+  VMPC_CHECK(o.tasks_per_set > 0, "benchmark.tasks_per_set must be > 0, got ", o.tasks_per_set);
+  VMPC_CHECK(!o.task_sets.empty() && !o.costs.empty(), "benchmark: give at least one task set and one cost");
+  VMPC_CHECK(o.workers >= 1, "benchmark.workers must be >= 1, got ", o.workers);
+  VMPC_CHECK(o.make_robot && o.load_models, "benchmark: make_robot and load_models must be set");
+  for (const auto& s : o.task_sets) task::TaskSetByName(s);
+  for (const auto& c : o.costs) CheckCostName(c);
+  auto log = Logger("benchmark");
+  MakeDirs(o.out_dir + "/episodes");
+
+  struct Item {
+    std::string set;
+    int index;
+  };
+  std::vector<Item> items;
+  for (const auto& s : o.task_sets)
+    for (int i = 0; i < o.tasks_per_set; ++i) items.push_back({s, i});
+  const size_t total = items.size() * o.costs.size();
+
+  std::mutex mu;
+  std::map<std::tuple<std::string, int, std::string>, EpisodeRow> done;
+  BenchmarkReport report;
+  std::atomic<size_t> next{0};
+  std::atomic<int> finished{0};
+  std::exception_ptr error;
+
+  auto folder = [&](const Item& it, const std::string& cost) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "%s_%02d", it.set.c_str(), it.index);
+    return o.out_dir + "/episodes/" + name + "/" + cost;
+  };
+  // finished episodes are read back, not re-run
+  for (const auto& it : items)
+    for (const auto& c : o.costs) {
+      const std::string row = folder(it, c) + "/row.csv";
+      if (!fs::exists(row)) continue;
+      const auto rows = ReadEpisodesCsv(row);
+      VMPC_CHECK(rows.size() == 1, row, ": expected one episode row");
+      done[{it.set, it.index, c}] = rows[0];
+      ++report.reused;
+    }
+  if (report.reused > 0) log->info("resuming: {} of {} episodes already done", report.reused, total);
+
+  const int workers = std::min<int>(o.workers, static_cast<int>(items.size()));
+  const int threads_before = at::get_num_threads();
+  if (workers > 1) at::set_num_threads(std::max(1, threads_before / workers));
+  auto work = [&] {
+    try {
+      std::unique_ptr<robot::Robot> robot;
+      Models models;
+      for (size_t i; (i = next.fetch_add(1)) < items.size();) {
+        const Item& it = items[i];
+        std::vector<std::string> todo;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          for (const auto& c : o.costs)
+            if (!done.count({it.set, it.index, c})) todo.push_back(c);
+        }
+        if (todo.empty()) continue;
+        if (!robot) {
+          robot = o.make_robot();
+          models = o.load_models(*robot);
+        }
+        const std::uint64_t seed = BenchmarkTaskSeed(o.seed, it.set, it.index);
+        const task::Task task = task::GenerateSimTask(*robot, seed, task::TaskSetByName(it.set));
+        for (const auto& cost : todo) {
+          if (o.stop && o.stop->load()) return;
+          RunnerOptions ro = o.runner;
+          ro.episode.seed = DeriveSeed(seed, {0xe9});
+          ro.episode.stop = o.stop;
+          const std::string dir = folder(it, cost);
+          const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, ro, dir);
+          if (r.end == "interrupted") return;
+          EpisodeRow row;
+          row.task_set = it.set;
+          row.task = it.index;
+          row.task_seed = seed;
+          row.cost = cost;
+          const auto& g = task.cameras[0].goal_points[0];
+          const auto& s0 = task.cameras[0].start_points[0];
+          row.start_px = std::hypot(s0[0] - g[0], s0[1] - g[1]);
+          row.start_cm = r.start_cm;
+          row.final_px = r.final_px[0];
+          row.final_cm = r.final_cm;
+          row.success = r.success;
+          row.steps = r.steps;
+          row.plan_s = r.plan_seconds_mean;
+          row.end = r.end;
+          WriteEpisodesCsv(dir + "/row.csv", {row});
+          std::lock_guard<std::mutex> lock(mu);
+          done[{it.set, it.index, cost}] = row;
+          ++report.ran;
+          const int n = ++finished + report.reused;
+          log->info("[{}/{}] {} task {} ({:.0f} cm) with {}: {:.1f} px / {:.1f} cm at the end, {}", n, total, it.set,
+                    it.index, row.start_cm, cost, row.final_px, row.final_cm, row.success ? "success" : "failure");
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      next = items.size();  // the others stop after their current task
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  at::set_num_threads(threads_before);
+  if (error) std::rethrow_exception(error);
+
+  for (const auto& it : items)
+    for (const auto& c : o.costs) {
+      auto f = done.find({it.set, it.index, c});
+      if (f != done.end()) report.rows.push_back(f->second);
+    }
+  report.interrupted = report.rows.size() < total;
+  WriteEpisodesCsv(o.out_dir + "/episodes.csv", report.rows);
+  WriteTextFile(o.out_dir + "/summary.md", SummaryMarkdown(report.rows, o.runner.episode.success_px));
+  return report;
+}
+
+}  // namespace vmpc::deploy

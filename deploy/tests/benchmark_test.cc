@@ -1,0 +1,127 @@
+#include "vmpc/deploy/benchmark.h"
+
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "test_doubles.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/sim/sim_robot.h"
+#include "vmpc/testing/error_of.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::deploy {
+namespace {
+
+using vmpc::testing::ErrorOf;
+using vmpc::testing::TempDir;
+
+EpisodeRow Row(std::string set, int task, std::string cost, double px, double cm) {
+  EpisodeRow r;
+  r.task_set = set;
+  r.task = task;
+  r.cost = cost;
+  r.final_px = px;
+  r.final_cm = cm;
+  r.start_cm = set == "long" ? 30 : 15;
+  r.success = px < 15;
+  r.steps = 120;
+  r.end = "steps";
+  return r;
+}
+
+TEST(Benchmark, TaskSeedsDependOnlyOnSetAndIndex) {
+  EXPECT_EQ(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(0, "long", 3));
+  EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(0, "short", 3));
+  EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(0, "long", 4));
+  EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(1, "long", 3));
+}
+
+TEST(Benchmark, SummaryIsThePapersTable) {
+  const std::vector<EpisodeRow> rows = {Row("long", 0, "registration", 5, 4),   Row("long", 1, "registration", 20, 12),
+                                        Row("short", 0, "registration", 3, 2),  Row("long", 0, "propagation", 30, 25),
+                                        Row("long", 1, "propagation", 25, 20),  Row("short", 0, "propagation", 14, 11)};
+  EXPECT_EQ(SummaryMarkdown(rows, 15),
+            "Success rate (object's true final distance to the goal under 15 px at 48x64 in the first camera), per "
+            "cost and task set; (successes/tasks).\n\n"
+            "| cost | long | short | all | mean final distance (cm) | mean start distance (cm) |\n"
+            "|---|---:|---:|---:|---:|---:|\n"
+            "| registration | 50 % (1/2) | 100 % (1/1) | 67 % (2/3) | 6.0 | 25.0 |\n"
+            "| propagation | 0 % (0/2) | 100 % (1/1) | 33 % (1/3) | 18.7 | 25.0 |\n");
+}
+
+TEST(Benchmark, EpisodesCsvRoundTripAndErrors) {
+  TempDir dir;
+  const std::string path = dir.path() + "/episodes.csv";
+  WriteEpisodesCsv(path, {Row("long", 2, "oracle", 1.25, 0.5)});
+  const auto rows = ReadEpisodesCsv(path);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].cost, "oracle");
+  EXPECT_EQ(rows[0].task, 2);
+  EXPECT_DOUBLE_EQ(rows[0].final_px, 1.25);
+  EXPECT_TRUE(rows[0].success);
+  std::string text = ReadTextFile(path);
+  text.replace(text.find("1.250"), 5, "abc");
+  WriteTextFile(path, text);
+  EXPECT_EQ(ErrorOf([&] { ReadEpisodesCsv(path); }), path + ":2: column 7 ('abc') is not a number");
+}
+
+// A tiny benchmark with tiny models: all episodes run, a rerun re-runs none,
+// a removed episode is run again, and the task seeds do not depend on workers.
+TEST(Benchmark, ResumesWithoutRerunningFinishedEpisodes) {
+  TempDir dir;
+  testing::SaveTinyModels(dir.path());
+  int robots = 0;
+  BenchmarkOptions o;
+  o.task_sets = {"short"};
+  o.tasks_per_set = 2;
+  o.costs = {"oracle", "tracker"};
+  o.runner.episode.steps = 2;
+  o.runner.episode.cem.samples = {20, 20};
+  o.runner.episode.cem.elite_fraction = 0.1;
+  o.runner.episode.write_frames = false;
+  o.out_dir = dir.path() + "/bench";
+  o.make_robot = [&] {
+    ++robots;
+    sim::SimRobotOptions so;
+    so.start_near_object = 0;
+    return sim::MakeSimRobot(so);
+  };
+  o.load_models = [&](robot::Robot& r) { return LoadModels(dir.path() + "/pred", "", torch::kCPU, r); };
+  const BenchmarkReport a = RunBenchmark(o);
+  EXPECT_EQ(a.ran, 4);
+  EXPECT_EQ(a.reused, 0);
+  ASSERT_EQ(a.rows.size(), 4u);
+  EXPECT_FALSE(a.interrupted);
+  EXPECT_EQ(ReadEpisodesCsv(o.out_dir + "/episodes.csv").size(), 4u);
+  EXPECT_NE(ReadTextFile(o.out_dir + "/summary.md").find("| oracle |"), std::string::npos);
+
+  const int robots_before = robots;
+  const BenchmarkReport b = RunBenchmark(o);
+  EXPECT_EQ(b.ran, 0);
+  EXPECT_EQ(b.reused, 4);
+  EXPECT_EQ(robots, robots_before);  // nothing to run: no robot was even made
+  std::filesystem::remove(o.out_dir + "/episodes/short_01/tracker/row.csv");
+  const BenchmarkReport c = RunBenchmark(o);
+  EXPECT_EQ(c.ran, 1);
+  EXPECT_EQ(c.reused, 3);
+
+  o.workers = 2;
+  o.out_dir = dir.path() + "/bench2";
+  o.costs = {"oracle"};
+  const BenchmarkReport d = RunBenchmark(o);
+  ASSERT_EQ(d.rows.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(d.rows[i].task_seed, a.rows[2 * i].task_seed);
+    EXPECT_DOUBLE_EQ(d.rows[i].start_cm, a.rows[2 * i].start_cm);
+    EXPECT_DOUBLE_EQ(d.rows[i].start_px, a.rows[2 * i].start_px);
+  }
+  o.costs = {"sift"};
+  EXPECT_EQ(ErrorOf([&] { RunBenchmark(o); }),
+            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle");
+}
+
+}  // namespace
+}  // namespace vmpc::deploy

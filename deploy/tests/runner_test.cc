@@ -1,0 +1,94 @@
+#include "vmpc/deploy/runner.h"
+
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "test_doubles.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/predictor/learned_predictor.h"
+#include "vmpc/registration/learned_registration.h"
+#include "vmpc/sim/sim_robot.h"
+#include "vmpc/testing/error_of.h"
+#include "vmpc/testing/temp_dir.h"
+
+namespace vmpc::deploy {
+namespace {
+
+using vmpc::testing::ErrorOf;
+using vmpc::testing::TempDir;
+
+std::unique_ptr<robot::Robot> Robot() {
+  sim::SimRobotOptions o;
+  o.start_near_object = 0;
+  return sim::MakeSimRobot(o);
+}
+
+TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
+  auto robot = Robot();
+  ModelSpec m{"predictor run runs/p", {"front"}, 48, 64, true};
+  EXPECT_EQ(ErrorOf([&] { CheckModelMatchesRobot(m, *robot); }),
+            "predictor run runs/p was trained on cameras [front] but the robot has [front, side]; train on data from "
+            "this robot's cameras");
+  m.cameras = {"front", "side"};
+  m.image_height = 96;
+  EXPECT_EQ(ErrorOf([&] { CheckModelMatchesRobot(m, *robot); }),
+            "predictor run runs/p was trained on 96x64 images but the robot gives 48x64");
+  m.image_height = 48;
+  const robot::Workspace ws;
+  for (int k = 0; k < 4; ++k) {
+    m.action_low[k] = ws.action_low[k];
+    m.action_high[k] = ws.action_high[k];
+  }
+  EXPECT_NO_THROW(CheckModelMatchesRobot(m, *robot));
+  m.action_high[0] = 0.05;
+  EXPECT_EQ(ErrorOf([&] { CheckModelMatchesRobot(m, *robot); }),
+            "predictor run runs/p was trained with dx in [-0.07, 0.05] but the robot's action space has [-0.07, "
+            "0.07]; use the workspace the data were collected with");
+  EXPECT_EQ(ErrorOf([] { CheckCostName("sift"); }),
+            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle");
+
+  TempDir dir;
+  testing::SaveTinyModels(dir.path(), {"front"});
+  EXPECT_NE(ErrorOf([&] { LoadModels(dir.path() + "/pred", "", torch::kCPU, *robot); })
+                .find("was trained on cameras [front] but the robot has [front, side]"),
+            std::string::npos);
+  testing::SaveTinyModels(dir.path());
+  EXPECT_NO_THROW(LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot));
+}
+
+// The whole path with learned (untrained, tiny) models on a generated task:
+// every cost runs, writes its folder and reports the true distance.
+TEST(Runner, RunsEveryCostOnASimulatedTask) {
+  TempDir dir;
+  testing::SaveTinyModels(dir.path());
+  auto robot = Robot();
+  const Models models = LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot);
+  const task::Task task = task::GenerateSimTask(*robot, 2, task::TaskSetByName("short"));
+  RunnerOptions o;
+  o.episode.steps = 4;
+  o.episode.cem.samples = {20, 20};
+  o.episode.cem.elite_fraction = 0.1;
+  o.episode.plan_previews = 1;
+  for (const std::string& cost : CostNames()) {
+    const std::string out = dir.path() + "/" + cost;
+    const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, o, out);
+    EXPECT_EQ(r.steps, 4) << cost;
+    EXPECT_EQ(r.replans, 2) << cost;
+    EXPECT_TRUE(r.final_px_true);
+    EXPECT_NEAR(r.start_cm, 100 * task.sim.distance(), 1e-9);
+    EXPECT_GE(r.final_cm, 0);
+    EXPECT_TRUE(std::filesystem::exists(out + "/result.json")) << cost;
+    EXPECT_NE(ReadTextFile(out + "/steps.csv").find(cost == "registration" ? "front_goal0_x" : "front_est0_x"),
+              std::string::npos);
+  }
+  const Models no_reg{models.predictor, nullptr};
+  EXPECT_EQ(ErrorOf([&] { RunTaskEpisode(*robot, no_reg, "registration", task, o, dir.path() + "/x"); }),
+            "--cost registration needs a registration model: pass --registration runs/NAME (train one with `vmpc "
+            "train-registration`)");
+}
+
+}  // namespace
+}  // namespace vmpc::deploy
