@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # The main job end to end, from an empty machine: install, build (Release),
 # collect experience in the MuJoCo simulation, train the video predictor and
-# the registration network on it.  Each stage is skipped when its output
-# exists, so a second run only redoes what is missing.
+# the registration network on it, then run the pushing benchmark with all
+# four costs (registration, propagation, tracker, oracle) and print the
+# table.  Each stage is skipped when its output exists (the benchmark resumes
+# episode by episode), so a second run only redoes what is missing.
 #
 #   tools/demo.sh                 # small settings (CPU)
-#   tools/demo.sh --quick         # toy scale, a few minutes
+#   tools/demo.sh --quick         # toy scale, about 5 minutes after the build
 #   tools/demo.sh --profile paper # the paper-size models, for a machine with a GPU
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
-# The planner (`vmpc deploy`) and the benchmark table join this script when
-# their stages land; until then it ends with the trained models and their plots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # ccache: paths relative to the checkout, so clones in other folders share the cache
@@ -30,9 +30,13 @@ done
 case "$profile" in small|paper) ;; *) echo "demo.sh: --profile must be small or paper" >&2; exit 2 ;; esac
 
 trajectories=1000 pred_steps=2000 reg_steps=3000
-if ((quick)); then trajectories=120 pred_steps=150 reg_steps=300; fi
+bench_config=configs/benchmark/sim_push_cpu.toml bench_args=()
+if ((quick)); then
+  trajectories=120 pred_steps=150 reg_steps=300
+  bench_args=(--tasks 1 --steps 15 --set 'cem.samples=[60,30,30]' --set deploy.plan_previews=1)
+fi
 device=cpu
-[[ $profile == paper ]] && device=cuda
+if [[ $profile == paper ]]; then device=cuda; bench_config=configs/benchmark/sim_push.toml; fi
 
 step() { echo; echo "=== [demo] $* ==="; }
 
@@ -70,9 +74,17 @@ else
 fi
 /usr/bin/python3 tools/plot_metrics.py "$reg/metrics.csv" -o "$reg/metrics.png"
 
+bench="$demo_dir/benchmark_$profile"
+step "benchmark: every cost on seeded pushing tasks ($bench_config) into $bench (resumable)"
+$vmpc benchmark --config "$bench_config" --predictor "$pred" --registration "$reg" --out "$bench" \
+  --device "$device" "${bench_args[@]}"
+
 step "results"
 echo "dataset:      $data ($demo_dir/push_sheet.png)"
 echo "predictor:    $pred (strip.png, validation.mp4, metrics.png)"
 echo "registration: $reg (warped.png, metrics.png)"
 grep -E ",val,(psnr|copy_last_psnr)," "$pred/metrics.csv" | tail -2
 grep -E ",val,(zero_flow_)?track_err_h08," "$reg/metrics.csv" | tail -2 || true
+echo "benchmark:    $bench (summary.md, curves.png, episodes.csv; one deploy folder per episode in episodes/)"
+echo
+cat "$bench/summary.md"

@@ -249,6 +249,16 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     viz::WritePng(out + "/frames/final.png", pic);
     video.push_back(pic);
     viz::WriteVideo(out + "/episode.mp4", video, 5.0, 1);
+    // the episode at a glance: 9 evenly spaced frames (the last included), 3 per row
+    std::vector<std::vector<viz::Image>> rows;
+    const size_t n = video.size(), picks = std::min<size_t>(n, 9);
+    for (size_t i = 0; i < picks; ++i) {
+      if (i % 3 == 0) rows.emplace_back();
+      rows.back().push_back(video[picks == 1 ? 0 : i * (n - 1) / (picks - 1)]);
+    }
+    viz::TileOptions grid;
+    grid.pad = 6;
+    viz::WritePng(out + "/strip.png", viz::Tile(rows, grid));
   }
   if (run.truth) {
     const auto truth = run.truth(obs);

@@ -90,6 +90,13 @@ TEST(Benchmark, ResumesWithoutRerunningFinishedEpisodes) {
     return sim::MakeSimRobot(so);
   };
   o.load_models = [&](robot::Robot& r) { return LoadModels(dir.path() + "/pred", "", torch::kCPU, r); };
+  std::atomic<bool> stop{true};  // Ctrl-C before the first episode: nothing is run or kept
+  o.stop = &stop;
+  const BenchmarkReport stopped = RunBenchmark(o);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_EQ(stopped.ran, 0);
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir + "/episodes/short_00/oracle/row.csv"));
+  stop = false;
   const BenchmarkReport a = RunBenchmark(o);
   EXPECT_EQ(a.ran, 4);
   EXPECT_EQ(a.reused, 0);

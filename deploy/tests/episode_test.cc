@@ -1,5 +1,6 @@
 #include "vmpc/deploy/episode.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -96,13 +97,42 @@ TEST_P(ClosedLoop, BringsTheGripperToTheGoalPoint) {
   EXPECT_EQ(r.start_cm, -1);  // not a simulated task: no distance in cm
   EXPECT_TRUE(r.success);
   // the episode folder
-  for (const char* f : {"steps.csv", "result.json", "episode.mp4", "task.toml", "i0_front.png", "i0_side.png",
+  for (const char* f : {"steps.csv", "result.json", "episode.mp4", "strip.png", "task.toml", "i0_front.png", "i0_side.png",
                         "frames/000.png", "frames/023.png", "frames/final.png", "plans/000.png"})
     EXPECT_TRUE(std::filesystem::exists(run.out_dir + "/" + f)) << f;
   const std::string csv = ReadTextFile(run.out_dir + "/steps.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 25);
   EXPECT_NE(csv.find(GetParam() == "oracle" ? "front_est0_x" : "side_goal0_lambda"), std::string::npos);
   EXPECT_NE(ReadTextFile(run.out_dir + "/result.json").find("\"success\": true"), std::string::npos);
+}
+
+// Success is the first camera's true final distance under 15 px; the other
+// cameras do not count.
+TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
+  sim::SimRobotOptions so;
+  so.start_near_object = 0;
+  auto robot = sim::MakeSimRobot(so);
+  const robot::Observation first = robot->Reset(2);
+  task::Task task;
+  for (const auto& c : first.cameras) task.cameras.push_back({c.name, c.image, {{30, 20}}, c.image, {{10, 10}}});
+  testing::KnownDynamicsPredictor model(*robot);
+  for (const auto& [dy, expect] : {std::pair{12.0, false}, std::pair{11.9, true}}) {
+    const double offset = dy;
+    auto truth = [offset](const robot::Observation&) {
+      return std::vector<std::vector<Point>>{{{30 + 9, 20 + offset}}, {{63, 47}}};
+    };
+    auto est = MakeOracleEstimator(truth);
+    vmpc::testing::TempDir dir;
+    EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth};
+    EpisodeOptions o;
+    o.steps = 1;
+    o.cem.samples = {20, 20};
+    o.cem.elite_fraction = 0.1;
+    o.write_frames = false;
+    const EpisodeResult r = RunEpisode(run, o);
+    EXPECT_NEAR(r.final_px[0], std::hypot(9, offset), 1e-9);
+    EXPECT_EQ(r.success, expect) << "final " << r.final_px[0] << " px";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Costs, ClosedLoop, ::testing::Values("oracle", "registration"),

@@ -30,7 +30,7 @@ out=$("$vmpc" deploy --predictor "$tmp/p" --registration "$tmp/r" --cost registr
   --out "$tmp/ep" --steps 4 "${small[@]}" 2>&1)
 check "deploy exit 0" test $? -eq 0
 check "deploy summary" contains "$out" "cost registration, 4 steps (steps)"
-for f in steps.csv result.json episode.mp4 task.toml i0_front.png i0_side.png frames/000.png frames/final.png \
+for f in steps.csv result.json episode.mp4 strip.png task.toml i0_front.png i0_side.png frames/000.png frames/final.png \
          plans/000.png config.toml; do
   check "episode has $f" test -s "$tmp/ep/$f"
 done
@@ -78,5 +78,18 @@ out=$("$vmpc" benchmark --predictor "$tmp/p" --out "$tmp/b" --costs oracle,track
 check "benchmark resumes" contains "$out" "0 episodes run, 2 reused"
 out=$("$vmpc" benchmark --predictor "$tmp/p" --out "$tmp/b2" --costs registration 2>&1)
 check "benchmark needs registration" contains "$out" "the registration cost needs --registration runs/NAME"
+
+# the plot from a tiny hand-made episodes.csv, and a clear error on a wrong file
+cat > "$tmp/ep.csv" <<'CSV'
+task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end
+long,0,1,registration,25,30,5,4,1,120,1.0,steps
+long,1,2,registration,25,30,20,18,0,120,1.0,steps
+long,0,1,propagation,25,30,24,28,0,120,1.0,steps
+long,1,2,propagation,25,30,22,25,0,120,1.0,steps
+CSV
+check "plot synthetic" /usr/bin/python3 tools/plot_benchmark.py "$tmp/ep.csv" -o "$tmp/ep.png"
+check "plot png" test -s "$tmp/ep.png"
+out=$(/usr/bin/python3 tools/plot_benchmark.py "$tmp/ep/steps.csv" -o "$tmp/x.png" 2>&1)
+check "plot wrong file" contains "$out" "missing columns task_set, task, cost"
 
 finish

@@ -8,7 +8,7 @@
 ///                   planning time and its split, (sim) true pixel distance
 ///   frames/NNN.png  the executed frames with the start-registered (red) and
 ///                   goal-registered (blue) estimates and the goal (green)
-///   episode.mp4     the same frames as a video
+///   episode.mp4     the same frames as a video; strip.png: 9 of them in a 3×3 grid
 ///   plans/NNN.png   the best plan's predicted frames at a few replans
 ///   i0_<cam>.png    the first frame (I_0);  task.toml (+ images): the task used
 ///   result.json     final pixel distance per camera, success, (sim) cm
