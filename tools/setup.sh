@@ -13,6 +13,7 @@ packages=(
   # libraries
   libtorch-dev libopenblas0-pthread libopencv-dev libeigen3-dev libhdf5-dev zlib1g-dev
   libspdlog-dev libcli11-dev libgtest-dev libtomlplusplus-dev
+  libgloo-dev   # headers of the Gloo backend of LibTorch's c10d (distributed training)
   libmujoco-dev libqhull-dev
   # headless GL for MuJoCo (EGL surfaceless, OSMesa fallback)
   libegl-dev libgl-dev libopengl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libosmesa6-dev

@@ -2,5 +2,5 @@
 # explicitly in main.cc (no registration by static initialisation).
 add_executable(vmpc
   main.cc cli.cc sim_config.cc cmd_synth.cc cmd_inspect.cc cmd_collect.cc train_config.cc cmd_train_predictor.cc cmd_train_registration.cc deploy_config.cc cmd_make_task.cc cmd_deploy.cc cmd_benchmark.cc)
-target_link_libraries(vmpc PRIVATE vmpc::core vmpc::config vmpc::dataset vmpc::viz vmpc::sim vmpc::data_collection vmpc::training vmpc::deploy vmpc::task CLI11::CLI11)
+target_link_libraries(vmpc PRIVATE vmpc::core vmpc::config vmpc::dataset vmpc::viz vmpc::sim vmpc::data_collection vmpc::training vmpc::deploy vmpc::task vmpc::distributed CLI11::CLI11)
 target_compile_definitions(vmpc PRIVATE VMPC_VERSION="${PROJECT_VERSION}" VMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

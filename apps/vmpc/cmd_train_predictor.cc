@@ -47,10 +47,11 @@ int RunTrainPredictor(const TrainFlags& flags) {
   o.strip_samples = cfg.Get("train.strip_samples", o.strip_samples);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
+  const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
 
   training::PredictorTask task(m, o, data, device);
-  return RunTrainTask(task, loop, cfg, [&task] {
+  return RunTrainTask(task, loop, cfg, dist, [&task] {
     const auto [model_l1, copy_l1] = task.ValidationL1();
     return StrCat("; validation L1 ", model_l1, " (copy-last ", copy_l1, ")");
   });

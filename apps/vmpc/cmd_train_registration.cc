@@ -30,10 +30,11 @@ int RunTrainRegistration(const TrainFlags& flags) {
   o.val_batches = cfg.Get("train.val_batches", o.val_batches);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
+  const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
 
   training::RegistrationTask task(m, o, ParseDataFlags(flags.data), device);
-  return RunTrainTask(task, loop, cfg);
+  return RunTrainTask(task, loop, cfg, dist);
 }
 
 }  // namespace

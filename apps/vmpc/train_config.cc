@@ -50,13 +50,32 @@ training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& 
   return o;
 }
 
-int RunTrainTask(training::TrainTask& task, const training::TrainLoopOptions& loop, const ConfigReader& cfg,
-                 const std::function<std::string()>& summary) {
-  MakeDirs(loop.out_dir);
-  WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
+distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg) {
+  distributed::DistributedOptions o;
+  o.file_store = cfg.Get<std::string>("distributed.file_store", o.file_store);
+  o.timeout_s = cfg.Get("distributed.timeout_s", o.timeout_s);
+  o.bucket_bytes = static_cast<std::size_t>(cfg.Get("distributed.bucket_mb", 25.0) * (1 << 20));
+  return distributed::FromEnvironment(o);
+}
+
+int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
+                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary) {
+  std::unique_ptr<distributed::ProcessGroup> group;
+  if (dist.enabled()) {
+    group = distributed::ProcessGroup::Create(dist);
+    task.SetDataParallel(group->rank(), group->world_size(), [&] { group->AllReduceGradients(task.model()); });
+    loop.group = group.get();
+  }
+  const bool writer = group == nullptr || group->rank() == 0;
+  if (writer) {
+    MakeDirs(loop.out_dir);
+    WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
+  }
   const auto r = training::RunTraining(task, loop, StopFlag());
   std::cout << task.name() << ": " << loop.out_dir << ": steps " << r.first_step << " -> " << r.last_step << " at "
-            << r.steps_per_second << " steps/s" << (summary ? summary() : "") << "\n";
+            << r.steps_per_second << " steps/s";
+  if (group) std::cout << " (rank " << group->rank() << " of " << group->world_size() << ")";
+  std::cout << (summary && writer ? summary() : "") << "\n";
   if (r.diverged) return 1;
   return r.interrupted ? 130 : 0;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "vmpc/distributed/process_group.h"
 #include "vmpc/training/predictor_trainer.h"
 #include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
@@ -27,10 +28,14 @@ void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_
 std::vector<training::DataSource> ParseDataFlags(const std::vector<std::string>& data);
 /// [train] loop keys (steps, log/eval/checkpoint intervals).
 training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& flags);
-/// Writes the effective config into the run folder, runs the loop with
-/// SIGINT/SIGTERM as the stop flag, prints "<name>: <out>: steps a -> b at r
-/// steps/s<summary()>" and returns the exit code (1 diverged, 130 interrupted).
-int RunTrainTask(training::TrainTask& task, const training::TrainLoopOptions& loop, const ConfigReader& cfg,
-                 const std::function<std::string()>& summary = {});
+/// [distributed] keys (file_store, timeout_s, bucket_mb) under the launch
+/// environment (RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT).
+distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg);
+/// Joins the process group when WORLD_SIZE > 1, writes the effective config
+/// into the run folder (rank 0), runs the loop with SIGINT/SIGTERM as the
+/// stop flag, prints "<name>: <out>: steps a -> b at r steps/s<summary()>"
+/// and returns the exit code (1 diverged, 130 interrupted).
+int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
+                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary = {});
 
 }  // namespace vmpc::app

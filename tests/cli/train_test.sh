@@ -24,6 +24,24 @@ out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device cuda "${ti
 check "cuda message" contains "$out" "this LibTorch has no CUDA"
 out=$("$vmpc" train-predictor --data "$tmp/nope" --out "$tmp/q" "${tiny[@]}" 2>&1)
 check "missing data" contains "$out" "dataset directory $tmp/nope does not exist or is not a directory"
+# data parallel: two ranks (c10d Gloo, a file store); only rank 0 writes the run folder
+dp=("${tiny[@]}" --set "distributed.file_store=$tmp/store" --set distributed.timeout_s=120)
+RANK=1 WORLD_SIZE=2 "$vmpc" train-predictor --data "$tmp/d" --out "$tmp/dp" --steps 3 "${dp[@]}" >"$tmp/rank1.log" 2>&1 &
+rank1=$!
+out=$(RANK=0 WORLD_SIZE=2 "$vmpc" train-predictor --data "$tmp/d" --out "$tmp/dp" --steps 3 "${dp[@]}" 2>&1)
+check "rank 0 exit 0" test $? -eq 0
+wait $rank1; check "rank 1 exit 0" test $? -eq 0
+check "rank 0 summary" contains "$out" "steps 0 -> 3 at"
+check "rank 0 says its rank" contains "$out" "(rank 0 of 2)"
+check "rank 1 says its rank" grep -q "(rank 1 of 2)" "$tmp/rank1.log"
+check "rank 0 wrote the run" test -s "$tmp/dp/model.pt" -a -s "$tmp/dp/metrics.csv" -a -s "$tmp/dp/checkpoint.pt"
+"$vmpc" train-predictor --data "$tmp/d" --out "$tmp/dp" --steps 5 --resume "${tiny[@]}" >"$tmp/resume1.log" 2>&1
+check "resume a 2-rank run with 1 process" grep -q "steps 3 -> 5" "$tmp/resume1.log"
+out=$(RANK=0 WORLD_SIZE=2 "$vmpc" train-predictor --data "$tmp/d" --out "$tmp/dq" --steps 3 "${tiny[@]}" \
+  --set "distributed.file_store=$tmp/store2" --set distributed.timeout_s=2 2>&1); rc=$?
+check "lonely rank fails" test $rc -eq 1
+check "lonely rank message" contains "$out" "distributed: rank 0 of 2 could not join the group"
+
 check "plot" /usr/bin/python3 tools/plot_metrics.py "$tmp/p/metrics.csv" -o "$tmp/p/metrics.png"
 check "plot png" test -s "$tmp/p/metrics.png"
 

@@ -80,8 +80,15 @@ int main(int argc, char** argv) {
       planning::CemPlanner cem(co);
       deploy::PredictorCost cost(pred, co, {});
       const at::Tensor ctx = torch::stack({deploy::ObservationTensor(now), deploy::ObservationTensor(now)});
-      // warm-up
+      // warm-up: the first predictor calls create oneDNN primitives and grow the allocator
       est->Estimate(now);
+      {
+        deploy::PredictorCost warm(pred, co, {});
+        warm.Set(torch::stack({deploy::ObservationTensor(now), deploy::ObservationTensor(now)}), {}, est->Estimate(now), 0);
+        Eigen::MatrixXd x = Eigen::MatrixXd::Zero(200, cem.dimension());
+        Eigen::VectorXd c(200);
+        warm.Evaluate(x, c);
+      }
       auto t0 = Clock::now();
       const deploy::Estimates e = est->Estimate(now);
       const double reg_s = Since(t0);

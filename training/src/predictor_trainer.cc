@@ -93,19 +93,25 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
     lo.batch_size = options_.batch_size;
     lo.seed = options_.seed;
     lo.num_threads = options_.loader_threads;
+    lo.shard_rank = shard_rank_;
+    lo.shard_count = shard_count_;
     train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
-    train_loader_->SeekTo(step);  // batch k is trained at step k, also after a resume
+    // step s trains batch s·count + rank (batch s with one process), also after a resume
+    train_loader_->SeekTo(step * shard_count_ + shard_rank_);
   }
   Prepared p = Prepare(train_loader_->Next());
   p.input.targets = p.targets;
   p.input.teacher_forcing = TeacherForcingProbability(step, options_.schedule_k);
-  p.input.seed = DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1});
+  p.input.seed = shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1})
+                                   : DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1,
+                                                                static_cast<std::uint64_t>(shard_rank_)});
   auto out = net_->forward(p.input);
   auto l1 = (out.frames - p.targets).abs().mean();
   auto state = (out.states - p.input.target_states).pow(2).mean();
   auto loss = l1 + options_.tv_weight * out.flow_tv + options_.kl_weight * out.kl + options_.state_weight * state;
   optimizer_->zero_grad();
   loss.backward();
+  AfterBackward();
   optimizer_->step();
   return {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
           {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},

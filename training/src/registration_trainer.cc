@@ -57,14 +57,18 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
     lo.batch_size = options_.batch_size;
     lo.seed = options_.seed;
     lo.num_threads = options_.loader_threads;
+    lo.shard_rank = shard_rank_;
+    lo.shard_count = shard_count_;
     train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
-    train_loader_->SeekTo(step);
+    train_loader_->SeekTo(step * shard_count_ + shard_rank_);
   }
   const dataset::Batch batch = train_loader_->Next();
   const int64_t B = batch.images.size(0), V = batch.images.size(2);
   const int h_max = std::min(registration::HMax(options_.curriculum, step), window_ - 1);
   // per example: t uniform over the window, t + h with h uniform in {1..h_max}
-  Rng rng(DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2}));
+  Rng rng(shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2})
+                             : DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2,
+                                                          static_cast<std::uint64_t>(shard_rank_)}));
   std::vector<int64_t> src_index, dst_index;
   for (int64_t b = 0; b < B; ++b)
     for (int64_t v = 0; v < V; ++v) {
@@ -91,6 +95,7 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
   optimizer_->zero_grad();
   loss.backward();
+  AfterBackward();
   optimizer_->step();
   return {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()}, {"smoothness", smooth.item<double>()},
           {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)}};

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "vmpc/core/error.h"
+#include "vmpc/distributed/process_group.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/core/log.h"
 
@@ -114,34 +116,45 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
   VMPC_CHECK(o.steps >= 0 && o.log_every >= 1 && o.eval_every >= 1 && o.checkpoint_every >= 1,
              "training: steps must be >= 0 and log_every, eval_every, checkpoint_every >= 1");
   auto log = Logger(task.name());
+  distributed::ProcessGroup* group = o.group;
+  const bool writer = group == nullptr || group->rank() == 0;  // only rank 0 writes
   MakeDirs(o.out_dir);
   TrainResult result;
   const bool has_checkpoint = fs::exists(CheckpointPath(o.out_dir));
   if (o.resume) {
     VMPC_CHECK(has_checkpoint, o.out_dir, ": --resume given but there is no checkpoint.pt to resume from");
     result.first_step = LoadCheckpoint(task, o.out_dir);
-    TrimMetrics(o.out_dir, result.first_step);
+    if (writer) TrimMetrics(o.out_dir, result.first_step);
     log->info("resuming {} from step {}", o.out_dir, result.first_step);
   } else {
     VMPC_CHECK(!has_checkpoint, o.out_dir, " already holds a training run (checkpoint.pt); pass --resume to continue it, "
                                            "or choose a new --out");
-    if (fs::exists(MetricsPath(o.out_dir))) fs::remove(MetricsPath(o.out_dir));
+    if (writer && fs::exists(MetricsPath(o.out_dir))) fs::remove(MetricsPath(o.out_dir));
   }
-  MetricsWriter metrics(o.out_dir);
+  if (group != nullptr) {
+    group->Barrier();  // every rank has read the checkpoint before rank 0 writes
+    group->BroadcastParameters(task.model());
+  }
+  std::optional<MetricsWriter> metrics;
+  if (writer) metrics.emplace(o.out_dir);
   result.last_step = result.first_step;
 
   const auto start = std::chrono::steady_clock::now();
   auto last_log = start;
   std::int64_t steps_at_last_log = result.first_step;
   for (std::int64_t step = result.first_step; step < o.steps; ++step) {
-    if (stop && stop->load()) {
+    bool stop_now = stop && stop->load();
+    if (group != nullptr) stop_now = group->AnyTrue(stop_now);
+    if (stop_now) {
       result.interrupted = true;
       break;
     }
     task.model().train();
     const Metrics m = task.TrainStep(step);
     VMPC_CHECK(!m.empty(), "training task returned no loss");
-    if (!std::isfinite(m.front().second)) {
+    bool bad = !std::isfinite(m.front().second);
+    if (group != nullptr) bad = group->AnyTrue(bad);
+    if (bad) {
       log->error("step {}: the loss is {} — stopping; the last good checkpoint ({}) is kept. Lower the learning rate "
                  "or check the data.",
                  step, m.front().second, CheckpointPath(o.out_dir));
@@ -155,8 +168,8 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       const double rate = dt > 0 ? (result.last_step - steps_at_last_log) / dt : 0;
       Metrics row = m;
       row.emplace_back("steps_per_s", rate);
-      metrics.Write(result.last_step, "train", row);
-      if (o.show_progress) {
+      if (writer) metrics->Write(result.last_step, "train", row);
+      if (o.show_progress && writer) {
         const double eta = rate > 0 ? (o.steps - result.last_step) / rate : 0;
         log->info("step {}/{}  {}  {:.2f} steps/s  ETA {}:{:02d}", result.last_step, o.steps, Describe(m), rate,
                   static_cast<int>(eta / 60), static_cast<int>(eta) % 60);
@@ -164,24 +177,29 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       last_log = now;
       steps_at_last_log = result.last_step;
     }
+    if (!writer) continue;
     if (result.last_step % o.checkpoint_every == 0) SaveCheckpoint(task, o.out_dir, result.last_step);
     if (result.last_step % o.eval_every == 0 && result.last_step < o.steps) {
       torch::NoGradGuard g;
       task.model().eval();
       const Metrics v = task.Evaluate(result.last_step, o.out_dir);
-      metrics.Write(result.last_step, "val", v);
+      metrics->Write(result.last_step, "val", v);
       log->info("validation at step {}: {}", result.last_step, Describe(v));
     }
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.steps_per_second = secs > 0 ? (result.last_step - result.first_step) / secs : 0;
+  if (group != nullptr)
+    log->info("rank {} of {}: {:.1f} s in collectives", group->rank(), group->world_size(),
+              group->communication_seconds());
+  if (!writer) return result;
   // at exit (done or Ctrl-C): checkpoint, a last evaluation, the deployable files
   SaveCheckpoint(task, o.out_dir, result.last_step);
   {
     torch::NoGradGuard g;
     task.model().eval();
     const Metrics v = task.Evaluate(result.last_step, o.out_dir);
-    metrics.Write(result.last_step, "val", v);
+    metrics->Write(result.last_step, "val", v);
     log->info("validation at step {}: {}", result.last_step, Describe(v));
   }
   task.Export(o.out_dir);

@@ -8,6 +8,7 @@
 /// the data loader's batch s, latent noise, scheduled-sampling coins — so a
 /// resumed run continues exactly where it stopped.
 #include <torch/nn/module.h>
+#include <functional>
 #include <torch/optim/optimizer.h>
 
 #include <atomic>
@@ -32,7 +33,31 @@ class TrainTask {
   virtual Metrics Evaluate(std::int64_t step, const std::string& out_dir) = 0;
   /// Writes the files deploy loads (weights and their description).
   virtual void Export(const std::string& out_dir) = 0;
+
+  /// Data-parallel training: at step s this process trains batch
+  /// s·count + rank of the loader (disjoint shards), and `after_backward`
+  /// (the gradient all-reduce) runs between backward and the optimiser step.
+  void SetDataParallel(int rank, int count, std::function<void()> after_backward) {
+    shard_rank_ = rank;
+    shard_count_ = count;
+    after_backward_ = std::move(after_backward);
+  }
+
+ protected:
+  void AfterBackward() {
+    if (after_backward_) after_backward_();
+  }
+  int shard_rank_ = 0, shard_count_ = 1;
+
+ private:
+  std::function<void()> after_backward_;
 };
+
+}  // namespace vmpc::training
+namespace vmpc::distributed {
+class ProcessGroup;
+}
+namespace vmpc::training {
 
 struct TrainLoopOptions {
   std::string out_dir;
@@ -42,6 +67,10 @@ struct TrainLoopOptions {
   std::int64_t checkpoint_every = 500;
   bool resume = false;
   bool show_progress = true;
+  /// Data parallel: rank 0's weights are broadcast at the start (after a
+  /// resume), every rank stops at the same step (Ctrl-C or a NaN anywhere),
+  /// and only rank 0 writes checkpoints, metrics, images and the model.
+  distributed::ProcessGroup* group = nullptr;
 };
 
 struct TrainResult {
