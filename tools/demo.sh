@@ -7,7 +7,7 @@
 # episode by episode), so a second run only redoes what is missing.
 #
 #   tools/demo.sh                 # small settings (CPU)
-#   tools/demo.sh --quick         # toy scale, about 5 minutes after the build
+#   tools/demo.sh --quick         # toy scale, about 4 minutes after the build
 #   tools/demo.sh --profile paper # the paper-size models, for a machine with a GPU
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
