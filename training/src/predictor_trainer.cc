@@ -87,18 +87,9 @@ PredictorTask::Prepared PredictorTask::Prepare(const dataset::Batch& batch) cons
 }
 
 Metrics PredictorTask::TrainStep(std::int64_t step) {
-  if (!train_loader_) {
-    dataset::LoaderOptions lo;
-    lo.window_length = options_.context + options_.horizon;
-    lo.batch_size = options_.batch_size;
-    lo.seed = options_.seed;
-    lo.num_threads = options_.loader_threads;
-    lo.shard_rank = shard_rank_;
-    lo.shard_count = shard_count_;
-    train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
-    // step s trains batch s·count + rank (batch s with one process), also after a resume
-    train_loader_->SeekTo(step * shard_count_ + shard_rank_);
-  }
+  if (!train_loader_)
+    train_loader_ = MakeTrainLoader(data_, options_.context + options_.horizon, options_.batch_size, options_.seed,
+                                    options_.loader_threads, shard_rank_, shard_count_, step);
   Prepared p = Prepare(train_loader_->Next());
   p.input.targets = p.targets;
   p.input.teacher_forcing = TeacherForcingProbability(step, options_.schedule_k);

@@ -51,17 +51,9 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
 RegistrationTask::~RegistrationTask() = default;
 
 Metrics RegistrationTask::TrainStep(std::int64_t step) {
-  if (!train_loader_) {
-    dataset::LoaderOptions lo;
-    lo.window_length = window_;
-    lo.batch_size = options_.batch_size;
-    lo.seed = options_.seed;
-    lo.num_threads = options_.loader_threads;
-    lo.shard_rank = shard_rank_;
-    lo.shard_count = shard_count_;
-    train_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
-    train_loader_->SeekTo(step * shard_count_ + shard_rank_);
-  }
+  if (!train_loader_)
+    train_loader_ = MakeTrainLoader(data_, window_, options_.batch_size, options_.seed, options_.loader_threads,
+                                    shard_rank_, shard_count_, step);
   const dataset::Batch batch = train_loader_->Next();
   const int64_t B = batch.images.size(0), V = batch.images.size(2);
   const int h_max = std::min(registration::HMax(options_.curriculum, step), window_ - 1);

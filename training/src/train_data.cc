@@ -25,6 +25,21 @@ TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_f
   return out;
 }
 
+std::unique_ptr<dataset::SequenceLoader> MakeTrainLoader(const TrainData& data, int window_length, int batch_size,
+                                                         std::uint64_t seed, int threads, int shard_rank,
+                                                         int shard_count, std::int64_t step) {
+  dataset::LoaderOptions lo;
+  lo.window_length = window_length;
+  lo.batch_size = batch_size;
+  lo.seed = seed;
+  lo.num_threads = threads;
+  lo.shard_rank = shard_rank;
+  lo.shard_count = shard_count;
+  auto loader = std::make_unique<dataset::SequenceLoader>(data.train, lo);
+  loader->SeekTo(step * shard_count + shard_rank);
+  return loader;
+}
+
 viz::Image TensorToImage(const at::Tensor& chw) {
   auto hwc = (chw.detach().clamp(0, 1) * 255).round().to(torch::kUInt8).permute({1, 2, 0}).contiguous().cpu();
   return viz::Image::FromRgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), hwc.data_ptr<uint8_t>());

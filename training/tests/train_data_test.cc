@@ -29,6 +29,21 @@ TEST(TrainData, SplitsEveryDirectoryAndKeepsWeights) {
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { LoadTrainData({}, 0.1); }), "--data: name at least one dataset directory");
 }
 
+// Data parallel: rank r of W trains batch s·W + r at step s, also when the
+// loader is made at a later step (a resume).
+TEST(TrainData, ShardLoadersArePositionedAtTheirStep) {
+  vmpc::testing::TempDir a;
+  dataset::SynthOptions s;
+  for (int i = 0; i < 6; ++i)
+    dataset::WriteTrajectory(a.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+  const TrainData d = LoadTrainData({{a.path(), 1.0}}, 0.2);
+  EXPECT_EQ(MakeTrainLoader(d, 3, 2, 0, 0, 0, 1, 5)->Next().index, 5);
+  EXPECT_EQ(MakeTrainLoader(d, 3, 2, 0, 0, 0, 2, 3)->Next().index, 6);
+  auto rank1 = MakeTrainLoader(d, 3, 2, 0, 0, 1, 2, 3);
+  EXPECT_EQ(rank1->Next().index, 7);
+  EXPECT_EQ(rank1->Next().index, 9);
+}
+
 TEST(TrainData, TensorToImage) {
   auto t = torch::zeros({3, 2, 2});
   t[0][1][0] = 1.0;

@@ -3,6 +3,7 @@
 /// train/validation split as loader sources, and pictures of tensors.
 #include <ATen/core/Tensor.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,13 @@ struct TrainData {
 /// Indexes and splits every directory by file name.
 /// @throws vmpc::Error if a directory is missing or has fewer than 2 valid trajectories.
 TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_fraction);
+
+/// The training loader of one data-parallel shard, positioned so that the
+/// next batch is the one of `step`: step s trains batch s·count + rank (batch
+/// s with one process), also after a resume.
+std::unique_ptr<dataset::SequenceLoader> MakeTrainLoader(const TrainData& data, int window_length, int batch_size,
+                                                         std::uint64_t seed, int threads, int shard_rank,
+                                                         int shard_count, std::int64_t step);
 
 /// A [3, H, W] float tensor in [0, 1] as an 8-bit image.
 viz::Image TensorToImage(const at::Tensor& chw);
