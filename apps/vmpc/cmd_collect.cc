@@ -36,12 +36,7 @@ int RunCollect(const CollectFlags& flags) {
   OverrideIf(cfg, "collect.robot", flags.robot);
 
   // what shapes the data goes into the config hash; counts and workers do not
-  const std::string robot_name = cfg.Get<std::string>("collect.robot", "sim");
-  VMPC_CHECK(robot_name == "sim" || robot_name == "sawyer", "--robot '", robot_name,
-             "' is not a robot; valid values are: sim, sawyer");
-  VMPC_CHECK(robot_name != "sawyer",
-             "--robot sawyer: the Sawyer backend is not built yet; it arrives with the real-robot issue (ROS 1, "
-             "VMPC_WITH_ROS=ON)");
+  ReadRobotName(cfg, "collect.robot");
   const auto seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("collect.seed", 0));
   const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
   const data_collection::ExplorationOptions explore = ReadExploration(cfg);

@@ -39,15 +39,6 @@ deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg) {
   return r;
 }
 
-std::string ReadRobotName(ConfigReader& cfg, const std::string& key) {
-  const std::string name = cfg.Get<std::string>(key, "sim");
-  VMPC_CHECK(name == "sim" || name == "sawyer", "--robot '", name, "' is not a robot; valid values are: sim, sawyer");
-  VMPC_CHECK(name != "sawyer",
-             "--robot sawyer: the Sawyer backend is not built yet; it arrives with the real-robot issue (ROS 1, "
-             "VMPC_WITH_ROS=ON)");
-  return name;
-}
-
 task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const std::optional<std::int64_t>& seed,
                        const std::string& task_set) {
   VMPC_CHECK(task_file.empty() != !seed.has_value(),

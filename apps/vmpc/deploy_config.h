@@ -14,10 +14,6 @@ namespace vmpc::app {
 /// [tracker] and [registration].
 deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg);
 
-/// The robot's name from `key` ("sim" or "sawyer"); sawyer is refused until
-/// its backend lands.  @throws vmpc::Error naming the flag.
-std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
-
 /// --task FILE, or --task-seed S with --task-set NAME (simulation).
 /// @throws vmpc::Error when both or neither are given.
 task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const std::optional<std::int64_t>& seed,

@@ -11,6 +11,10 @@ namespace vmpc::app {
 /// [render], [image] and [reflex].
 sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg);
 
+/// The robot's name from `key` ("sim" or "sawyer"); sawyer is refused until
+/// its backend lands.  @throws vmpc::Error naming the flag.
+std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
+
 /// Keys under [explore].
 data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg);
 
