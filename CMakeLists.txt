@@ -24,7 +24,7 @@ endif()
 
 # Dependencies, all from Debian (tools/setup.sh installs them).
 find_package(Torch REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio video highgui)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(ZLIB REQUIRED)
 find_package(spdlog REQUIRED)

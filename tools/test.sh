@@ -2,7 +2,8 @@
 # Installs what is missing, builds, and runs every test.  Exits non-zero on
 # any failure.  `.ci/run` calls this and nothing else.
 #
-#   tools/test.sh                 # Release build in build/, ctest
+#   tools/test.sh                 # Release build in build/ with the Sawyer backend, ctest
+#   VMPC_WITH_ROS=OFF tools/test.sh   # without ROS (no Sawyer backend, no fake-Sawyer tests)
 #   BUILD_DIR=build-dbg CMAKE_BUILD_TYPE=Debug tools/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,11 +11,13 @@ cd "$(dirname "$0")/.."
 export CCACHE_BASEDIR="$PWD"
 build_dir=${BUILD_DIR:-build}
 jobs=${JOBS:-$(nproc)}
+# CI builds and tests the Sawyer backend against the fake Sawyer (ROS 1 from Debian)
+export VMPC_WITH_ROS=${VMPC_WITH_ROS:-ON}
 
 tools/setup.sh
 echo "[test] configuring ${build_dir} (${CMAKE_BUILD_TYPE:-Release})"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" \
-  -DVMPC_WITH_ROS="${VMPC_WITH_ROS:-OFF}" >/dev/null
+  -DVMPC_WITH_ROS="$VMPC_WITH_ROS" >/dev/null
 echo "[test] building with $jobs jobs"
 start=$(date +%s)
 cmake --build "$build_dir" -j "$jobs"

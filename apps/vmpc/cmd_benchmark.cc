@@ -1,4 +1,6 @@
 // vmpc benchmark: the seeded pushing benchmark in simulation, every cost side by side (SPEC 9).
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -7,6 +9,8 @@
 #include "cli.h"
 #include "commands.h"
 #include "deploy_config.h"
+#include "points.h"
+#include "robot_config.h"
 #include "sim_config.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
@@ -21,7 +25,8 @@ struct BenchmarkFlags {
   CommonFlags common;
   std::string predictor, registration, out;
   std::optional<std::string> costs, device;
-  std::optional<int> tasks, workers, steps;
+  std::optional<int> workers, steps;
+  std::vector<std::string> tasks;  ///< a count (sim) or task files (a real robot)
 };
 
 std::vector<std::string> SplitList(const std::string& s) {
@@ -45,6 +50,75 @@ void Plot(const std::string& out) {
     Logger("benchmark")->warn("the plot failed ({}); the table is in {}/summary.md", cmd, out);
 }
 
+/// The real-robot benchmark: every task file with every cost; the operator
+/// sets up each start scene, marks the start point(s) where the task has
+/// none, and marks where the object ended on the final frame.  Resumable per
+/// episode, the same episodes.csv / summary.md as in simulation (task set
+/// "real", no cm).
+deploy::BenchmarkReport RunRealBenchmark(const deploy::BenchmarkOptions& o, const std::vector<std::string>& files,
+                                         robot::Robot& robot, const deploy::Models& models) {
+  auto log = Logger("benchmark");
+  deploy::BenchmarkReport report;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const task::Task base = task::ReadTask(files[i]);
+    task::CheckTaskMatchesRobot(base, robot.camera_names(), robot.image_height(), robot.image_width(), files[i]);
+    const std::string stem = std::filesystem::path(files[i]).stem().string();
+    for (const std::string& cost : o.costs) {
+      if (o.stop && o.stop->load()) {
+        report.interrupted = true;
+        break;
+      }
+      const std::string dir = o.out_dir + "/episodes/" + stem + "/" + cost;
+      if (std::filesystem::exists(dir + "/row.csv")) {
+        report.rows.push_back(deploy::ReadEpisodesCsv(dir + "/row.csv").at(0));
+        ++report.reused;
+        continue;
+      }
+      std::printf("\n=== task %s (%zu/%zu), cost %s: set up the start scene, then press Enter ", stem.c_str(), i + 1,
+                  files.size(), cost.c_str());
+      std::fflush(stdout);
+      std::string line;
+      VMPC_CHECK(static_cast<bool>(std::getline(std::cin, line)), "no answer on stdin (the benchmark asks the operator "
+                 "to set up every start scene); rerun to continue where it stopped");
+      task::Task t = base;
+      const robot::Observation first = robot.Observe();
+      if (!t.has_start()) {
+        const auto pts = AskPoints(robot, first, "the object to move (d_0)", std::cin);
+        for (size_t v = 0; v < pts.size(); ++v) t.cameras[v].start_points = {pts[v]};
+      }
+      MakeDirs(dir);
+      const deploy::EpisodeResult r = deploy::RunTaskEpisode(robot, models, cost, t, o.runner, dir);
+      if (r.end == "interrupted") {
+        report.interrupted = true;
+        break;
+      }
+      std::printf("episode ended (%s); the final frame is %s/frames/final.png\n", r.end.c_str(), dir.c_str());
+      const auto final_pts = AskPoints(robot, robot.Observe(), "where the object is now", std::cin);
+      deploy::EpisodeRow row;
+      row.task_set = "real";
+      row.task = static_cast<int>(i);
+      row.cost = cost;
+      const task::Point& g = t.cameras[0].goal_points[0];
+      row.start_px = std::hypot(t.cameras[0].start_points[0][0] - g[0], t.cameras[0].start_points[0][1] - g[1]);
+      row.final_px = std::hypot(final_pts[0][0] - g[0], final_pts[0][1] - g[1]);
+      row.start_cm = row.final_cm = -1;
+      row.success = row.final_px < o.runner.episode.success_px;
+      row.steps = r.steps;
+      row.plan_s = r.plan_seconds_mean;
+      row.end = r.end;
+      deploy::WriteEpisodesCsv(dir + "/row.csv", {row});
+      report.rows.push_back(row);
+      ++report.ran;
+      log->info("task {} cost {}: final distance {:.1f} px (operator), {}", stem, cost, row.final_px,
+                row.success ? "success" : "failure");
+    }
+    if (report.interrupted) break;
+  }
+  deploy::WriteEpisodesCsv(o.out_dir + "/episodes.csv", report.rows);
+  WriteTextFile(o.out_dir + "/summary.md", deploy::SummaryMarkdown(report.rows, o.runner.episode.success_px));
+  return report;
+}
+
 int RunBenchmarkCommand(const BenchmarkFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
   if (f.costs) {
@@ -52,11 +126,20 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
     for (const auto& c : SplitList(*f.costs)) list += (list.size() > 1 ? ", \"" : "\"") + c + "\"";
     cfg.Override("benchmark.costs=" + list + "]");
   }
-  OverrideIf(cfg, "benchmark.tasks_per_set", f.tasks);
+  std::vector<std::string> task_files;
+  if (f.tasks.size() == 1 && f.tasks[0].find_first_not_of("0123456789") == std::string::npos) {
+    cfg.Override("benchmark.tasks_per_set=" + f.tasks[0]);
+  } else {
+    task_files = f.tasks;
+  }
   OverrideIf(cfg, "benchmark.workers", f.workers);
   OverrideIf(cfg, "deploy.steps", f.steps);
   OverrideIf(cfg, "deploy.device", f.device);
-  ReadRobotName(cfg, "deploy.robot");
+  const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
+  VMPC_CHECK(setup.name == "sim" || !task_files.empty(), "--robot ", setup.name, " needs --tasks FILE... (task files "
+             "of `vmpc make-task --robot ", setup.name, "`)");
+  VMPC_CHECK(setup.name != "sim" || task_files.empty(), "--tasks '", f.tasks.empty() ? "" : f.tasks[0], "': in "
+             "simulation --tasks is the number of seeded tasks per task set; task files are for a real robot");
   deploy::BenchmarkOptions o;
   o.task_sets = cfg.Get("benchmark.task_sets", o.task_sets);
   o.tasks_per_set = cfg.Get("benchmark.tasks_per_set", o.tasks_per_set);
@@ -64,7 +147,6 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   o.costs = cfg.Get("benchmark.costs", o.costs);
   o.workers = cfg.Get("benchmark.workers", o.workers);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
-  const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
   o.runner = ReadRunnerOptions(cfg);
   cfg.CheckAllUsed();
   for (const auto& c : o.costs) deploy::CheckCostName(c);
@@ -73,10 +155,29 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   VMPC_CHECK(!needs_registration || !f.registration.empty(),
              "the registration cost needs --registration runs/NAME (or leave it out with --costs)");
   o.out_dir = f.out;
-  o.make_robot = [sim_options] { return sim::MakeSimRobot(sim_options); };
+  o.make_robot = setup.make;
   const std::string pred = f.predictor, reg = needs_registration ? f.registration : "";
   o.load_models = [pred, reg, device](robot::Robot& robot) { return deploy::LoadModels(pred, reg, device, robot); };
   o.stop = StopFlag();
+  o.runner.episode.stop = StopFlag();
+  if (setup.name != "sim") {
+    for (const auto& c : o.costs)
+      VMPC_CHECK(c != "oracle", "--costs: oracle needs the simulator's true positions; leave it out on --robot ",
+                 setup.name);
+    auto robot = o.make_robot();
+    const deploy::Models models = o.load_models(*robot);
+    MakeDirs(f.out);
+    WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
+    const deploy::BenchmarkReport r = RunRealBenchmark(o, task_files, *robot, models);
+    std::cout << "benchmark: " << f.out << ": " << r.ran << " episodes run, " << r.reused << " reused\n\n"
+              << ReadTextFile(f.out + "/summary.md");
+    if (r.interrupted) {
+      std::cout << "\ninterrupted: rerun the same command to run the missing episodes\n";
+      return 130;
+    }
+    Plot(f.out);
+    return 0;
+  }
   {
     // refuse mismatched models before the first episode, not in a worker
     auto robot = o.make_robot();
@@ -99,13 +200,13 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
 
 Runner AddBenchmark(CLI::App& app) {
   auto f = std::make_shared<BenchmarkFlags>();
-  CLI::App* cmd = app.add_subcommand("benchmark", "run the seeded pushing benchmark with every cost (simulation)");
+  CLI::App* cmd = app.add_subcommand("benchmark", "run the pushing benchmark with every cost (seeded sim tasks, or task files on a real robot)");
   AddCommonFlags(cmd, f->common, "configs/benchmark/sim_push.toml");
   cmd->add_option("--predictor", f->predictor, "predictor run folder")->required();
   cmd->add_option("--registration", f->registration, "registration run folder (for the registration cost)");
   cmd->add_option("--out", f->out, "benchmark folder (resumable)")->required();
   cmd->add_option("--costs", f->costs, "comma-separated: registration,propagation,tracker,oracle (benchmark.costs)");
-  cmd->add_option("--tasks", f->tasks, "tasks per task set (benchmark.tasks_per_set)");
+  cmd->add_option("--tasks", f->tasks, "sim: tasks per task set (benchmark.tasks_per_set); a real robot: task files");
   cmd->add_option("--workers", f->workers, "episodes in parallel (benchmark.workers); results do not depend on it");
   cmd->add_option("--steps", f->steps, "real steps per episode (deploy.steps)");
   cmd->add_option("--device", f->device, "cpu or cuda (deploy.device)");

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "robot_config.h"
 #include "sim_config.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
@@ -36,9 +37,8 @@ int RunCollect(const CollectFlags& flags) {
   OverrideIf(cfg, "collect.robot", flags.robot);
 
   // what shapes the data goes into the config hash; counts and workers do not
-  ReadRobotName(cfg, "collect.robot");
+  const RobotSetup robot = ReadRobot(cfg, "collect.robot", StopFlag());
   const auto seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("collect.seed", 0));
-  const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
   const data_collection::ExplorationOptions explore = ReadExploration(cfg);
   const std::string hash = cfg.Fingerprint();
 
@@ -47,12 +47,14 @@ int RunCollect(const CollectFlags& flags) {
   o.num_trajectories = cfg.Get<std::int64_t>("collect.trajectories", 100);
   o.workers = cfg.Get("collect.workers", 1);
   cfg.CheckAllUsed();
+  VMPC_CHECK(robot.name == "sim" || o.workers == 1, "--workers ", o.workers, ": a real robot is one arm; use --workers 1 "
+             "with --robot ", robot.name);
   data_collection::ParseShard(flags.shard, o.shard_index, o.shard_count);
   o.seed = seed;
   o.explore = explore;
-  o.reflex = sim_options.reflex.enabled;
+  o.reflex = robot.reflex;
   o.config_hash = hash;
-  o.make_robot = [sim_options] { return sim::MakeSimRobot(sim_options); };
+  o.make_robot = robot.make;
   o.stop = StopFlag();
 
   o.effective_config = cfg.EffectiveToml();

@@ -9,6 +9,8 @@
 #include "cli.h"
 #include "commands.h"
 #include "deploy_config.h"
+#include "points.h"
+#include "robot_config.h"
 #include "sim_config.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
@@ -25,16 +27,8 @@ struct DeployFlags {
   std::optional<std::string> robot, device;
   std::optional<int> steps;
   std::vector<std::string> points;
+  bool dry_run = false;
 };
-
-/// "x,y" -> a point.  @throws vmpc::Error naming the flag.
-task::Point ParsePoint(const std::string& s) {
-  double x = 0, y = 0;
-  char end = 0;
-  VMPC_CHECK(std::sscanf(s.c_str(), "%lf,%lf%c", &x, &y, &end) == 2, "--point '", s,
-             "': expected x,y in pixels at the stored size (e.g. --point 31.5,20)");
-  return {x, y};
-}
 
 int RunDeploy(const DeployFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
@@ -43,28 +37,36 @@ int RunDeploy(const DeployFlags& f) {
   OverrideIf(cfg, "deploy.steps", f.steps);
   OverrideIf(cfg, "deploy.seed", f.seed);
   deploy::CheckCostName(f.cost);
-  ReadRobotName(cfg, "deploy.robot");
+  const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
-  const sim::SimRobotOptions sim_options = ReadSimRobotOptions(cfg);
   const deploy::RunnerOptions options = [&] {
     deploy::RunnerOptions o = ReadRunnerOptions(cfg);
     o.episode.stop = StopFlag();
+    o.episode.dry_run = f.dry_run;
     return o;
   }();
   cfg.CheckAllUsed();
   VMPC_CHECK(f.cost != "registration" || !f.registration.empty(),
              "--cost registration needs --registration runs/NAME (a run folder of `vmpc train-registration`)");
 
-  auto robot = sim::MakeSimRobot(sim_options);
+  VMPC_CHECK(setup.name == "sim" || !f.task.empty(), "--robot ", setup.name, " needs --task FILE (make one with "
+             "`vmpc make-task --robot ", setup.name, " --out task.toml`); --task-seed generates simulated tasks only");
+  auto robot = setup.make();
   task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set);
-  if (!f.points.empty()) {
-    VMPC_CHECK(f.points.size() == task.cameras.size(), "--point was given ", f.points.size(), " times; give one x,y "
-               "per camera (", task.cameras.size(), "), in the task's camera order");
-    for (size_t v = 0; v < f.points.size(); ++v) task.cameras[v].start_points = {ParsePoint(f.points[v])};
-  }
   const std::string task_source = f.task.empty() ? "the generated task" : f.task;
-  task::ValidateTask(task, task_source);
   task::CheckTaskMatchesRobot(task, robot->camera_names(), robot->image_height(), robot->image_width(), task_source);
+  if (robot->privileged() == nullptr) {
+    // a real robot: the first frame becomes I_0; d_0 from --point or clicked on it
+    const robot::Observation first = robot->Observe();
+    if (!f.points.empty() || !task.has_start()) {
+      const auto pts = PointsFromFlagsOrClicks(f.points, *robot, first, "the object to move (d_0)");
+      for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
+    }
+  } else if (!f.points.empty()) {
+    const auto pts = ParsePoints(f.points, robot->camera_names(), robot->image_height(), robot->image_width());
+    for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
+  }
+  task::ValidateTask(task, task_source);
   // a model that does not fit is refused before anything is written
   const deploy::Models models =
       deploy::LoadModels(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot);
@@ -75,6 +77,8 @@ int RunDeploy(const DeployFlags& f) {
               f.out.c_str(), f.cost.c_str(), r.steps, r.end.c_str(), r.final_px[0],
               r.final_cm >= 0 ? (" / " + std::to_string(r.final_cm).substr(0, 5) + " cm").c_str() : "",
               r.success ? "success" : "not at the goal", r.plan_seconds_mean, r.replans);
+  if (f.dry_run) std::printf("dry run: the plan is in %s/plan.csv and %s/plans/000.png; the arm did not move\n",
+                             f.out.c_str(), f.out.c_str());
   return r.end == "interrupted" ? 130 : 0;
 }
 
@@ -90,7 +94,9 @@ Runner AddDeploy(CLI::App& app) {
   cmd->add_option("--task", f->task, "task file (vmpc make-task)");
   cmd->add_option("--task-seed", f->task_seed, "generate a simulated task from this seed instead");
   cmd->add_option("--task-set", f->task_set, "long or short, with --task-seed")->capture_default_str();
-  cmd->add_option("--point", f->points, "designated point x,y in the first frame, one per camera (overrides d_0)");
+  cmd->add_option("--point", f->points, "designated point cam:x,y (or x,y in camera order) in the first frame, one "
+                  "per camera (overrides d_0; a real robot without them asks for clicks)");
+  cmd->add_flag("--dry-run", f->dry_run, "plan once from the first frame and write the plan; never move the arm");
   cmd->add_option("--out", f->out, "episode folder")->required();
   cmd->add_option("--robot", f->robot, "sim (default) or sawyer (deploy.robot)");
   cmd->add_option("--device", f->device, "cpu or cuda (deploy.device)");

@@ -17,5 +17,6 @@ Runner AddInspect(CLI::App& app);
 Runner AddMakeTask(CLI::App& app);
 Runner AddDeploy(CLI::App& app);
 Runner AddBenchmark(CLI::App& app);
+Runner AddPreview(CLI::App& app);
 
 }  // namespace vmpc::app

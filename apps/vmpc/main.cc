@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   runners["make-task"] = AddMakeTask(app);
   runners["deploy"] = AddDeploy(app);
   runners["benchmark"] = AddBenchmark(app);
+  runners["preview"] = AddPreview(app);
   runners["inspect"] = AddInspect(app);
   runners["synth"] = AddSynth(app);
 

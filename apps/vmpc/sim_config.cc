@@ -106,9 +106,6 @@ data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg) {
 std::string ReadRobotName(ConfigReader& cfg, const std::string& key) {
   const std::string name = cfg.Get<std::string>(key, "sim");
   VMPC_CHECK(name == "sim" || name == "sawyer", "--robot '", name, "' is not a robot; valid values are: sim, sawyer");
-  VMPC_CHECK(name != "sawyer",
-             "--robot sawyer: the Sawyer backend is not built yet; it arrives with the real-robot issue (ROS 1, "
-             "VMPC_WITH_ROS=ON)");
   return name;
 }
 

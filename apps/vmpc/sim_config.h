@@ -11,8 +11,7 @@ namespace vmpc::app {
 /// [render], [image] and [reflex].
 sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg);
 
-/// The robot's name from `key` ("sim" or "sawyer"); sawyer is refused until
-/// its backend lands.  @throws vmpc::Error naming the flag.
+/// The robot's name from `key` ("sim" or "sawyer").  @throws vmpc::Error naming the flag.
 std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
 
 /// Keys under [explore].

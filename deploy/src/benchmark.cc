@@ -99,20 +99,29 @@ std::vector<EpisodeRow> ReadEpisodesCsv(const std::string& path) {
 
 std::string SummaryMarkdown(const std::vector<EpisodeRow>& rows, double success_px) {
   std::vector<std::string> sets, costs;
+  bool all_true = true;  // simulated rows know the true distance; a real robot's are marked by the operator
   for (const auto& r : rows) {
     if (std::find(sets.begin(), sets.end(), r.task_set) == sets.end()) sets.push_back(r.task_set);
     if (std::find(costs.begin(), costs.end(), r.cost) == costs.end()) costs.push_back(r.cost);
+    all_true = all_true && r.final_cm >= 0;
   }
   std::ostringstream os;
-  os << "Success rate (object's true final distance to the goal under " << success_px
+  os << "Success rate (object's " << (all_true ? "true final distance" : "final distance (true in sim, marked by the operator on a real robot)")
+     << " to the goal under " << success_px
      << " px at 48x64 in the first camera), per cost and task set; (successes/tasks).\n\n| cost |";
   for (const auto& s : sets) os << " " << s << " |";
   os << " all | mean final distance (cm) | mean start distance (cm) |\n|---|";
   for (size_t i = 0; i < sets.size() + 3; ++i) os << "---:|";
   os << "\n";
+  auto mean = [](double sum, int n) {
+    if (n == 0) return std::string("-");
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.1f", sum / n);
+    return std::string(b);
+  };
   for (const auto& c : costs) {
     os << "| " << c << " |";
-    int all_k = 0, all_n = 0;
+    int all_k = 0, all_n = 0, cm_n = 0;
     double cm = 0, start = 0;
     for (const auto& s : sets) {
       int k = 0, n = 0;
@@ -120,17 +129,17 @@ std::string SummaryMarkdown(const std::vector<EpisodeRow>& rows, double success_
         if (r.cost == c && r.task_set == s) {
           ++n;
           k += r.success;
-          cm += r.final_cm;
-          start += r.start_cm;
+          if (r.final_cm >= 0) {
+            ++cm_n;
+            cm += r.final_cm;
+            start += r.start_cm;
+          }
         }
       all_k += k;
       all_n += n;
       os << " " << Percent(k, n) << " |";
     }
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), " %s | %.1f | %.1f |\n", Percent(all_k, all_n).c_str(), all_n ? cm / all_n : 0.0,
-                  all_n ? start / all_n : 0.0);
-    os << buf;
+    os << " " << Percent(all_k, all_n) << " | " << mean(cm, cm_n) << " | " << mean(start, cm_n) << " |\n";
   }
   return os.str();
 }

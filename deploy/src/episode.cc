@@ -224,6 +224,17 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     }
     csv << "\n";
 
+    if (o.dry_run) {
+      std::ostringstream pc;
+      pc << "step,dx,dy,dz,dyaw\n";
+      for (Eigen::Index i = 0; i < plan.rows(); ++i)
+        pc << i << "," << Fixed(plan(i, 0), 5) << "," << Fixed(plan(i, 1), 5) << "," << Fixed(plan(i, 2), 5) << ","
+           << Fixed(plan(i, 3), 5) << "\n";
+      WriteTextFile(out + "/plan.csv", pc.str());
+      res.end = "dry_run";
+      log->info("dry run: planned {} actions (plan.csv, plans/000.png); the arm did not move", plan.rows());
+      break;
+    }
     const robot::StepResult r = run.robot->Step(action);
     res.steps = t + 1;
     prev = now;

@@ -52,6 +52,18 @@ TEST(Benchmark, SummaryIsThePapersTable) {
             "| propagation | 0 % (0/2) | 100 % (1/1) | 33 % (1/3) | 18.7 | 25.0 |\n");
 }
 
+TEST(Benchmark, RealRobotRowsHaveNoCentimetres) {
+  // a real robot's rows: distances marked by the operator in pixels, no cm
+  EpisodeRow a = Row("real", 0, "registration", 6, -1), b = Row("real", 1, "registration", 30, -1);
+  a.start_cm = b.start_cm = -1;
+  EXPECT_EQ(SummaryMarkdown({a, b}, 15),
+            "Success rate (object's final distance (true in sim, marked by the operator on a real robot) to the goal "
+            "under 15 px at 48x64 in the first camera), per cost and task set; (successes/tasks).\n\n"
+            "| cost | real | all | mean final distance (cm) | mean start distance (cm) |\n"
+            "|---|---:|---:|---:|---:|\n"
+            "| registration | 50 % (1/2) | 50 % (1/2) | - | - |\n");
+}
+
 TEST(Benchmark, EpisodesCsvRoundTripAndErrors) {
   TempDir dir;
   const std::string path = dir.path() + "/episodes.csv";

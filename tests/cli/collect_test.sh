@@ -26,7 +26,8 @@ check "negative sigma" contains "$out" "explore.sigma_xy must be >= 0, got -1"
 out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.colour=1 2>&1)
 check "unknown key" contains "$out" "unknown key 'sim.objects.colour'; valid keys in [sim.objects] are:"
 out=$("$vmpc" collect --out "$tmp/e" --robot sawyer 2>&1); rc=$?
-check "sawyer not built" contains "$out" "the Sawyer backend is not built yet"
+# without ROS the build says how to get the backend; with it, that the sim config is not a Sawyer config
+check "sawyer refused, saying why" grep -qE "built without the Sawyer backend; rebuild with ROS|describes the simulation \(\[sim\]\); --robot sawyer needs a Sawyer config" <<<"$out"
 check "sawyer exit 1" test $rc -eq 1
 out=$("$vmpc" collect --out "$tmp/e" --shard 3/2 2>&1)
 check "bad shard" contains "$out" "--shard '3/2' must be i/n with 0 <= i < n"

@@ -40,6 +40,9 @@ struct EpisodeOptions {
   int picture_scale = 4;  ///< upscaling of saved frames
   std::uint64_t seed = 0;  ///< CEM and latent samples
   std::atomic<bool>* stop = nullptr;  ///< set (e.g. by Ctrl-C) to end after the current step
+  /// Plan once from the first frame, write the plan (plans/000.png, plan.csv)
+  /// and end without moving the arm (end = "dry_run").
+  bool dry_run = false;
 };
 
 struct EpisodeRun {

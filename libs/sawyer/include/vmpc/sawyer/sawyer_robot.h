@@ -1,0 +1,141 @@
+#pragma once
+/// The Sawyer backend of the robot interface (SPEC sections 2 and 8), over
+/// ROS 1 to Intera.  Built with -DVMPC_WITH_ROS=ON; no ROS type leaks into
+/// this header.
+///
+///   SawyerOptions o;                       // or ReadSawyerOptions from a config
+///   o.cameras = {{"front", "/front_camera/image_raw"}, {"side", "/side_camera/image_raw"}};
+///   auto robot = MakeSawyerRobot(o);       // connects; throws if Intera is not there
+///   auto obs = robot->Reset(seed);         // drop, neutral, random start pose
+///   auto r = robot->Step({0.02, 0, 0, 0}); // IK, joint targets streamed, fresh frames
+///   if (r.status != StepStatus::kOk) ...   // ik_failed, stale_camera, disabled, ...: the arm holds
+///
+/// The arm: each action is one blocking Cartesian move of `move_duration`
+/// seconds.  The target (clipped to the workspace) goes through Intera's IK
+/// service seeded with the current joints; the joint targets are linearly
+/// interpolated and streamed as JointCommand POSITION_MODE at
+/// `command_rate_hz`, also between actions (holding the last target).
+/// Cameras: sensor_msgs/Image topics or V4L2 devices, cropped and
+/// area-resized to the stored size; frames older than `max_frame_age` or
+/// further apart than `max_frame_skew` end the episode (stale_camera).
+#include <array>
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmpc/robot/reflex.h"
+#include "vmpc/robot/robot.h"
+#include "vmpc/robot/workspace.h"
+#include "vmpc/viz/image.h"
+
+namespace vmpc::sawyer {
+
+struct CameraSource {
+  std::string name;
+  /// A sensor_msgs/Image topic (rgb8, bgr8 or mono8)...
+  std::string topic;
+  /// ... or, when `topic` is empty, a V4L2 device index (/dev/videoN).
+  int device = -1;
+  int capture_width = 640, capture_height = 480;  ///< V4L2 only
+  /// x, y, width, height of the native frame that is kept; width 0 = all.
+  std::array<int, 4> crop{0, 0, 0, 0};
+};
+
+/// The WSG-50 through its ROS driver (wsg_50_common Cmd / Status topics), or
+/// none (pushing only: the reflex must be off).
+struct GripperOptions {
+  std::string type = "wsg50";  ///< wsg50 or none
+  std::string command_topic = "/wsg_50_driver/goal_position";
+  std::string status_topic = "/wsg_50_driver/status";
+  double open_width = 100;    ///< mm
+  double closed_width = 0;    ///< mm
+  double speed = 100;         ///< mm/s
+  /// Closed on something: the fingers stopped wider than this (mm) ...
+  double grasp_min_width = 5;
+  /// ... or report at least this force (N).
+  double grasp_min_force = 5;
+};
+
+struct SawyerOptions {
+  std::string node_name = "vmpc";
+  std::string joint_command_topic = "/robot/limb/right/joint_command";
+  std::string endpoint_topic = "/robot/limb/right/endpoint_state";
+  std::string joint_states_topic = "/robot/joint_states";
+  std::string robot_state_topic = "/robot/state";
+  std::string enable_topic = "/robot/set_super_enable";
+  std::string ik_service = "/ExternalTools/right/PositionKinematicsNode/IKService";
+  std::string tip_name = "right_hand";
+  std::string base_frame = "base";
+  std::vector<std::string> joint_names = {"right_j0", "right_j1", "right_j2", "right_j3",
+                                          "right_j4", "right_j5", "right_j6"};
+  /// Intera's neutral pose (rad), the first move of every reset.
+  std::vector<double> neutral_joints = {0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161};
+  /// (w, x, y, z) of the gripper pointing down at yaw 0, in the base frame.
+  std::array<double, 4> down_quaternion = {0, 0, 1, 0};
+  /// Per robot: the box every target is clipped to (base frame, m and rad).
+  robot::Workspace workspace{{0.45, -0.18, 0.18, -1.5707963267948966},
+                             {0.80, 0.18, 0.35, 1.5707963267948966},
+                             {-0.07, -0.07, -0.2, -0.785398163397448},
+                             {0.07, 0.07, 0.2, 0.785398163397448}};
+  /// Reset: the start pose is drawn in this fraction of the x, y box around
+  /// its centre, at the top of the z range, with |yaw| <= start_yaw.
+  double start_spread = 0.8;
+  double start_yaw = 0.785398163397448;
+
+  double command_rate_hz = 200;
+  double move_duration = 1.0;       ///< s per action (authors: 0.75-1.5)
+  double neutral_duration = 3.0;    ///< s for the move to neutral
+  double settle_timeout = 1.0;      ///< s to wait for the endpoint to reach the target
+  double position_tolerance = 0.01; ///< m
+  double max_frame_age = 0.6;       ///< s (SPEC section 2)
+  double max_frame_skew = 0.06;     ///< s between the cameras' frames
+  /// No endpoint state for this long, a dead IK service or master: connection lost.
+  double connection_timeout = 1.0;
+  double startup_timeout = 10.0;    ///< s to wait for Intera and the cameras at start
+  bool auto_enable = true;          ///< publish set_super_enable at start (and after reset)
+
+  std::vector<CameraSource> cameras = {{"front", "/front_camera/image_raw"}, {"side", "/side_camera/image_raw"}};
+  int image_height = 48, image_width = 64;
+  GripperOptions gripper;
+  robot::ReflexOptions reflex;
+  /// Set (e.g. by Ctrl-C): the step in progress ends with kStopped, the arm holds.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+/// @throws vmpc::Error naming the option (empty camera list, bad crop, ...).
+void ValidateSawyerOptions(const SawyerOptions& options);
+
+/// Initialises this process's ROS node once (anonymous name from
+/// `node_name`, no SIGINT handler: vmpc's own Ctrl-C handling stays) and
+/// checks that the master answers.  @throws vmpc::Error naming ROS_MASTER_URI.
+void StartRos(const std::string& node_name);
+
+/// Connects to ROS (ROS_MASTER_URI), waits up to startup_timeout for the
+/// endpoint state, the joint states, every camera and the IK service.
+/// @throws vmpc::Error naming what did not answer and how to check it.
+std::unique_ptr<robot::Robot> MakeSawyerRobot(const SawyerOptions& options);
+
+// --- pieces without ROS, tested on their own ---
+
+/// The end-effector orientation for `yaw` about the base z axis: q_z(yaw) * down.
+std::array<double, 4> YawToQuaternion(double yaw, const std::array<double, 4>& down);
+/// The inverse: the yaw of q relative to `down`, in (-pi, pi].
+double QuaternionToYaw(const std::array<double, 4>& q, const std::array<double, 4>& down);
+
+/// Whether the latest frames are fresh and together: every stamp within
+/// max_age of `now`, and all within max_skew of each other.  Empty when
+/// fine, else why (naming the camera).
+std::string CheckFrames(const std::vector<std::string>& names, const std::vector<double>& stamps, double now,
+                        double max_age, double max_skew);
+
+/// Crops (x, y, w, h; w = 0 keeps all).  @throws vmpc::Error if the crop leaves the frame.
+viz::Image CropFrame(const viz::Image& native, const std::array<int, 4>& crop);
+/// Crops (x, y, w, h; w = 0 keeps all) and area-resizes to height × width.
+/// @throws vmpc::Error if the crop leaves the frame.
+viz::Image CropAndResize(const viz::Image& native, const std::array<int, 4>& crop, int height, int width);
+
+/// Joint targets a fraction `alpha` in [0, 1] of the way from a to b.
+std::vector<double> InterpolateJoints(const std::vector<double>& a, const std::vector<double>& b, double alpha);
+
+}  // namespace vmpc::sawyer

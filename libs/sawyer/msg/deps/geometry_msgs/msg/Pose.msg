@@ -1,0 +1,3 @@
+# Copy of the field list of geometry_msgs/Pose
+Point position
+Quaternion orientation

@@ -1,0 +1,2 @@
+# Copy of the field list of std_msgs/Bool
+bool data

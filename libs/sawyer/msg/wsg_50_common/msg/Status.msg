@@ -1,0 +1,23 @@
+# WSG-50 ROS driver (wsg_50_common, current field list) status on /wsg_50_driver/status.
+int32 grasping_state_id
+string grasping_state
+int32 return_code
+int32 connection_state
+float32 width
+float32 current_speed
+float32 current_force
+float32 grasping_force
+float32 acceleration
+int32 IDLE=0
+int32 GRASPING=1
+int32 NO_PART_FOUND=2
+int32 PART_LOST=3
+int32 HOLDING=4
+int32 RELEASING=5
+int32 POSITIONING=6
+int32 ERROR=7
+int32 UNKNOWN=-1
+int32 E_UNKNOWN=-1
+int32 E_SUCCESS=0
+int32 NOT_CONNECTED=0
+int32 CONNECTED=1

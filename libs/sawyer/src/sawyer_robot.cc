@@ -1,0 +1,603 @@
+// The Sawyer over ROS 1: Intera's IK service, JointCommand streaming,
+// endpoint / joint / robot state, WSG-50 gripper, cameras.
+#include "vmpc/sawyer/sawyer_robot.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <intera_core_msgs/AssemblyState.h>
+#include <intera_core_msgs/EndpointState.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <intera_core_msgs/SolvePositionIK.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
+#include <wsg_50_common/Cmd.h>
+#include <wsg_50_common/Status.h>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vmpc/core/error.h"
+#include "vmpc/core/log.h"
+#include "vmpc/core/random.h"
+
+namespace vmpc::sawyer {
+namespace {
+
+using robot::Observation;
+using robot::StepResult;
+using robot::StepStatus;
+using robot::Target;
+
+double WallNow() { return ros::WallTime::now().toSec(); }
+
+std::string MasterUri() {
+  const char* uri = std::getenv("ROS_MASTER_URI");
+  return uri ? uri : "(unset: ROS_MASTER_URI is not set)";
+}
+
+/// A failed check: what happened, for StepResult.
+struct Problem {
+  StepStatus status = StepStatus::kOk;
+  std::string detail;
+  explicit operator bool() const { return status != StepStatus::kOk; }
+};
+
+struct Frame {
+  viz::Image native;  // cropped, RGB
+  double stamp = -1;  // ROS time, s
+  std::string error;  // e.g. an unsupported encoding
+};
+
+/// sensor_msgs/Image (rgb8, bgr8, mono8) -> RGB.  Empty + error otherwise.
+viz::Image ToRgb(const sensor_msgs::Image& m, std::string& error) {
+  const int h = static_cast<int>(m.height), w = static_cast<int>(m.width);
+  int channels = 0;
+  if (m.encoding == "rgb8" || m.encoding == "bgr8") channels = 3;
+  if (m.encoding == "mono8") channels = 1;
+  if (channels == 0) {
+    error = StrCat("unsupported image encoding '", m.encoding, "'; publish rgb8, bgr8 or mono8");
+    return {};
+  }
+  if (h <= 0 || w <= 0 || m.step < static_cast<unsigned>(w * channels) || m.data.size() < m.step * m.height) {
+    error = StrCat("malformed image (", w, "x", h, ", step ", m.step, ", ", m.data.size(), " bytes)");
+    return {};
+  }
+  viz::Image img(h, w);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* row = m.data.data() + static_cast<size_t>(y) * m.step;
+    std::uint8_t* out = img.at(y, 0);
+    for (int x = 0; x < w; ++x) {
+      if (channels == 1) {
+        out[3 * x] = out[3 * x + 1] = out[3 * x + 2] = row[x];
+      } else if (m.encoding == "rgb8") {
+        std::copy_n(row + 3 * x, 3, out + 3 * x);
+      } else {
+        out[3 * x] = row[3 * x + 2], out[3 * x + 1] = row[3 * x + 1], out[3 * x + 2] = row[3 * x];
+      }
+    }
+  }
+  error.clear();
+  return img;
+}
+
+class SawyerRobot : public robot::Robot {
+ public:
+  explicit SawyerRobot(const SawyerOptions& options)
+      : o_(options), reflex_(options.reflex), frames_(options.cameras.size()) {
+    ValidateSawyerOptions(o_);
+    StartRos(o_.node_name);
+    nh_ = std::make_unique<ros::NodeHandle>();
+    nh_->setCallbackQueue(&queue_);
+    endpoint_sub_ = nh_->subscribe(o_.endpoint_topic, 1, &SawyerRobot::OnEndpoint, this, ros::TransportHints().tcpNoDelay());
+    joints_sub_ = nh_->subscribe(o_.joint_states_topic, 1, &SawyerRobot::OnJoints, this, ros::TransportHints().tcpNoDelay());
+    state_sub_ = nh_->subscribe(o_.robot_state_topic, 1, &SawyerRobot::OnState, this);
+    command_pub_ = nh_->advertise<intera_core_msgs::JointCommand>(o_.joint_command_topic, 1);
+    enable_pub_ = nh_->advertise<std_msgs::Bool>(o_.enable_topic, 1, /*latch=*/true);
+    if (o_.gripper.type == "wsg50") {
+      gripper_pub_ = nh_->advertise<wsg_50_common::Cmd>(o_.gripper.command_topic, 1, /*latch=*/true);
+      gripper_sub_ = nh_->subscribe(o_.gripper.status_topic, 1, &SawyerRobot::OnGripper, this);
+    }
+    for (size_t i = 0; i < o_.cameras.size(); ++i) {
+      const CameraSource& c = o_.cameras[i];
+      if (!c.topic.empty()) {
+        camera_subs_.push_back(nh_->subscribe<sensor_msgs::Image>(
+            c.topic, 1, [this, i](const sensor_msgs::ImageConstPtr& m) { OnImage(i, *m); }));
+      } else {
+        v4l2_.emplace_back([this, i] { CaptureV4l2(i); });
+      }
+    }
+    ik_ = nh_->serviceClient<intera_core_msgs::SolvePositionIK>(o_.ik_service);
+    spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
+    spinner_->start();
+    WaitForStartup();
+    if (o_.auto_enable) Enable();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      hold_ = CurrentJointsLocked();
+      from_ = to_ = hold_;
+      segment_start_ = WallNow();
+      segment_duration_ = 1e-3;
+    }
+    streamer_ = std::thread([this] { Stream(); });
+    commanded_ = MeasuredTarget();
+    log_->info("connected to the Sawyer at {}: {} cameras, gripper {}, workspace x [{}, {}] y [{}, {}] z [{}, {}]",
+               MasterUri(), o_.cameras.size(), o_.gripper.type, o_.workspace.low[0], o_.workspace.high[0],
+               o_.workspace.low[1], o_.workspace.high[1], o_.workspace.low[2], o_.workspace.high[2]);
+  }
+
+  ~SawyerRobot() override {
+    quit_ = true;
+    if (streamer_.joinable()) streamer_.join();
+    for (auto& t : v4l2_)
+      if (t.joinable()) t.join();
+    if (spinner_) spinner_->stop();
+    endpoint_sub_.shutdown();
+    joints_sub_.shutdown();
+    state_sub_.shutdown();
+    gripper_sub_.shutdown();
+    for (auto& s : camera_subs_) s.shutdown();
+  }
+
+  Observation Reset(std::uint64_t seed) override {
+    auto fail = [&](const std::string& what, const Problem& p) {
+      Hold();
+      Fail("sawyer reset: ", what, ": ", robot::StatusName(p.status), ": ", p.detail);
+    };
+    if (o_.auto_enable) Enable();
+    if (Problem p = Health()) fail("before moving", p);
+    // drop what is held, move to neutral, then to a random start pose
+    reflex_.Reset();
+    SetGripper(false);
+    if (Problem p = MoveJoints(o_.neutral_joints, o_.neutral_duration)) fail("moving to neutral", p);
+    Rng rng(seed);
+    const robot::Workspace& ws = o_.workspace;
+    Target start{};
+    for (int d = 0; d < 2; ++d) {
+      const double c = 0.5 * (ws.low[d] + ws.high[d]), half = 0.5 * (ws.high[d] - ws.low[d]) * o_.start_spread;
+      start[d] = rng.Uniform(c - half, c + half);
+    }
+    start[2] = ws.high[2] - 0.1 * (ws.high[2] - ws.low[2]);
+    start[3] = rng.Uniform(-o_.start_yaw, o_.start_yaw);
+    start = ws.Clip(start);
+    std::vector<double> joints;
+    if (Problem p = SolveIk(start, joints)) fail("start pose", p);
+    if (Problem p = MoveJoints(joints, 2 * o_.move_duration)) fail("moving to the start pose", p);
+    commanded_ = start;
+    if (Problem p = Settle(start)) fail("settling at the start pose", p);
+    Observation obs;
+    if (Problem p = FreshObservation(ros::Time::now().toSec(), obs)) fail("cameras", p);
+    return obs;
+  }
+
+  Observation Observe() override {
+    Observation obs;
+    if (Problem p = FreshObservation(ros::Time::now().toSec() - o_.max_frame_age, obs))
+      Fail("sawyer observe: ", robot::StatusName(p.status), ": ", p.detail);
+    return obs;
+  }
+
+  StepResult Step(const robot::Action& action) override {
+    StepResult r;
+    auto fail = [&](const Problem& p) {
+      Hold();
+      r.status = p.status;
+      r.detail = p.detail;
+      r.observation = LatestObservation();
+      log_->warn("step stopped: {}: {}; the arm holds its position", robot::StatusName(p.status), p.detail);
+      return r;
+    };
+    if (Problem p = Health()) return fail(p);
+    const Target target = o_.workspace.Apply(commanded_, action);
+    std::vector<double> joints;
+    if (Problem p = SolveIk(target, joints)) return fail(p);
+    if (Problem p = MoveJoints(joints, o_.move_duration)) return fail(p);
+    commanded_ = target;
+    if (Problem p = Settle(target)) return fail(p);
+    if (o_.gripper.type != "none") {
+      const bool close = reflex_.Update(o_.workspace.NormalizedHeight(MeasuredTarget()[2]), Grasping());
+      if (close != gripper_closed_) SetGripper(close);
+    }
+    if (Problem p = FreshObservation(ros::Time::now().toSec(), r.observation)) return fail(p);
+    return r;
+  }
+
+  const robot::Workspace& workspace() const override { return o_.workspace; }
+  std::vector<std::string> camera_names() const override {
+    std::vector<std::string> n;
+    for (const auto& c : o_.cameras) n.push_back(c.name);
+    return n;
+  }
+  int image_height() const override { return o_.image_height; }
+  int image_width() const override { return o_.image_width; }
+  std::string name() const override { return "sawyer"; }
+
+ private:
+  // --- callbacks (spinner threads) ---
+  void OnEndpoint(const intera_core_msgs::EndpointState& m) {
+    std::lock_guard<std::mutex> lock(mu_);
+    position_ = {m.pose.position.x, m.pose.position.y, m.pose.position.z};
+    orientation_ = {m.pose.orientation.w, m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z};
+    endpoint_valid_ = m.valid;
+    endpoint_received_ = WallNow();
+  }
+  void OnJoints(const sensor_msgs::JointState& m) {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (size_t i = 0; i < m.name.size() && i < m.position.size(); ++i) joints_[m.name[i]] = m.position[i];
+    joints_received_ = WallNow();
+  }
+  void OnState(const intera_core_msgs::AssemblyState& m) {
+    std::lock_guard<std::mutex> lock(mu_);
+    have_state_ = true;
+    enabled_ = m.enabled;
+    estop_ = m.stopped;
+  }
+  void OnGripper(const wsg_50_common::Status& m) {
+    std::lock_guard<std::mutex> lock(mu_);
+    gripper_width_ = m.width;
+    gripper_force_ = m.grasping_force;
+    gripper_holding_ = m.grasping_state_id == wsg_50_common::Status::HOLDING;
+    gripper_received_ = WallNow();
+  }
+  void OnImage(size_t i, const sensor_msgs::Image& m) {
+    std::string error;
+    viz::Image rgb = ToRgb(m, error);
+    viz::Image cropped;
+    if (error.empty()) {
+      try {
+        cropped = CropFrame(rgb, o_.cameras[i].crop);
+      } catch (const Error& e) {
+        error = e.what();
+      }
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    frames_[i].error = error;
+    if (error.empty()) {
+      frames_[i].native = std::move(cropped);
+      frames_[i].stamp = m.header.stamp.toSec();
+    }
+    frame_cv_.notify_all();
+  }
+  void CaptureV4l2(size_t i) {
+    const CameraSource& c = o_.cameras[i];
+    cv::VideoCapture cap(c.device, cv::CAP_V4L2);
+    if (cap.isOpened()) {
+      cap.set(cv::CAP_PROP_FRAME_WIDTH, c.capture_width);
+      cap.set(cv::CAP_PROP_FRAME_HEIGHT, c.capture_height);
+      cap.set(cv::CAP_PROP_BUFFERSIZE, 1);
+    } else {
+      std::lock_guard<std::mutex> lock(mu_);
+      frames_[i].error = StrCat("cannot open /dev/video", c.device, " (V4L2); check `v4l2-ctl --list-devices`");
+      return;
+    }
+    cv::Mat bgr, rgb;
+    while (!quit_) {
+      if (!cap.read(bgr) || bgr.empty()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      const double stamp = ros::Time::now().toSec();
+      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+      std::string error;
+      viz::Image cropped;
+      try {
+        cropped = CropFrame(viz::Image::FromRgb(rgb.rows, rgb.cols, rgb.data), c.crop);
+      } catch (const Error& e) {
+        error = e.what();
+      }
+      std::lock_guard<std::mutex> lock(mu_);
+      frames_[i].error = error;
+      if (error.empty()) {
+        frames_[i].native = std::move(cropped);
+        frames_[i].stamp = stamp;
+      }
+      frame_cv_.notify_all();
+    }
+  }
+
+  // --- arm ---
+  std::vector<double> CurrentJointsLocked() const {
+    std::vector<double> q;
+    for (const auto& n : o_.joint_names) {
+      auto it = joints_.find(n);
+      q.push_back(it == joints_.end() ? 0.0 : it->second);
+    }
+    return q;
+  }
+
+  /// Streams the interpolated joint target at command_rate_hz, also while
+  /// holding (Intera drops out of position mode when commands stop).
+  void Stream() {
+    const auto period = std::chrono::duration<double>(1.0 / o_.command_rate_hz);
+    auto next = std::chrono::steady_clock::now();
+    intera_core_msgs::JointCommand cmd;
+    cmd.mode = intera_core_msgs::JointCommand::POSITION_MODE;
+    cmd.names = o_.joint_names;
+    while (!quit_) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        cmd.position = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+      }
+      cmd.header.stamp = ros::Time::now();
+      command_pub_.publish(cmd);
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      std::this_thread::sleep_until(next);
+    }
+  }
+
+  /// Keeps the arm where the streamed target is now.
+  void Hold() {
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::vector<double> here = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+    from_ = to_ = here;
+  }
+
+  Problem MoveJoints(const std::vector<double>& target, double duration) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      from_ = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+      to_ = target;
+      segment_start_ = WallNow();
+      segment_duration_ = duration;
+    }
+    const double end = WallNow() + duration;
+    while (WallNow() < end) {
+      if (Problem p = Health()) return p;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return {};
+  }
+
+  /// Waits (up to settle_timeout) for the endpoint to reach the target; a
+  /// pose that is not reached (e.g. blocked by an object) is logged, not an error.
+  Problem Settle(const Target& target) {
+    const double end = WallNow() + o_.settle_timeout;
+    double err = 0;
+    while (true) {
+      if (Problem p = Health()) return p;
+      const Target at = MeasuredTarget();
+      err = std::sqrt(std::pow(at[0] - target[0], 2) + std::pow(at[1] - target[1], 2) + std::pow(at[2] - target[2], 2));
+      if (err <= o_.position_tolerance || WallNow() >= end) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (err > o_.position_tolerance) log_->debug("target not reached within {} s: {:.4f} m off", o_.settle_timeout, err);
+    return {};
+  }
+
+  Problem SolveIk(const Target& target, std::vector<double>& joints) {
+    intera_core_msgs::SolvePositionIK srv;
+    geometry_msgs::PoseStamped pose;
+    pose.header.stamp = ros::Time::now();
+    pose.header.frame_id = o_.base_frame;
+    pose.pose.position.x = target[0];
+    pose.pose.position.y = target[1];
+    pose.pose.position.z = target[2];
+    const auto q = YawToQuaternion(target[3], o_.down_quaternion);
+    pose.pose.orientation.w = q[0];
+    pose.pose.orientation.x = q[1];
+    pose.pose.orientation.y = q[2];
+    pose.pose.orientation.z = q[3];
+    srv.request.pose_stamp.push_back(pose);
+    sensor_msgs::JointState seed;
+    seed.name = o_.joint_names;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      seed.position = CurrentJointsLocked();
+    }
+    srv.request.seed_angles.push_back(seed);
+    srv.request.seed_mode = intera_core_msgs::SolvePositionIKRequest::SEED_USER;
+    srv.request.tip_names.push_back(o_.tip_name);
+    const std::string where = StrCat("(", target[0], ", ", target[1], ", ", target[2], ", yaw ", target[3], ")");
+    if (!ik_.call(srv)) return {StepStatus::kConnectionLost, StrCat("IK service ", o_.ik_service, " did not answer")};
+    if (srv.response.result_type.empty() || srv.response.joints.empty())
+      return {StepStatus::kIkFailed, StrCat("IK returned no solution for ", where)};
+    const int code = srv.response.result_type[0];
+    if (code <= 0)
+      return {StepStatus::kIkFailed,
+              StrCat("IK failed for ", where, ": result_type ", code,
+                     code == -1 ? " (IK_FAILED)" : code == -2 ? " (IK_IN_COLLISION)" : code == -3 ? " (IK_ENDPOINT_DOES_NOT_EXIST)" : "")};
+    const sensor_msgs::JointState& sol = srv.response.joints[0];
+    joints.clear();
+    for (const auto& n : o_.joint_names) {
+      auto it = std::find(sol.name.begin(), sol.name.end(), n);
+      if (it == sol.name.end() || static_cast<size_t>(it - sol.name.begin()) >= sol.position.size())
+        return {StepStatus::kIkFailed, StrCat("IK solution for ", where, " lacks joint '", n, "'")};
+      joints.push_back(sol.position[it - sol.name.begin()]);
+    }
+    return {};
+  }
+
+  Target MeasuredTarget() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return {position_[0], position_[1], position_[2], QuaternionToYaw(orientation_, o_.down_quaternion)};
+  }
+
+  /// Asks Intera to enable the arm and waits (up to 2 s) for /robot/state
+  /// to say so; if it does not, the next health check reports kDisabled.
+  void Enable() {
+    std_msgs::Bool b;
+    b.data = true;
+    enable_pub_.publish(b);
+    const double end = WallNow() + 2.0;
+    while (WallNow() < end) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (have_state_ && enabled_) return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  /// Expected outcomes that end an episode, in the order they are checked.
+  Problem Health() const {
+    if (o_.stop != nullptr && o_.stop->load()) return {StepStatus::kStopped, "stopped by the operator (Ctrl-C)"};
+    if (!ros::ok()) return {StepStatus::kConnectionLost, "ROS has shut down"};
+    std::lock_guard<std::mutex> lock(mu_);
+    const double now = WallNow();
+    if (now - endpoint_received_ > o_.connection_timeout)
+      return {StepStatus::kConnectionLost, StrCat("no endpoint state on ", o_.endpoint_topic, " for ",
+                                                  std::round((now - endpoint_received_) * 100) / 100, " s (master ",
+                                                  MasterUri(), ")")};
+    if (have_state_ && !enabled_)
+      return {StepStatus::kDisabled, StrCat("the robot is disabled (", o_.robot_state_topic, ": enabled = false",
+                                            estop_ ? ", e-stop asserted" : "", "); enable it and rerun")};
+    if (!endpoint_valid_) return {StepStatus::kDisabled, StrCat(o_.endpoint_topic, " reports an invalid pose")};
+    return {};
+  }
+
+  void SetGripper(bool closed) {
+    gripper_closed_ = closed;
+    if (o_.gripper.type == "none") return;
+    wsg_50_common::Cmd cmd;
+    cmd.mode = "move";
+    cmd.pos = static_cast<float>(closed ? o_.gripper.closed_width : o_.gripper.open_width);
+    cmd.speed = static_cast<float>(o_.gripper.speed);
+    gripper_pub_.publish(cmd);
+  }
+
+  bool Grasping() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!gripper_closed_ || gripper_received_ < 0) return false;
+    return gripper_holding_ ||
+           (gripper_width_ > o_.gripper.grasp_min_width && gripper_force_ >= o_.gripper.grasp_min_force);
+  }
+
+  Observation BuildLocked() const {
+    Observation obs;
+    for (size_t i = 0; i < o_.cameras.size(); ++i) {
+      robot::CameraFrame f;
+      f.name = o_.cameras[i].name;
+      f.native = frames_[i].native;
+      f.stamp = frames_[i].stamp;
+      f.image = f.native.height > 0 ? viz::ResizeArea(f.native, o_.image_height, o_.image_width)
+                                    : viz::Image(o_.image_height, o_.image_width);
+      obs.cameras.push_back(std::move(f));
+    }
+    obs.state = {position_[0], position_[1], position_[2], QuaternionToYaw(orientation_, o_.down_quaternion),
+                 gripper_closed_ ? 1.0 : 0.0};
+    obs.gripper_closed = gripper_closed_;
+    obs.grasping = gripper_closed_ && (gripper_holding_ || (gripper_width_ > o_.gripper.grasp_min_width &&
+                                                            gripper_force_ >= o_.gripper.grasp_min_force));
+    return obs;
+  }
+
+  Observation LatestObservation() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return BuildLocked();
+  }
+
+  /// Waits for a frame stamped at or after `since` from every camera (at most
+  /// max_frame_age), then checks age and synchronisation.
+  Problem FreshObservation(double since, Observation& obs) {
+    std::unique_lock<std::mutex> lock(mu_);
+    auto fresh = [&] {
+      for (const Frame& f : frames_)
+        if (f.stamp < since) return false;
+      return true;
+    };
+    frame_cv_.wait_for(lock, std::chrono::duration<double>(o_.max_frame_age), fresh);
+    std::vector<std::string> names;
+    std::vector<double> stamps;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      if (!frames_[i].error.empty())
+        return {StepStatus::kStaleCamera, StrCat("camera '", o_.cameras[i].name, "' (", CameraWhere(i), "): ", frames_[i].error)};
+      names.push_back(o_.cameras[i].name);
+      stamps.push_back(frames_[i].stamp);
+    }
+    const std::string why = CheckFrames(names, stamps, ros::Time::now().toSec(), o_.max_frame_age, o_.max_frame_skew);
+    obs = BuildLocked();
+    if (!why.empty()) return {StepStatus::kStaleCamera, why};
+    return {};
+  }
+
+  std::string CameraWhere(size_t i) const {
+    const CameraSource& c = o_.cameras[i];
+    return c.topic.empty() ? StrCat("/dev/video", c.device) : StrCat("topic ", c.topic);
+  }
+
+  /// Everything the robot needs has answered once, or a clear error.
+  void WaitForStartup() {
+    const double end = WallNow() + o_.startup_timeout;
+    auto missing = [&]() -> std::string {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (endpoint_received_ < 0) return StrCat("no endpoint state on ", o_.endpoint_topic);
+      if (joints_received_ < 0) return StrCat("no joint states on ", o_.joint_states_topic);
+      for (const auto& n : o_.joint_names)
+        if (!joints_.count(n)) return StrCat(o_.joint_states_topic, " has no joint '", n, "'");
+      for (size_t i = 0; i < frames_.size(); ++i) {
+        if (!frames_[i].error.empty()) return StrCat("camera '", o_.cameras[i].name, "' (", CameraWhere(i), "): ", frames_[i].error);
+        if (frames_[i].stamp < 0) return StrCat("no frame from camera '", o_.cameras[i].name, "' (", CameraWhere(i), ")");
+      }
+      if (o_.gripper.type == "wsg50" && gripper_received_ < 0)
+        return StrCat("no gripper status on ", o_.gripper.status_topic, " (is the wsg_50_driver running?)");
+      return "";
+    };
+    std::string why;
+    while (!(why = missing()).empty() && WallNow() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (why.empty() && !ik_.waitForExistence(ros::Duration(std::max(0.1, end - WallNow()))))
+      why = StrCat("IK service ", o_.ik_service, " not advertised (Intera ", VMPC_INTERA_VERSION, " expected)");
+    VMPC_CHECK(why.empty(), "sawyer: ", why, " after ", o_.startup_timeout, " s; ROS_MASTER_URI=", MasterUri(),
+               ". Check `rostopic list` on this machine and that the robot is on (sawyer.startup_timeout)");
+  }
+
+  SawyerOptions o_;
+  std::shared_ptr<spdlog::logger> log_ = Logger("sawyer");
+  robot::GraspReflex reflex_;
+  std::unique_ptr<ros::NodeHandle> nh_;
+  ros::CallbackQueue queue_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, gripper_sub_;
+  std::vector<ros::Subscriber> camera_subs_;
+  ros::Publisher command_pub_, enable_pub_, gripper_pub_;
+  ros::ServiceClient ik_;
+
+  mutable std::mutex mu_;
+  std::condition_variable frame_cv_;
+  std::array<double, 3> position_{};
+  std::array<double, 4> orientation_{1, 0, 0, 0};
+  bool endpoint_valid_ = false;
+  double endpoint_received_ = -1;
+  std::map<std::string, double> joints_;
+  double joints_received_ = -1;
+  bool have_state_ = false, enabled_ = false, estop_ = false;
+  double gripper_width_ = 0, gripper_force_ = 0, gripper_received_ = -1;
+  bool gripper_holding_ = false;
+  std::vector<Frame> frames_;
+  // the streamed segment
+  std::vector<double> from_, to_, hold_;
+  double segment_start_ = 0, segment_duration_ = 1e-3;
+
+  std::atomic<bool> quit_{false};
+  std::thread streamer_;
+  std::vector<std::thread> v4l2_;
+  Target commanded_{};
+  bool gripper_closed_ = false;
+};
+
+}  // namespace
+
+void StartRos(const std::string& node_name) {
+  static std::once_flag once;
+  std::call_once(once, [&] {
+    int argc = 0;
+    ros::init(argc, nullptr, node_name, ros::init_options::NoSigintHandler | ros::init_options::AnonymousName);
+  });
+  VMPC_CHECK(ros::master::check(), "no ROS master at ROS_MASTER_URI=", MasterUri(),
+             "; start it (roscore) or point ROS_MASTER_URI at the robot (e.g. http://sawyer.local:11311)");
+  ros::start();
+}
+
+std::unique_ptr<robot::Robot> MakeSawyerRobot(const SawyerOptions& options) {
+  return std::make_unique<SawyerRobot>(options);
+}
+
+}  // namespace vmpc::sawyer

@@ -1,0 +1,82 @@
+// The ROS-free parts of the Sawyer backend.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/sawyer/sawyer_robot.h"
+#include "vmpc/testing/error_of.h"
+
+namespace vmpc::sawyer {
+namespace {
+
+using vmpc::testing::ErrorOf;
+
+TEST(Orientation, YawRoundTripsForTheSawyersDownPose) {
+  const std::array<double, 4> down{0, 0, 1, 0};  // 180 degrees about y
+  for (double yaw : {-3.0, -1.2, 0.0, 0.4, 1.5707963, 3.1}) {
+    const auto q = YawToQuaternion(yaw, down);
+    EXPECT_NEAR(QuaternionToYaw(q, down), yaw, 1e-9) << yaw;
+  }
+  // at yaw 0 the orientation is `down` itself; at yaw pi/2 a quarter turn about z
+  const auto q0 = YawToQuaternion(0, down);
+  EXPECT_NEAR(q0[2], 1, 1e-12);
+  const auto q90 = YawToQuaternion(M_PI / 2, down);
+  EXPECT_NEAR(q90[1], -std::sqrt(0.5), 1e-12);  // (w, x, y, z) = (0, -s, s, 0)
+  EXPECT_NEAR(q90[2], std::sqrt(0.5), 1e-12);
+  // the sign of a quaternion does not change the yaw
+  const auto q = YawToQuaternion(0.7, down);
+  EXPECT_NEAR(QuaternionToYaw({-q[0], -q[1], -q[2], -q[3]}, down), 0.7, 1e-9);
+}
+
+TEST(Frames, FreshAndTogetherPass) {
+  EXPECT_EQ(CheckFrames({"front", "side"}, {10.00, 10.03}, 10.1, 0.6, 0.06), "");
+}
+
+TEST(Frames, OldOrApartOrMissingFramesAreNamed) {
+  EXPECT_EQ(CheckFrames({"front", "side"}, {9.0, 10.0}, 10.1, 0.6, 0.06),
+            "camera 'front': latest frame is 1.1 s old (limit 0.6 s)");
+  EXPECT_EQ(CheckFrames({"front", "side"}, {10.0, 10.08}, 10.1, 0.6, 0.06),
+            "cameras 'front' and 'side' are 0.08 s apart (limit 0.06 s)");
+  EXPECT_EQ(CheckFrames({"front", "side"}, {10.0, -1}, 10.1, 0.6, 0.06), "camera 'side': no frame received");
+}
+
+TEST(Frames, CropThenAreaResize) {
+  viz::Image native(8, 8, {0, 0, 0});
+  for (int y = 2; y < 6; ++y)
+    for (int x = 4; x < 8; ++x) native.at(y, x)[0] = 200;
+  const viz::Image out = CropAndResize(native, {4, 2, 4, 4}, 2, 2);
+  ASSERT_EQ(out.height, 2);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) EXPECT_EQ(out.at(y, x)[0], 200);
+  EXPECT_EQ(CropAndResize(native, {0, 0, 0, 0}, 4, 4).at(0, 0)[0], 0);
+  EXPECT_EQ(ErrorOf([&] { CropAndResize(native, {6, 0, 4, 4}, 2, 2); }),
+            "crop [6, 0, 4, 4] (x, y, width, height) leaves the 8x8 camera frame; fix the camera's crop in the robot "
+            "config");
+}
+
+TEST(Joints, InterpolationIsClampedToTheSegment) {
+  EXPECT_EQ(InterpolateJoints({0, 1}, {2, 3}, 0.5), (std::vector<double>{1, 2}));
+  EXPECT_EQ(InterpolateJoints({0, 1}, {2, 3}, 1.7), (std::vector<double>{2, 3}));
+  EXPECT_EQ(InterpolateJoints({0, 1}, {2, 3}, -1), (std::vector<double>{0, 1}));
+}
+
+TEST(Options, BadOptionsNameTheKey) {
+  SawyerOptions o;
+  EXPECT_NO_THROW(ValidateSawyerOptions(o));
+  SawyerOptions no_source = o;
+  no_source.cameras[1].topic = "";
+  EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(no_source); }),
+            "sawyer.camera.side: give either topic = \"/.../image_raw\" (a sensor_msgs/Image topic) or device = N "
+            "(/dev/videoN)");
+  SawyerOptions no_gripper = o;
+  no_gripper.gripper.type = "none";
+  no_gripper.reflex.enabled = true;
+  EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(no_gripper); }),
+            "reflex.enabled = true needs a gripper: set sawyer.gripper.type = \"wsg50\" or turn the reflex off");
+  SawyerOptions joints = o;
+  joints.neutral_joints.pop_back();
+  EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(joints); }), "sawyer.neutral_joints has 6 values for 7 joint names");
+}
+
+}  // namespace
+}  // namespace vmpc::sawyer

@@ -1,0 +1,95 @@
+#pragma once
+// A real ROS graph for the Sawyer tests: a rosmaster on a free port and the
+// fake_sawyer node, started on first use, restarted if killed, stopped at exit.
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "vmpc/core/error.h"
+#include "vmpc/testing/temp_dir.h"
+
+extern char** environ;
+
+namespace vmpc::sawyer::testing {
+
+class RosGraph {
+ public:
+  static RosGraph& Get() {
+    static RosGraph graph;
+    return graph;
+  }
+  /// Starts (or restarts) the fake robot; returns once it is running.
+  void EnsureFake() {
+    if (fake_ > 0 && waitpid(fake_, nullptr, WNOHANG) == 0) return;
+    fake_ = Spawn({VMPC_FAKE_SAWYER});
+  }
+  void KillFake() {
+    if (fake_ <= 0) return;
+    kill(fake_, SIGKILL);
+    waitpid(fake_, nullptr, 0);
+    fake_ = -1;
+  }
+  int port() const { return port_; }
+
+ private:
+  RosGraph() {
+    port_ = FreePort();
+    setenv("ROS_MASTER_URI", ("http://127.0.0.1:" + std::to_string(port_)).c_str(), 1);
+    setenv("ROS_IP", "127.0.0.1", 1);
+    setenv("ROS_HOME", home_.path().c_str(), 1);
+    master_ = Spawn({"/usr/bin/rosmaster", "--core", "-p", std::to_string(port_)});
+    for (int i = 0; i < 200 && !Listening(port_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    VMPC_CHECK(Listening(port_), "rosmaster did not start on port ", port_);
+  }
+  ~RosGraph() {
+    KillFake();
+    if (master_ > 0) {
+      kill(master_, SIGTERM);
+      waitpid(master_, nullptr, 0);
+    }
+  }
+  static pid_t Spawn(const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    VMPC_CHECK(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) == 0, "cannot start ", args[0]);
+    return pid;
+  }
+  static int FreePort() {
+    const int s = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = 0;
+    bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t n = sizeof a;
+    getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+    close(s);
+    return ntohs(a.sin_port);
+  }
+  static bool Listening(int port) {
+    const int s = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    const bool ok = connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    close(s);
+    return ok;
+  }
+  vmpc::testing::TempDir home_;
+  int port_ = 0;
+  pid_t master_ = -1, fake_ = -1;
+};
+
+}  // namespace vmpc::sawyer::testing

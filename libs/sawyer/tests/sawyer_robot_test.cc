@@ -1,0 +1,158 @@
+// The Sawyer backend against fake_sawyer on a real rosmaster: the shared
+// robot conformance suite, and every safety stop.
+#include "vmpc/sawyer/sawyer_robot.h"
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <std_msgs/Bool.h>
+
+#include "ros_graph.h"
+#include "vmpc/robot/testing/conformance.h"
+#include "vmpc/testing/error_of.h"
+
+namespace vmpc::sawyer {
+namespace {
+
+using robot::StepStatus;
+using robot::testing::RobotConformance;
+using robot::testing::RobotFactory;
+using testing::RosGraph;
+
+/// Fast moves for the fake; its kinematics put "neutral" at x, y, z, yaw = (0.62, 0, 0.3, 0).
+SawyerOptions FakeOptions() {
+  SawyerOptions o;
+  o.neutral_joints = {0.62, 0.0, 0.3, 0.0, 0, 0, 0};
+  o.move_duration = 0.15;
+  o.neutral_duration = 0.2;
+  o.settle_timeout = 0.5;
+  o.startup_timeout = 10;
+  return o;
+}
+
+std::unique_ptr<robot::Robot> MakeFaked(const SawyerOptions& o = FakeOptions()) {
+  RosGraph::Get().EnsureFake();
+  return MakeSawyerRobot(o);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sawyer, RobotConformance, ::testing::Values(RobotFactory{"fake_sawyer", [] { return MakeFaked(); }}));
+
+/// Sets one of the fake's fault switches and waits until it took effect.
+void SetFault(const std::string& topic, bool on) {
+  static ros::NodeHandle nh;
+  static std::map<std::string, ros::Publisher> pubs;
+  if (!pubs.count(topic)) pubs[topic] = nh.advertise<std_msgs::Bool>(topic, 1, /*latch=*/true);
+  ros::Publisher& p = pubs[topic];
+  for (int i = 0; i < 200 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
+  std_msgs::Bool b;
+  b.data = on;
+  p.publish(b);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+TEST(SawyerSafety, IkFailureEndsTheStepAndTheArmHolds) {
+  auto robot = MakeFaked();
+  const auto start = robot->Reset(4);
+  SetFault("/fake_sawyer/ik_fail", true);
+  const auto r = robot->Step({0.03, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kIkFailed);
+  EXPECT_NE(r.detail.find("IK failed for ("), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("result_type -1 (IK_FAILED)"), std::string::npos) << r.detail;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto held = robot->Observe();
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
+  SetFault("/fake_sawyer/ik_fail", false);
+  const auto again = robot->Step({0.03, 0, 0, 0});
+  EXPECT_EQ(again.status, StepStatus::kOk) << again.detail;
+  EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
+}
+
+TEST(SawyerSafety, StaleCameraEndsTheStep) {
+  auto robot = MakeFaked();
+  robot->Reset(5);
+  SetFault("/fake_sawyer/freeze_cameras", true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const auto r = robot->Step({0.0, 0.02, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kStaleCamera);
+  EXPECT_NE(r.detail.find("s old (limit 0.6 s)"), std::string::npos) << r.detail;
+  EXPECT_NE(vmpc::testing::ErrorOf([&] { robot->Observe(); }).find("sawyer observe: stale_camera: camera 'front'"),
+            std::string::npos);
+  SetFault("/fake_sawyer/freeze_cameras", false);
+  EXPECT_EQ(robot->Step({0.0, 0.02, 0, 0}).status, StepStatus::kOk);
+}
+
+TEST(SawyerSafety, DisabledRobotEndsTheStep) {
+  auto robot = MakeFaked();
+  robot->Reset(6);
+  SetFault("/fake_sawyer/disable", true);
+  const auto r = robot->Step({0.02, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kDisabled);
+  EXPECT_EQ(r.detail, "the robot is disabled (/robot/state: enabled = false); enable it and rerun");
+  EXPECT_NE(vmpc::testing::ErrorOf([&] { robot->Reset(6); }).find("sawyer reset: before moving: disabled"),
+            std::string::npos);
+  SetFault("/fake_sawyer/disable", false);
+}
+
+TEST(SawyerSafety, StopFlagEndsTheStep) {
+  std::atomic<bool> stop{false};
+  SawyerOptions o = FakeOptions();
+  o.stop = &stop;
+  auto robot = MakeFaked(o);
+  robot->Reset(7);
+  stop = true;
+  const auto r = robot->Step({0.02, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kStopped);
+  EXPECT_EQ(r.detail, "stopped by the operator (Ctrl-C)");
+}
+
+TEST(SawyerSafety, LostConnectionEndsTheStep) {
+  auto robot = MakeFaked();
+  robot->Reset(8);
+  RosGraph::Get().KillFake();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  const auto r = robot->Step({0.02, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kConnectionLost);
+  EXPECT_NE(r.detail.find("no endpoint state on /robot/limb/right/endpoint_state for"), std::string::npos) << r.detail;
+}
+
+TEST(SawyerStartup, NamesWhatDidNotAnswer) {
+  RosGraph::Get().KillFake();
+  SawyerOptions o = FakeOptions();
+  o.startup_timeout = 0.5;
+  const std::string e = vmpc::testing::ErrorOf([&] { MakeSawyerRobot(o); });
+  EXPECT_NE(e.find("sawyer: no endpoint state on /robot/limb/right/endpoint_state after 0.5 s; ROS_MASTER_URI=http://127.0.0.1:"),
+            std::string::npos) << e;
+}
+
+TEST(SawyerGripper, TheReflexClosesLowAndReopensHigh) {
+  SawyerOptions o = FakeOptions();
+  o.reflex.enabled = true;
+  auto robot = MakeFaked(o);
+  auto obs = robot->Reset(9);
+  EXPECT_FALSE(obs.gripper_closed);
+  robot::StepResult r;
+  for (int i = 0; i < 3; ++i) r = robot->Step({0, 0, -0.2, 0});  // to the bottom of the workspace
+  ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+  EXPECT_NEAR(r.observation.state[2], o.workspace.low[2], 0.006);
+  EXPECT_TRUE(r.observation.gripper_closed);
+  EXPECT_EQ(r.observation.state[4], 1.0);
+  for (int i = 0; i < 2; ++i) r = robot->Step({0, 0, 0.2, 0});  // up, holding nothing: reopen
+  EXPECT_FALSE(r.observation.gripper_closed);
+}
+
+TEST(SawyerCameras, FramesFollowTheArm) {
+  auto robot = MakeFaked();
+  const auto a = robot->Reset(10);
+  const auto r = robot->Step({0, 0.07, 0, 0});
+  ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+  EXPECT_EQ(a.cameras[0].native.width, 160);
+  EXPECT_NE(a.cameras[0].image.rgb, r.observation.cameras[0].image.rgb) << "the gripper moved, the image did not";
+  EXPECT_GT(r.observation.cameras[0].stamp, a.cameras[0].stamp);
+}
+
+}  // namespace
+}  // namespace vmpc::sawyer

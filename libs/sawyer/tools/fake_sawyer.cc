@@ -1,0 +1,201 @@
+// fake_sawyer: a ROS node that stands in for Intera, a WSG-50 driver and two
+// webcams, so that the Sawyer backend (and `vmpc collect/deploy --robot
+// sawyer`) can run without a robot.  Tests start it against a real rosmaster.
+//
+//   fake_sawyer [_down_w:=0 _down_x:=0 _down_y:=1 _down_z:=0] [_joint_speed:=1.0]
+//
+// Kinematics are made up: joints right_j0..right_j3 *are* x, y, z, yaw of
+// the end effector (j4..j6 stay 0), so IK and FK are exact and trivial.  What
+// is real is the ROS side: the topic names and message types (generated from
+// vmpc's .msg files), the IK service with its checksum, position-mode joint
+// commands that the arm follows at a limited speed, /robot/state, the
+// set_super_enable handshake and sensor_msgs/Image cameras.
+//
+// Faults for the safety tests (std_msgs/Bool, latched or not):
+//   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
+//   /fake_sawyer/disable          the robot disables itself (stays so while true)
+//   /fake_sawyer/freeze_cameras   the cameras stop publishing
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <intera_core_msgs/AssemblyState.h>
+#include <intera_core_msgs/EndpointState.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <intera_core_msgs/SolvePositionIK.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
+#include <wsg_50_common/Cmd.h>
+#include <wsg_50_common/Status.h>
+
+#include "vmpc/sawyer/sawyer_robot.h"
+
+namespace {
+
+const std::vector<std::string> kJoints = {"right_j0", "right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6"};
+
+struct Fake {
+  std::mutex mu;
+  std::array<double, 4> down{0, 0, 1, 0};
+  std::vector<double> joints{0.6, 0.0, 0.3, 0.0, 0, 0, 0};
+  std::vector<double> target = joints;
+  bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false;
+  double joint_speed = 1.0;  // units/s for every joint
+  float width = 100, width_target = 100, width_speed = 100;
+  int commands = 0;
+};
+
+/// A camera: table, a fixed object, the gripper as a disk whose size shows z.
+sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp) {
+  const int H = 120, W = 160;
+  sensor_msgs::Image img;
+  img.header.stamp = stamp;
+  img.header.frame_id = camera == 0 ? "front_camera" : "side_camera";
+  img.height = H;
+  img.width = W;
+  img.encoding = "rgb8";
+  img.step = W * 3;
+  img.data.assign(static_cast<size_t>(H) * W * 3, 0);
+  // camera 0 looks along -x (image u ~ y), camera 1 along +y (image u ~ x)
+  auto project = [&](double x, double y) -> std::array<double, 2> {
+    const double u = camera == 0 ? (y + 0.25) / 0.5 : (x - 0.4) / 0.45;
+    const double v = camera == 0 ? (x - 0.4) / 0.45 : (0.25 - y) / 0.5;
+    return {u * W, v * H};
+  };
+  const auto obj = project(0.62, 0.05);
+  const auto grip = project(f.joints[0], f.joints[1]);
+  const double radius = 4 + 20 * std::clamp(0.4 - f.joints[2], 0.0, 0.4);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      std::uint8_t* p = &img.data[(static_cast<size_t>(y) * W + x) * 3];
+      p[0] = 150, p[1] = 120, p[2] = 90;  // table
+      if (std::abs(x - obj[0]) < 8 && std::abs(y - obj[1]) < 8) p[0] = 40, p[1] = 170, p[2] = 60;
+      if (std::hypot(x - grip[0], y - grip[1]) < radius) p[0] = 200, p[1] = 200, p[2] = 210;
+    }
+  return img;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "fake_sawyer");
+  ros::NodeHandle nh, pnh("~");
+  Fake f;
+  pnh.param("down_w", f.down[0], 0.0);
+  pnh.param("down_x", f.down[1], 0.0);
+  pnh.param("down_y", f.down[2], 1.0);
+  pnh.param("down_z", f.down[3], 0.0);
+  pnh.param("joint_speed", f.joint_speed, 1.0);
+
+  auto ik = nh.advertiseService<intera_core_msgs::SolvePositionIK::Request, intera_core_msgs::SolvePositionIK::Response>(
+      "/ExternalTools/right/PositionKinematicsNode/IKService",
+      [&](intera_core_msgs::SolvePositionIK::Request& req, intera_core_msgs::SolvePositionIK::Response& res) {
+        std::lock_guard<std::mutex> lock(f.mu);
+        for (const auto& ps : req.pose_stamp) {
+          sensor_msgs::JointState js;
+          js.name = kJoints;
+          const auto& o = ps.pose.orientation;
+          const double yaw = vmpc::sawyer::QuaternionToYaw({o.w, o.x, o.y, o.z}, f.down);
+          js.position = {ps.pose.position.x, ps.pose.position.y, ps.pose.position.z, yaw, 0, 0, 0};
+          res.joints.push_back(js);
+          res.result_type.push_back(f.ik_fail ? intera_core_msgs::SolvePositionIKResponse::IK_FAILED : 1);
+        }
+        return true;
+      });
+  auto command_sub = nh.subscribe<intera_core_msgs::JointCommand>(
+      "/robot/limb/right/joint_command", 10, [&](const intera_core_msgs::JointCommandConstPtr& m) {
+        std::lock_guard<std::mutex> lock(f.mu);
+        if (!f.enabled || m->mode != intera_core_msgs::JointCommand::POSITION_MODE) return;
+        for (size_t i = 0; i < m->names.size() && i < m->position.size(); ++i) {
+          auto it = std::find(kJoints.begin(), kJoints.end(), m->names[i]);
+          if (it != kJoints.end()) f.target[it - kJoints.begin()] = m->position[i];
+        }
+        ++f.commands;
+      });
+  auto enable_sub = nh.subscribe<std_msgs::Bool>("/robot/set_super_enable", 1, [&](const std_msgs::BoolConstPtr& m) {
+    std::lock_guard<std::mutex> lock(f.mu);
+    f.enabled = m->data && !f.disabled_fault;
+  });
+  auto flag = [&](const std::string& topic, bool Fake::*member) {
+    return nh.subscribe<std_msgs::Bool>(topic, 1, [&f, member](const std_msgs::BoolConstPtr& m) {
+      std::lock_guard<std::mutex> lock(f.mu);
+      f.*member = m->data;
+      if (member == &Fake::disabled_fault && m->data) f.enabled = false;
+    });
+  };
+  auto s1 = flag("/fake_sawyer/ik_fail", &Fake::ik_fail);
+  auto s2 = flag("/fake_sawyer/disable", &Fake::disabled_fault);
+  auto s3 = flag("/fake_sawyer/freeze_cameras", &Fake::freeze);
+  auto grip_sub = nh.subscribe<wsg_50_common::Cmd>("/wsg_50_driver/goal_position", 1, [&](const wsg_50_common::CmdConstPtr& m) {
+    std::lock_guard<std::mutex> lock(f.mu);
+    f.width_target = std::clamp(m->pos, 0.f, 110.f);
+    f.width_speed = std::max(1.f, m->speed);
+  });
+
+  auto joint_pub = nh.advertise<sensor_msgs::JointState>("/robot/joint_states", 1);
+  auto endpoint_pub = nh.advertise<intera_core_msgs::EndpointState>("/robot/limb/right/endpoint_state", 1);
+  auto state_pub = nh.advertise<intera_core_msgs::AssemblyState>("/robot/state", 1);
+  auto grip_pub = nh.advertise<wsg_50_common::Status>("/wsg_50_driver/status", 1);
+  auto front_pub = nh.advertise<sensor_msgs::Image>("/front_camera/image_raw", 1);
+  auto side_pub = nh.advertise<sensor_msgs::Image>("/side_camera/image_raw", 1);
+
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const double dt = 1.0 / 200;
+  ros::WallRate rate(1.0 / dt);
+  for (long tick = 0; ros::ok(); ++tick) {
+    sensor_msgs::JointState js;
+    intera_core_msgs::EndpointState ep;
+    intera_core_msgs::AssemblyState st;
+    wsg_50_common::Status gs;
+    bool cameras = false;
+    Fake snapshot;
+    {
+      std::lock_guard<std::mutex> lock(f.mu);
+      if (f.enabled)
+        for (size_t i = 0; i < f.joints.size(); ++i) {
+          const double step = f.joint_speed * dt;
+          f.joints[i] += std::clamp(f.target[i] - f.joints[i], -step, step);
+        }
+      const float dw = f.width_speed * static_cast<float>(dt);
+      f.width += std::clamp(f.width_target - f.width, -dw, dw);
+      js.name = kJoints;
+      js.position = f.joints;
+      ep.pose.position.x = f.joints[0];
+      ep.pose.position.y = f.joints[1];
+      ep.pose.position.z = f.joints[2];
+      const auto q = vmpc::sawyer::YawToQuaternion(f.joints[3], f.down);
+      ep.pose.orientation.w = q[0], ep.pose.orientation.x = q[1], ep.pose.orientation.y = q[2], ep.pose.orientation.z = q[3];
+      ep.valid = true;
+      st.enabled = f.enabled;
+      st.ready = f.enabled;
+      st.stopped = false;
+      gs.width = f.width;
+      gs.connection_state = wsg_50_common::Status::CONNECTED;
+      gs.grasping_state_id = wsg_50_common::Status::IDLE;
+      cameras = !f.freeze && tick % 7 == 0;  // ~29 Hz
+      if (cameras) snapshot.joints = f.joints;
+    }
+    const ros::Time now = ros::Time::now();
+    js.header.stamp = ep.header.stamp = now;
+    if (tick % 2 == 0) {
+      joint_pub.publish(js);
+      endpoint_pub.publish(ep);
+    }
+    if (tick % 10 == 0) {
+      state_pub.publish(st);
+      grip_pub.publish(gs);
+    }
+    if (cameras) {
+      front_pub.publish(Render(snapshot, 0, now));
+      side_pub.publish(Render(snapshot, 1, now));
+    }
+    rate.sleep();
+  }
+  return 0;
+}
