@@ -28,9 +28,11 @@ int RunTrainPredictor(const TrainFlags& flags) {
   m.cdna_kernel_size(cfg.Get<std::int64_t>("model.cdna_kernel_size", m.cdna_kernel_size()));
   m.nz(cfg.Get<std::int64_t>("model.nz", m.nz()));
   m.camera_embedding(cfg.Get<std::int64_t>("model.camera_embedding", m.camera_embedding()));
-  const bool shared_views = cfg.Get("model.shared_views", true);
-  VMPC_CHECK(shared_views, cfg.source(), ": model.shared_views = false (one network per camera) is not implemented yet; "
-                                         "the shared network with a camera embedding is");
+  m.prior(cfg.Get<std::string>("model.prior", m.prior()));
+  VMPC_CHECK(m.prior() == "fixed" || m.prior() == "learned", cfg.source(), ": model.prior '", m.prior(),
+             "' is not a prior; valid values are: fixed, learned");
+  m.prior_hidden(cfg.Get<std::int64_t>("model.prior_hidden", m.prior_hidden()));
+  m.shared_views(cfg.Get("model.shared_views", m.shared_views()));
   training::PredictorTrainOptions o;
   o.context = cfg.Get("train.context", o.context);
   o.horizon = cfg.Get("train.horizon", o.horizon);
@@ -45,10 +47,15 @@ int RunTrainPredictor(const TrainFlags& flags) {
   o.validation_fraction = cfg.Get("train.validation_fraction", o.validation_fraction);
   o.val_batches = cfg.Get("train.val_batches", o.val_batches);
   o.strip_samples = cfg.Get("train.strip_samples", o.strip_samples);
+  o.gan_weight = cfg.Get("train.gan_weight", o.gan_weight);
+  o.gan_learning_rate = cfg.Get("train.gan_learning_rate", o.gan_learning_rate);
+  o.discriminator_widths = cfg.Get<std::vector<std::int64_t>>("train.discriminator_widths", o.discriminator_widths);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
   const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
+  VMPC_CHECK(o.gan_weight == 0 || dist.world_size <= 1, cfg.source(), ": train.gan_weight > 0 is not supported with "
+             "data-parallel training yet; train in one process (world size ", dist.world_size, ")");
 
   training::PredictorTask task(m, o, data, device);
   return RunTrainTask(task, loop, cfg, dist, [&task] {

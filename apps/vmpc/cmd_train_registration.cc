@@ -1,5 +1,6 @@
 // vmpc train-registration: the self-supervised registration network.
 #include "commands.h"
+#include "vmpc/core/error.h"
 #include "train_config.h"
 #include "vmpc/training/registration_trainer.h"
 
@@ -18,6 +19,10 @@ int RunTrainRegistration(const TrainFlags& flags) {
   o.batch_size = cfg.Get("train.batch_size", o.batch_size);
   o.learning_rate = cfg.Get("train.learning_rate", o.learning_rate);
   o.smoothness_weight = cfg.Get("train.smoothness_weight", o.smoothness_weight);
+  o.photometric = cfg.Get<std::string>("train.photometric", o.photometric);
+  VMPC_CHECK(o.photometric == "charbonnier" || o.photometric == "census", cfg.source(), ": train.photometric '",
+             o.photometric, "' is not a data term; valid values are: charbonnier, census");
+  o.census_radius = cfg.Get("train.census_radius", o.census_radius);
   o.forward_backward = cfg.Get("train.forward_backward", o.forward_backward);
   o.forward_backward_weight = cfg.Get("train.forward_backward_weight", o.forward_backward_weight);
   o.curriculum.h_start = cfg.Get("curriculum.h_start", o.curriculum.h_start);

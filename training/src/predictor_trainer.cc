@@ -48,6 +48,14 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   net_ = predictor::VideoPredictor(model_options_);
   net_->to(device_);
   optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  VMPC_CHECK(o.gan_weight >= 0, "train.gan_weight must be >= 0, got ", o.gan_weight);
+  if (o.gan_weight > 0) {
+    VMPC_CHECK(o.gan_learning_rate > 0, "train.gan_learning_rate must be > 0, got ", o.gan_learning_rate);
+    disc_ = predictor::VideoDiscriminator(predictor::VideoDiscriminatorOptions().widths(o.discriminator_widths));
+    disc_->to(device_);
+    disc_optimizer_ = std::make_unique<torch::optim::Adam>(disc_->parameters(),
+                                                           torch::optim::AdamOptions(o.gan_learning_rate).betas({0.5, 0.999}));
+  }
 
   dataset::LoaderOptions lo;
   lo.window_length = o.context + o.horizon;
@@ -100,13 +108,34 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
   auto l1 = (out.frames - p.targets).abs().mean();
   auto state = (out.states - p.input.target_states).pow(2).mean();
   auto loss = l1 + options_.tv_weight * out.flow_tv + options_.kl_weight * out.kl + options_.state_weight * state;
+  double d_loss_value = 0, g_gan_value = 0;
+  if (disc_) {
+    VMPC_CHECK(shard_count_ == 1, "train.gan_weight > 0 is not supported with data-parallel training yet (the "
+                                  "discriminator's gradients are not all-reduced); use one process");
+    // clips: the last context frame, then the true or the predicted future
+    const auto last = p.input.context.narrow(1, 1, 1);
+    const auto real = torch::cat({last, p.targets}, 1), fake = torch::cat({last, out.frames}, 1);
+    auto d_loss = predictor::LsganDiscriminatorLoss(disc_->forward(real), disc_->forward(fake.detach()));
+    disc_optimizer_->zero_grad();
+    d_loss.backward();
+    disc_optimizer_->step();
+    auto g_gan = predictor::LsganGeneratorLoss(disc_->forward(fake));
+    loss = loss + options_.gan_weight * g_gan;
+    d_loss_value = d_loss.item<double>();
+    g_gan_value = g_gan.item<double>();
+  }
   optimizer_->zero_grad();
   loss.backward();
   AfterBackward();
   optimizer_->step();
-  return {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
-          {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
-          {"teacher_forcing", p.input.teacher_forcing}};
+  Metrics m = {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
+               {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
+               {"teacher_forcing", p.input.teacher_forcing}};
+  if (disc_) {
+    m.emplace_back("gan_g", g_gan_value);
+    m.emplace_back("gan_d", d_loss_value);
+  }
+  return m;
 }
 
 std::pair<double, double> PredictorTask::ValidationL1() {
@@ -207,6 +236,16 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   viz::WritePng((fs::path(out_dir) / "strip.png").string(), sheet);
   viz::WriteVideo((fs::path(out_dir) / "validation.mp4").string(), video, 3.0, 3);
   return m;
+}
+
+std::vector<std::pair<std::string, torch::nn::Module*>> PredictorTask::extra_modules() {
+  if (!disc_) return {};
+  return {{"discriminator", disc_.get()}};
+}
+
+std::vector<std::pair<std::string, torch::optim::Optimizer*>> PredictorTask::extra_optimizers() {
+  if (!disc_) return {};
+  return {{"discriminator", disc_optimizer_.get()}};
 }
 
 void PredictorTask::Export(const std::string& out_dir) { predictor::LearnedPredictor::Save(out_dir, net_, info_); }

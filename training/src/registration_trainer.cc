@@ -82,7 +82,11 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
     mask_ca = registration::NonOccludedMask(f_ca, f_ac);
     fb = registration::ForwardBackwardLoss(f_ac, f_ca, mask_ac) + registration::ForwardBackwardLoss(f_ca, f_ac, mask_ca);
   }
-  auto photo = PhotometricLoss(a, c, f_ac, mask_ac) + PhotometricLoss(c, a, f_ca, mask_ca);
+  auto data_term = [&](const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& f, const torch::Tensor& m) {
+    return options_.photometric == "census" ? registration::CensusLoss(x, y, f, m, options_.census_radius)
+                                            : PhotometricLoss(x, y, f, m);
+  };
+  auto photo = data_term(a, c, f_ac, mask_ac) + data_term(c, a, f_ca, mask_ca);
   auto smooth = SecondOrderSmoothness(flows);
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
   optimizer_->zero_grad();

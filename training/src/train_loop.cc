@@ -42,6 +42,16 @@ void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_
   task.optimizer().save(optim);
   archive.write("model", model);
   archive.write("optimizer", optim);
+  for (auto& [name, m] : task.extra_modules()) {
+    torch::serialize::OutputArchive a;
+    m->save(a);
+    archive.write("extra_module_" + name, a);
+  }
+  for (auto& [name, o] : task.extra_optimizers()) {
+    torch::serialize::OutputArchive a;
+    o->save(a);
+    archive.write("extra_optimizer_" + name, a);
+  }
   archive.write("steps_done", torch::tensor(steps_done, torch::kLong));
   AtomicFile file(CheckpointPath(dir));
   archive.save_to(file.temp_path());
@@ -56,6 +66,16 @@ std::int64_t LoadCheckpoint(TrainTask& task, const std::string& dir) {
     archive.read("optimizer", optim);
     task.model().load(model);
     task.optimizer().load(optim);
+    for (auto& [name, m] : task.extra_modules()) {
+      torch::serialize::InputArchive a;
+      archive.read("extra_module_" + name, a);
+      m->load(a);
+    }
+    for (auto& [name, o] : task.extra_optimizers()) {
+      torch::serialize::InputArchive a;
+      archive.read("extra_optimizer_" + name, a);
+      o->load(a);
+    }
     torch::Tensor steps;
     archive.read("steps_done", steps);
     return steps.item<std::int64_t>();

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -62,6 +63,53 @@ TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
   EXPECT_TRUE(std::filesystem::exists(run.path() + "/validation.mp4"));
   auto loaded = predictor::LearnedPredictor::Load(run.path(), torch::kCPU);
   EXPECT_EQ(loaded->image_height(), 24);
+}
+
+// The adversarial term: a discriminator trains alongside, its weights and
+// optimiser are in the checkpoint, and a resumed run continues the same curve.
+TEST(PredictorTrainer, GanTermResumesExactly) {
+  vmpc::testing::TempDir data, straight, split;
+  WriteSquares(data.path(), 12);
+  PredictorTrainOptions o;
+  o.horizon = 3;
+  o.batch_size = 4;
+  o.loader_threads = 0;
+  o.val_batches = 1;
+  o.strip_samples = 1;
+  o.validation_fraction = 0.25;
+  o.gan_weight = 0.1;
+  o.discriminator_widths = {4, 8};
+  auto loop = [](const std::string& dir, std::int64_t steps) {
+    TrainLoopOptions lo;
+    lo.out_dir = dir;
+    lo.steps = steps;
+    lo.eval_every = 1000;
+    lo.checkpoint_every = 1000;
+    lo.show_progress = false;
+    return lo;
+  };
+  auto model = TinyModel().nz(2).prior("learned");
+  PredictorTask a(model, o, {{data.path(), 1.0}}, torch::kCPU);
+  ASSERT_EQ(a.extra_modules().size(), 1u);
+  RunTraining(a, loop(straight.path(), 6));
+  {
+    PredictorTask b(model, o, {{data.path(), 1.0}}, torch::kCPU);
+    RunTraining(b, loop(split.path(), 3));
+  }
+  PredictorTask c(model, o, {{data.path(), 1.0}}, torch::kCPU);
+  auto resume = loop(split.path(), 6);
+  resume.resume = true;
+  RunTraining(c, resume);
+  // the same weights, discriminator included, as the straight run
+  auto pc = c.net()->named_parameters();
+  for (const auto& p : a.net()->named_parameters())
+    EXPECT_TRUE(torch::allclose(p.value(), pc[p.key()], 1e-6, 1e-6)) << p.key();
+  auto da = a.extra_modules()[0].second->named_parameters(), dc = c.extra_modules()[0].second->named_parameters();
+  for (const auto& p : da) EXPECT_TRUE(torch::allclose(p.value(), dc[p.key()], 1e-6, 1e-6)) << "discriminator " << p.key();
+  std::ifstream metrics(split.path() + "/metrics.csv");
+  const std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(",train,gan_d,"), std::string::npos) << "the discriminator's loss is logged";
+  EXPECT_NE(text.find(",train,gan_g,"), std::string::npos);
 }
 
 }  // namespace

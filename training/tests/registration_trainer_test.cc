@@ -27,14 +27,40 @@ dataset::SynthOptions Squares() {
   return s;
 }
 
-// A short run (600 steps, batch 8, curriculum to h = 4 over the first 150; Adam 1.5e-3)
-// recovers the square's translation within 1 px on average for h = 1..4,
-// where the zero flow is off by the whole displacement.
-TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
-  vmpc::testing::TempDir data, run;
-  const auto s = Squares();
-  for (int i = 0; i < 24; ++i)
-    dataset::WriteTrajectory(data.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+struct Tracking {
+  double err = 0, zero = 0;  // mean px
+  int n = 0;
+};
+
+/// Registers the square's centre from frame f + h back to f on unseen
+/// trajectories: the net's error against the zero flow's.
+Tracking TrackSquare(RegistrationTask& task, const dataset::SynthOptions& s, int h) {
+  const double cx = (32 - 1) / 2.0, cy = (24 - 1) / 2.0;  // the square's centre in pixels, from the gripper state
+  torch::NoGradGuard g;
+  task.net()->eval();
+  Tracking r;
+  for (int i = 100; i < 110; ++i) {
+    const auto t = dataset::SynthTrajectory(s, i);
+    for (int f = 0; f + h < t.num_frames; f += 3) {
+      const double x0 = cx + t.states[f * 5] * 50, y0 = cy + t.states[f * 5 + 1] * 50;
+      const double x1 = cx + t.states[(f + h) * 5] * 50, y1 = cy + t.states[(f + h) * 5 + 1] * 50;
+      if (std::hypot(x1 - x0, y1 - y0) < 1.0) continue;
+      auto img = [&](int k) {
+        return torch::from_blob(const_cast<uint8_t*>(&t.images[static_cast<size_t>(k) * 24 * 32 * 3]), {24, 32, 3}, torch::kUInt8)
+            .permute({2, 0, 1}).to(torch::kFloat32).div(255).unsqueeze(0);
+      };
+      auto flow = task.net()->forward(img(f), img(f + h));
+      auto found = flow::SampleAt(flow, torch::tensor({{{static_cast<float>(x1), static_cast<float>(y1)}}}));
+      r.err += std::hypot(x1 + found[0][0][0].item<double>() - x0, y1 + found[0][0][1].item<double>() - y0);
+      r.zero += std::hypot(x1 - x0, y1 - y0);
+      ++r.n;
+    }
+  }
+  if (r.n > 0) r.err /= r.n, r.zero /= r.n;
+  return r;
+}
+
+RegistrationTrainOptions ShortRun() {
   RegistrationTrainOptions o;
   o.batch_size = 8;
   o.learning_rate = 1.5e-3;
@@ -44,45 +70,41 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
   o.loader_threads = 0;
   o.val_batches = 1;
   o.validation_fraction = 0.2;
-  RegistrationTask task(registration::RegistrationNetOptions().down_widths({16, 32, 32}).up_widths({32, 16, 16}), o,
-                        {{data.path(), 1.0}}, torch::kCPU);
+  return o;
+}
+
+void Train(RegistrationTask& task, const std::string& out, int steps) {
   TrainLoopOptions lo;
-  lo.out_dir = run.path();
-  lo.steps = 600;
+  lo.out_dir = out;
+  lo.steps = steps;
   lo.eval_every = 10000;
   lo.checkpoint_every = 10000;
   lo.show_progress = false;
   RunTraining(task, lo);
-  ASSERT_TRUE(std::filesystem::exists(run.path() + "/warped.png"));
+}
 
-  // the square's centre in pixels, from the gripper state
-  const double cx = (32 - 1) / 2.0, cy = (24 - 1) / 2.0;
-  torch::NoGradGuard g;
-  task.net()->eval();
+std::string SquaresData(const vmpc::testing::TempDir& dir, const dataset::SynthOptions& s) {
+  for (int i = 0; i < 24; ++i)
+    dataset::WriteTrajectory(dir.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+  return dir.path();
+}
+
+// A short run (600 steps, batch 8, curriculum to h = 4 over the first 150; Adam 1.5e-3)
+// recovers the square's translation within 1 px on average for h = 1..4,
+// where the zero flow is off by the whole displacement.
+TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
+  vmpc::testing::TempDir data, run;
+  const auto s = Squares();
+  RegistrationTask task(registration::RegistrationNetOptions().down_widths({16, 32, 32}).up_widths({32, 16, 16}),
+                        ShortRun(), {{SquaresData(data, s), 1.0}}, torch::kCPU);
+  Train(task, run.path(), 600);
+  ASSERT_TRUE(std::filesystem::exists(run.path() + "/warped.png"));
   for (int h = 1; h <= 4; ++h) {
-    double err = 0, zero = 0;
-    int n = 0;
-    for (int i = 100; i < 110; ++i) {  // unseen trajectories
-      const auto t = dataset::SynthTrajectory(s, i);
-      for (int f = 0; f + h < t.num_frames; f += 3) {
-        const double x0 = cx + t.states[f * 5] * 50, y0 = cy + t.states[f * 5 + 1] * 50;
-        const double x1 = cx + t.states[(f + h) * 5] * 50, y1 = cy + t.states[(f + h) * 5 + 1] * 50;
-        if (std::hypot(x1 - x0, y1 - y0) < 1.0) continue;
-        auto img = [&](int k) {
-          return torch::from_blob(const_cast<uint8_t*>(&t.images[static_cast<size_t>(k) * 24 * 32 * 3]), {24, 32, 3}, torch::kUInt8)
-              .permute({2, 0, 1}).to(torch::kFloat32).div(255).unsqueeze(0);
-        };
-        auto flow = task.net()->forward(img(f), img(f + h));
-        auto found = flow::SampleAt(flow, torch::tensor({{{static_cast<float>(x1), static_cast<float>(y1)}}}));
-        err += std::hypot(x1 + found[0][0][0].item<double>() - x0, y1 + found[0][0][1].item<double>() - y0);
-        zero += std::hypot(x1 - x0, y1 - y0);
-        ++n;
-      }
-    }
-    ASSERT_GT(n, 5);
-    std::printf("h=%d: mean error %.2f px over %d pairs (zero flow %.2f px)\n", h, err / n, n, zero / n);
-    EXPECT_LT(err / n, 1.0) << "h=" << h;
-    EXPECT_GT(zero / n, 1.5) << "h=" << h;
+    const Tracking t = TrackSquare(task, s, h);
+    ASSERT_GT(t.n, 5);
+    std::printf("h=%d: mean error %.2f px over %d pairs (zero flow %.2f px)\n", h, t.err, t.n, t.zero);
+    EXPECT_LT(t.err, 1.0) << "h=" << h;
+    EXPECT_GT(t.zero, 1.5) << "h=" << h;
   }
 }
 

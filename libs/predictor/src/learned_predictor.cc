@@ -71,8 +71,9 @@ std::string PredictorRunToml(const VideoPredictorOptions& o, const PredictorRunI
     << "\ndecoder_widths = " << List(o.decoder_widths()) << "\nkernel_size = " << o.kernel_size()
     << "\nlayer_norm = " << (o.layer_norm() ? "true" : "false") << "\ntransform = \"" << o.transform() << "\""
     << "\nnum_flows = " << o.num_flows() << "\nnum_cdna_kernels = " << o.num_cdna_kernels()
-    << "\ncdna_kernel_size = " << o.cdna_kernel_size() << "\nnz = " << o.nz()
-    << "\ncamera_embedding = " << o.camera_embedding() << "\n\n[data]\ncamera_names = [";
+    << "\ncdna_kernel_size = " << o.cdna_kernel_size() << "\nnz = " << o.nz() << "\nprior = \"" << o.prior() << "\""
+    << "\nprior_hidden = " << o.prior_hidden() << "\ncamera_embedding = " << o.camera_embedding()
+    << "\nshared_views = " << (o.shared_views() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
   for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
   t << "]\nimage_height = " << info.image_height << "\nimage_width = " << info.image_width
     << "\naction_low = " << List(info.action_low) << "\naction_high = " << List(info.action_high) << "\n\n[normalization]\n"
@@ -96,6 +97,10 @@ void ParsePredictorRunToml(const std::string& path, VideoPredictorOptions* o, Pr
   o->cdna_kernel_size(cfg.Require<std::int64_t>("model.cdna_kernel_size"));
   o->nz(cfg.Require<std::int64_t>("model.nz"));
   o->camera_embedding(cfg.Require<std::int64_t>("model.camera_embedding"));
+  // added later: run folders written before have the fixed prior and one shared network
+  o->prior(cfg.Get<std::string>("model.prior", "fixed"));
+  o->prior_hidden(cfg.Get<std::int64_t>("model.prior_hidden", o->prior_hidden()));
+  o->shared_views(cfg.Get("model.shared_views", true));
   info->camera_names = cfg.Require<std::vector<std::string>>("data.camera_names");
   info->image_height = cfg.Require<int>("data.image_height");
   info->image_width = cfg.Require<int>("data.image_width");

@@ -28,6 +28,18 @@ torch::Tensor ApplyKernels(const torch::Tensor& x, const torch::Tensor& kernels)
 }  // namespace
 
 VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options(o) {
+  TORCH_CHECK(o.prior() == "fixed" || o.prior() == "learned", "VideoPredictor: prior must be \"fixed\" or \"learned\", got \"",
+              o.prior(), "\"");
+  if (!o.shared_views()) {
+    // one network per camera; no camera embedding needed
+    views = register_module("views", torch::nn::ModuleList());
+    for (int64_t v = 0; v < o.num_cameras(); ++v) {
+      VideoPredictorOptions one = o;
+      one.shared_views(true).num_cameras(1).camera_embedding(0);
+      views->push_back(VideoPredictor(one));
+    }
+    return;
+  }
   const auto& enc = o.encoder_widths();
   const auto levels = static_cast<int64_t>(enc.size());
   TORCH_CHECK(levels >= 2, "VideoPredictor: encoder_widths needs at least 2 levels, got ", levels);
@@ -97,24 +109,107 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
       qin = enc[i];
     }
     q_head = register_module("q_head", torch::nn::Linear(qin, 2 * o.nz()));
+    if (o.prior() == "learned") {
+      // p(z | x_<t): the same kind of frame encoder, then an LSTM over time
+      p_convs = register_module("p_convs", torch::nn::ModuleList());
+      int64_t pin = 3;
+      for (int64_t i = 0; i < std::min<int64_t>(levels, 3); ++i) {
+        p_convs->push_back(conv(pin, enc[i], 2));
+        pin = enc[i];
+      }
+      p_lstm = register_module("p_lstm", torch::nn::LSTMCell(pin, o.prior_hidden()));
+      p_head = register_module("p_head", torch::nn::Linear(o.prior_hidden(), 2 * o.nz()));
+      torch::NoGradGuard g;  // starts as N(0, I), the fixed prior
+      p_head->weight.mul_(0.01);
+      p_head->bias.zero_();
+    }
   }
 }
 
 int64_t VideoPredictorImpl::num_masks() const {
+  if (views) return std::dynamic_pointer_cast<VideoPredictorImpl>(views->ptr(0))->num_masks();
   return (options.transform() == "flow" ? 2 * options.num_flows() : options.num_cdna_kernels()) + 2;
 }
 
 torch::Tensor VideoPredictorImpl::Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise,
-                                        torch::Tensor* kl) {
+                                        torch::Tensor* kl, const torch::Tensor& prior_mu, const torch::Tensor& prior_logvar) {
   auto h = torch::cat({x0, x1}, 1);
   for (const auto& m : *q_convs) h = Act(m->as<torch::nn::Conv2d>()->forward(h));
   auto stats = q_head(h.mean({2, 3}));
   auto mu = stats.narrow(1, 0, options.nz()), logvar = stats.narrow(1, options.nz(), options.nz()).clamp(-8, 8);
-  *kl = *kl + 0.5 * (mu.pow(2) + logvar.exp() - 1 - logvar).sum(1).mean();
+  if (prior_mu.defined()) {
+    // KL(N(mu, e^logvar) || N(mu_p, e^logvar_p))
+    *kl = *kl + 0.5 * (prior_logvar - logvar + (logvar.exp() + (mu - prior_mu).pow(2)) / prior_logvar.exp() - 1)
+                          .sum(1).mean();
+  } else {
+    *kl = *kl + 0.5 * (mu.pow(2) + logvar.exp() - 1 - logvar).sum(1).mean();
+  }
   return mu + (0.5 * logvar).exp() * noise;  // reparameterised, noise from the seed
 }
 
+std::pair<torch::Tensor, torch::Tensor> VideoPredictorImpl::Prior(
+    const torch::Tensor& x, std::optional<std::tuple<torch::Tensor, torch::Tensor>>& state) {
+  torch::Tensor h = x;
+  for (const auto& m : *p_convs) h = Act(m->as<torch::nn::Conv2d>()->forward(h));
+  auto hc = state ? p_lstm(h.mean({2, 3}), *state) : p_lstm(h.mean({2, 3}));
+  state = hc;
+  auto stats = p_head(std::get<0>(hc));
+  return {stats.narrow(1, 0, options.nz()), stats.narrow(1, options.nz(), options.nz()).clamp(-8, 8)};
+}
+
+RolloutOutput VideoPredictorImpl::ForwardPerCamera(const RolloutInput& in) {
+  const auto cams = in.camera.to(torch::kCPU);
+  const int64_t N = in.context.size(0);
+  TORCH_CHECK(cams.dim() == 1 && cams.size(0) == N, "VideoPredictor: camera must be [N]");
+  RolloutOutput out;
+  std::vector<RolloutOutput> parts;
+  std::vector<torch::Tensor> rows;
+  double n_total = 0;
+  torch::Tensor kl = torch::zeros({}, in.context.options()), tv = torch::zeros({}, in.context.options());
+  for (int64_t v = 0; v < options.num_cameras(); ++v) {
+    const auto idx_cpu = (cams == v).nonzero().squeeze(1);
+    if (idx_cpu.numel() == 0) continue;
+    const auto idx = idx_cpu.to(in.context.device());
+    auto pick = [&](const torch::Tensor& t) { return t.defined() ? t.index_select(0, idx) : t; };
+    RolloutInput sub = in;
+    sub.context = pick(in.context);
+    sub.camera = torch::zeros({idx.size(0)}, torch::kLong);
+    sub.state = pick(in.state);
+    sub.actions = pick(in.actions);
+    sub.distributions = pick(in.distributions);
+    sub.targets = pick(in.targets);
+    sub.target_states = pick(in.target_states);
+    sub.seed = in.seed * 1000003ULL + static_cast<std::uint64_t>(v);  // each camera's own draws
+    RolloutOutput o = views[v]->as<VideoPredictor>()->forward(sub);
+    const double n = static_cast<double>(idx.size(0));
+    kl = kl + o.kl * n;
+    tv = tv + o.flow_tv * n;
+    n_total += n;
+    rows.push_back(idx);
+    parts.push_back(std::move(o));
+  }
+  TORCH_CHECK(!parts.empty(), "VideoPredictor: no sequence has a camera index in [0, ", options.num_cameras(), ")");
+  TORCH_CHECK(n_total == static_cast<double>(N), "VideoPredictor: camera indices must be in [0, ", options.num_cameras(), ")");
+  auto gather = [&](auto field) {
+    const torch::Tensor& like = field(parts[0]);
+    if (!like.defined()) return torch::Tensor();
+    auto sizes = like.sizes().vec();
+    sizes[0] = N;
+    torch::Tensor all = torch::empty(sizes, like.options());
+    for (size_t i = 0; i < parts.size(); ++i) all = all.index_copy(0, rows[i], field(parts[i]));
+    return all;
+  };
+  out.frames = gather([](const RolloutOutput& o) -> const torch::Tensor& { return o.frames; });
+  out.states = gather([](const RolloutOutput& o) -> const torch::Tensor& { return o.states; });
+  out.masks = gather([](const RolloutOutput& o) -> const torch::Tensor& { return o.masks; });
+  out.distributions = gather([](const RolloutOutput& o) -> const torch::Tensor& { return o.distributions; });
+  out.kl = kl / n_total;
+  out.flow_tv = tv / n_total;
+  return out;
+}
+
 RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
+  if (views) return ForwardPerCamera(in);
   const auto& o = options;
   TORCH_CHECK(in.context.dim() == 5 && in.context.size(1) == 2 && in.context.size(2) == 3 &&
                   in.context.size(3) == o.height() && in.context.size(4) == o.width(),
@@ -135,6 +230,8 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
 
   torch::Tensor cam = o.camera_embedding() > 0 ? camera_embedding(in.camera.to(dev)) : torch::zeros({N, 0}, in.context.options());
   std::vector<std::optional<LstmState>> lstm_state(levels);
+  std::optional<std::tuple<torch::Tensor, torch::Tensor>> prior_state;
+  const bool learned_prior = o.nz() > 0 && o.prior() == "learned";
   torch::Tensor kl = torch::zeros({}, in.context.options()), tv = torch::zeros({}, in.context.options());
 
   const torch::Tensor first = in.context.select(1, 1);  // background: the last real frame
@@ -149,11 +246,13 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     torch::Tensor a = step == 0 ? torch::zeros({N, 4}, in.actions.options()) : in.actions.select(1, step - 1);
     torch::Tensor z = torch::zeros({N, o.nz()}, in.context.options());
     if (o.nz() > 0 && step > 0) {
+      torch::Tensor mu_p, logvar_p;
+      if (learned_prior) std::tie(mu_p, logvar_p) = Prior(x, prior_state);  // from the frame fed in now
       if (train) {
         const torch::Tensor now = step == 1 ? in.context.select(1, 1) : in.targets.select(1, step - 2);
-        z = Latent(now, in.targets.select(1, step - 1), noise.select(1, step - 1), &kl);
+        z = Latent(now, in.targets.select(1, step - 1), noise.select(1, step - 1), &kl, mu_p, logvar_p);
       } else {
-        z = noise.select(1, step - 1);
+        z = learned_prior ? mu_p + (0.5 * logvar_p).exp() * noise.select(1, step - 1) : noise.select(1, step - 1);
       }
     }
     // encoder
@@ -254,6 +353,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
 }
 
 double VideoPredictorImpl::MacsPerFrame() const {
+  if (views) return std::dynamic_pointer_cast<VideoPredictorImpl>(views->ptr(0))->MacsPerFrame();
   const auto& o = options;
   const double k2 = static_cast<double>(o.kernel_size() * o.kernel_size());
   const auto& enc = o.encoder_widths();
@@ -284,7 +384,8 @@ double VideoPredictorImpl::MacsPerFrame() const {
 
 void VideoPredictorImpl::pretty_print(std::ostream& s) const {
   s << "vmpc::VideoPredictor(cameras=" << options.num_cameras() << ", " << options.height() << "x" << options.width()
-    << ", transform=" << options.transform() << ", masks=" << num_masks() << ", nz=" << options.nz() << ")";
+    << ", transform=" << options.transform() << ", masks=" << num_masks() << ", nz=" << options.nz()
+    << ", prior=" << options.prior() << (options.shared_views() ? "" : ", one network per camera") << ")";
 }
 
 }  // namespace vmpc::predictor

@@ -49,6 +49,21 @@ TEST(LearnedPredictor, SaveLoadGivesIdenticalOutputs) {
   EXPECT_EQ(b->camera_names(), Info().camera_names);
 }
 
+TEST(LearnedPredictor, SaveLoadKeepsTheLearnedPriorAndPerCameraNetworks) {
+  vmpc::testing::TempDir dir;
+  VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(2)
+                         .prior("learned").prior_hidden(6).shared_views(false));
+  LearnedPredictor::Save(dir.path(), net, Info());
+  LearnedPredictor a(net, Info(), torch::kCPU);
+  auto b = LearnedPredictor::Load(dir.path(), torch::kCPU);
+  const auto oa = a.Predict(Input(4)), ob = b->Predict(Input(4));
+  EXPECT_TRUE(torch::equal(oa.frames, ob.frames));
+  EXPECT_TRUE(torch::equal(oa.distributions, ob.distributions));
+  EXPECT_EQ(b->net()->options.prior(), "learned");
+  EXPECT_EQ(b->net()->options.prior_hidden(), 6);
+  EXPECT_FALSE(b->net()->options.shared_views());
+}
+
 TEST(LearnedPredictor, BadInputNamesTheTensor) {
   VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}));
   LearnedPredictor p(net, Info(), torch::kCPU);

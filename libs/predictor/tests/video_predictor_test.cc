@@ -54,6 +54,60 @@ TEST(VideoPredictor, MasksAndDistributionsSumToOne) {
   }
 }
 
+TEST(VideoPredictor, LearnedPriorAndPerCameraNetworksKeepTheInvariants) {
+  for (const auto& o : {Small().prior("learned"), Small().shared_views(false), Small().prior("learned").shared_views(false)}) {
+    torch::manual_seed(4);
+    VideoPredictor net(o);
+    {
+      torch::NoGradGuard g;
+      for (auto& p : net->parameters()) p.normal_(0, 0.3);
+    }
+    auto out = net->forward(Input(5, 4, 16, 24, 2));
+    const std::string what = o.prior() + (o.shared_views() ? " shared" : " per camera");
+    EXPECT_EQ(out.frames.sizes(), (std::vector<int64_t>{5, 4, 3, 16, 24})) << what;
+    EXPECT_TRUE(torch::allclose(out.masks.sum(2), torch::ones({5, 4, 16, 24}), 1e-5, 1e-5)) << what;
+    EXPECT_LT((out.distributions.sum({-2, -1}) - 1).abs().max().item<float>(), 1e-4) << what;
+  }
+}
+
+TEST(VideoPredictor, TheLearnedPriorIsTrainedByTheKlAndSampledFrom) {
+  VideoPredictor net(Small().prior("learned"));
+  auto in = Input(3, 3, 16, 24);
+  in.targets = torch::rand({3, 3, 3, 16, 24});
+  auto out = net->forward(in);
+  EXPECT_GT(out.kl.item<float>(), 0.0f);
+  out.kl.backward();
+  auto params = net->named_parameters();
+  ASSERT_TRUE(params.contains("p_head.weight") && params.contains("p_lstm.weight_ih"));
+  EXPECT_GT(params["p_head.weight"].grad().abs().sum().item<float>(), 0.0f) << "the KL must reach the prior";
+  EXPECT_GT(params["q_head.weight"].grad().abs().sum().item<float>(), 0.0f);
+  // test time: z ~ p(z | x), so moving the prior's mean changes the prediction
+  torch::NoGradGuard g;
+  auto test = Input(3, 3, 16, 24);
+  const auto before = net->forward(test).frames;
+  params["p_head.bias"].narrow(0, 0, 2).fill_(3.0);  // the means
+  EXPECT_FALSE(torch::allclose(net->forward(test).frames, before));
+  EXPECT_THROW(VideoPredictor(Small().prior("vamp")), c10::Error);
+}
+
+TEST(VideoPredictor, EachCameraHasItsOwnNetwork) {
+  torch::manual_seed(5);
+  VideoPredictor net(Small().shared_views(false));
+  auto params = net->named_parameters();
+  EXPECT_TRUE(params.contains("views.0.mask_head.weight") && params.contains("views.1.mask_head.weight"));
+  EXPECT_FALSE(params.contains("camera_embedding.weight"));
+  torch::NoGradGuard g;
+  auto in = Input(4, 3, 16, 24);  // cameras 0, 1, 0, 1
+  const auto before = net->forward(in).frames;
+  for (auto& p : net->named_parameters())
+    if (p.key().rfind("views.1.", 0) == 0) p.value().normal_(0, 0.5);
+  const auto after = net->forward(in).frames;
+  EXPECT_TRUE(torch::equal(after.index_select(0, torch::tensor({0, 2})), before.index_select(0, torch::tensor({0, 2}))))
+      << "camera 0's rows must not depend on camera 1's network";
+  EXPECT_FALSE(torch::allclose(after.index_select(0, torch::tensor({1, 3})), before.index_select(0, torch::tensor({1, 3}))));
+  EXPECT_EQ(net->MacsPerFrame(), VideoPredictor(Small().num_cameras(1).camera_embedding(0))->MacsPerFrame());
+}
+
 // Sets the heads so that every pixel takes candidate `mask` and every flow is (a, b).
 void ForceHeads(VideoPredictor& net, int64_t mask, double a, double b) {
   torch::NoGradGuard g;

@@ -21,6 +21,35 @@ at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::T
   return (r * m).sum() / (m.sum() + 1e-6);
 }
 
+namespace {
+
+/// [M, 3, H, W] in [0, 1] -> [M, (2r+1)², H, W] normalised differences to the centre.
+at::Tensor CensusTransform(const at::Tensor& image, int radius) {
+  const auto w = torch::tensor({0.2989, 0.5870, 0.1140}, image.options()).view({1, 3, 1, 1});
+  const auto grey = (image * w).sum(1, true) * 255.0;  // [M, 1, H, W]
+  const int64_t k = 2 * radius + 1, H = image.size(2), W = image.size(3);
+  namespace F = torch::nn::functional;
+  const auto patches = F::unfold(grey, F::UnfoldFuncOptions(k).padding(radius)).view({image.size(0), k * k, H, W});
+  const auto t = patches - grey;
+  return t / torch::sqrt(0.81 + t * t);
+}
+
+}  // namespace
+
+at::Tensor CensusLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow, const at::Tensor& mask,
+                      int radius) {
+  VMPC_CHECK(radius >= 1 && 2 * radius + 1 < std::min(a.size(2), a.size(3)), "CensusLoss: radius ", radius,
+             " does not fit ", a.size(2), "x", a.size(3), " images (need 2r+1 < the smaller side)");
+  const auto d = CensusTransform(flow::Warp(a, flow), radius) - CensusTransform(b, radius);
+  const auto d2 = d * d;
+  auto hamming = (d2 / (0.1 + d2)).sum(1, true);  // [M, 1, H, W]
+  const int64_t H = a.size(2), W = a.size(3);
+  auto r = Charbonnier(hamming).narrow(2, radius, H - 2 * radius).narrow(3, radius, W - 2 * radius);
+  if (!mask.defined()) return r.mean();
+  auto m = mask.narrow(2, radius, H - 2 * radius).narrow(3, radius, W - 2 * radius).expand_as(r);
+  return (r * m).sum() / (m.sum() + 1e-6);
+}
+
 at::Tensor SecondOrderSmoothness(const at::Tensor& f) {
   const int64_t H = f.size(2), W = f.size(3);
   auto c = f.narrow(2, 1, H - 2).narrow(3, 1, W - 2);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/flow/warp.h"
+#include "vmpc/testing/error_of.h"
 
 namespace vmpc::registration {
 namespace {
@@ -43,6 +44,55 @@ TEST(RegistrationLoss, TheRightFlowExplainsATranslation) {
   inner.narrow(3, 0, 3).zero_();
   EXPECT_NEAR(PhotometricLoss(a, b, right, inner).item<float>(), 0.0f, 1e-5);
   EXPECT_GT(PhotometricLoss(a, b, torch::zeros({1, 2, 16, 16}), inner).item<float>(), 0.05f);
+}
+
+TEST(RegistrationLoss, CensusIgnoresBrightnessAndFindsTheTranslation) {
+  torch::manual_seed(3);
+  auto a = torch::rand({1, 3, 20, 20}) * 0.8;
+  const auto zero = torch::zeros({1, 2, 20, 20});
+  EXPECT_NEAR(CensusLoss(a, a, zero).item<float>(), 0.0f, 1e-6);
+  // a brightness offset: the census loss does not see it, the Charbonnier data term does
+  EXPECT_NEAR(CensusLoss(a, a + 0.1, zero).item<float>(), 0.0f, 1e-4);
+  EXPECT_GT(PhotometricLoss(a, a + 0.1, zero).item<float>(), 0.1f);
+  // the translation of the test above: the right flow scores far better than zero
+  auto b = torch::roll(a, {1, 2}, {2, 3});
+  auto right = torch::zeros({1, 2, 20, 20});
+  right[0][0].fill_(-2);
+  right[0][1].fill_(-1);
+  auto inner = torch::ones({1, 1, 20, 20});
+  inner.narrow(2, 0, 2 + 3).zero_();  // rolled-in rows and the census window
+  inner.narrow(3, 0, 3 + 3).zero_();
+  EXPECT_NEAR(CensusLoss(a, b, right, inner).item<float>(), 0.0f, 1e-4);
+  EXPECT_GT(CensusLoss(a, b, zero, inner).item<float>(), 1.0f);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { CensusLoss(a, a, zero, {}, 10); }),
+            "CensusLoss: radius 10 does not fit 20x20 images (need 2r+1 < the smaller side)");
+}
+
+// Gradient descent on a constant flow with the census loss alone finds the
+// shift between two smooth, low-contrast textures (where the census
+// transform does not saturate; on high-contrast edges its gradient vanishes).
+TEST(RegistrationLoss, CensusGradientFindsTheShiftOfASmoothTexture) {
+  const int64_t H = 32, W = 40;
+  auto g = flow::PixelGrid(H, W, torch::kFloat32);
+  auto x = g[0], y = g[1];
+  auto grey = 0.4 + 0.01 * (torch::sin(0.7 * x + 0.3 * y) + torch::sin(0.4 * x - 0.9 * y + 1.0) + torch::sin(1.1 * y + 2.0));
+  auto a = grey.unsqueeze(0).unsqueeze(0).expand({1, 3, H, W}).contiguous();
+  auto truth = torch::zeros({1, 2, H, W});
+  truth[0][0].fill_(1.5);
+  truth[0][1].fill_(-1.0);
+  auto b = flow::Warp(a, truth);  // warp(a, truth) = b exactly
+  auto f = torch::zeros({1, 2, 1, 1}, torch::requires_grad());
+  torch::optim::Adam opt({f}, torch::optim::AdamOptions(0.05));
+  auto inner = torch::zeros({1, 1, H, W});
+  inner.narrow(2, 4, H - 8).narrow(3, 4, W - 8).fill_(1);
+  for (int i = 0; i < 300; ++i) {
+    auto loss = CensusLoss(a, b, f.expand({1, 2, H, W}), inner, 2);
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+  }
+  EXPECT_NEAR(f[0][0][0][0].item<float>(), 1.5f, 0.15f);
+  EXPECT_NEAR(f[0][1][0][0].item<float>(), -1.0f, 0.15f);
 }
 
 TEST(RegistrationLoss, ForwardBackwardConsistency) {

@@ -10,6 +10,7 @@
 
 #include "vmpc/dataset/loader.h"
 #include "vmpc/predictor/learned_predictor.h"
+#include "vmpc/predictor/video_discriminator.h"
 #include <torch/optim/adam.h>
 
 #include "vmpc/training/train_data.h"
@@ -31,6 +32,12 @@ struct PredictorTrainOptions {
   double validation_fraction = 0.1;
   int val_batches = 4;
   int strip_samples = 3;
+  /// SAVP's adversarial term: > 0 trains a video discriminator (LSGAN) on
+  /// the last context frame + the predicted clip and adds gan_weight × its
+  /// generator loss; 0 = off (no discriminator).
+  double gan_weight = 0;
+  double gan_learning_rate = 1e-4;
+  std::vector<int64_t> discriminator_widths = {16, 32, 64};
 };
 
 class PredictorTask : public TrainTask {
@@ -48,6 +55,8 @@ class PredictorTask : public TrainTask {
   Metrics TrainStep(std::int64_t step) override;
   Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
   void Export(const std::string& out_dir) override;
+  std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() override;
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> extra_optimizers() override;
 
   const predictor::PredictorRunInfo& info() const { return info_; }
   predictor::VideoPredictor& net() { return net_; }
@@ -66,6 +75,8 @@ class PredictorTask : public TrainTask {
   predictor::PredictorRunInfo info_;
   predictor::VideoPredictor net_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  predictor::VideoDiscriminator disc_{nullptr};  ///< only with gan_weight > 0
+  std::unique_ptr<torch::optim::Adam> disc_optimizer_;
 };
 
 }  // namespace vmpc::training

@@ -23,6 +23,10 @@ struct RegistrationTrainOptions {
   int batch_size = 16;
   double learning_rate = 1e-4;
   double smoothness_weight = 0.1;
+  /// The data term: "charbonnier" (the paper) or "census" (UnFlow's ternary
+  /// census transform, robust to lighting changes).
+  std::string photometric = "charbonnier";
+  int census_radius = 3;  ///< 7×7 neighbourhoods, as UnFlow
   bool forward_backward = false;  ///< UnFlow's consistency term and occlusion masking
   double forward_backward_weight = 0.01;
   registration::CurriculumOptions curriculum;

@@ -33,6 +33,10 @@ class TrainTask {
   virtual Metrics Evaluate(std::int64_t step, const std::string& out_dir) = 0;
   /// Writes the files deploy loads (weights and their description).
   virtual void Export(const std::string& out_dir) = 0;
+  /// More modules and optimisers a checkpoint must hold (e.g. a GAN's
+  /// discriminator), by name; saved and restored with model() and optimizer().
+  virtual std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() { return {}; }
+  virtual std::vector<std::pair<std::string, torch::optim::Optimizer*>> extra_optimizers() { return {}; }
 
   /// Data-parallel training: at step s this process trains batch
   /// s·count + rank of the loader (disjoint shards), and `after_backward`

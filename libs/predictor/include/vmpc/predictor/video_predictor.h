@@ -9,16 +9,21 @@
 ///   VideoPredictor net(VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}));
 ///   auto out = net->forward(input);       // RolloutInput below
 ///
-/// Cameras share the weights; each camera is its own sequence in the batch,
-/// with a learned camera embedding fed in like the action.
+/// Cameras share the weights (each camera is its own sequence in the batch,
+/// with a learned camera embedding fed in like the action), or, with
+/// shared_views(false), each camera has a network of its own.
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/conv.h>
 #include <torch/nn/modules/embedding.h>
 #include <torch/nn/modules/linear.h>
+#include <torch/nn/modules/rnn.h>
 #include <torch/nn/pimpl.h>
 
+#include <optional>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "vmpc/predictor/conv_lstm.h"
@@ -45,7 +50,15 @@ struct VideoPredictorOptions {
   TORCH_ARG(int64_t, num_cdna_kernels) = 4;
   TORCH_ARG(int64_t, cdna_kernel_size) = 5;
   TORCH_ARG(int64_t, nz) = 8;                 ///< latent size; 0 = deterministic
+  /// p(z_t): "fixed" N(0, I), or "learned" — an LSTM over the frames fed in
+  /// (SVG-LP, Denton & Fergus 2018) that the KL pulls q towards and that z
+  /// is drawn from at test time.
+  TORCH_ARG(std::string, prior) = "fixed";
+  TORCH_ARG(int64_t, prior_hidden) = 32;      ///< the learned prior's LSTM width
   TORCH_ARG(int64_t, camera_embedding) = 4;
+  /// true: one network for every camera, told apart by the camera embedding;
+  /// false: one network per camera (each with num_cameras = 1).
+  TORCH_ARG(bool, shared_views) = true;
 };
 
 struct RolloutInput {
@@ -69,7 +82,7 @@ struct RolloutOutput {
   torch::Tensor states;         ///< [N, T, 5]
   torch::Tensor masks;          ///< [N, T, M, H, W]
   torch::Tensor flow_tv;        ///< scalar: mean total variation of the flows
-  torch::Tensor kl;             ///< scalar: KL(q || N(0, I)) per sequence (0 without targets or nz)
+  torch::Tensor kl;             ///< scalar: KL(q || p) per sequence (0 without targets or nz)
 };
 
 class VideoPredictorImpl : public torch::nn::Module {
@@ -85,14 +98,21 @@ class VideoPredictorImpl : public torch::nn::Module {
   VideoPredictorOptions options;
 
  private:
-  torch::Tensor Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise, torch::Tensor* kl);
+  torch::Tensor Latent(const torch::Tensor& x0, const torch::Tensor& x1, const torch::Tensor& noise, torch::Tensor* kl,
+                       const torch::Tensor& prior_mu, const torch::Tensor& prior_logvar);
+  /// The learned prior's (mu, logvar) from the frame fed in at this step.
+  std::pair<torch::Tensor, torch::Tensor> Prior(const torch::Tensor& x,
+                                                std::optional<std::tuple<torch::Tensor, torch::Tensor>>& state);
+  RolloutOutput ForwardPerCamera(const RolloutInput& input);
 
   torch::nn::ModuleList enc_convs{nullptr}, enc_lstms{nullptr}, dec_convs{nullptr};
   torch::nn::Embedding camera_embedding{nullptr};
   torch::nn::Conv2d flow_head{nullptr}, mask_head{nullptr};
   torch::nn::Linear cdna_head{nullptr}, state_head{nullptr};
-  torch::nn::ModuleList q_convs{nullptr};
-  torch::nn::Linear q_head{nullptr};
+  torch::nn::ModuleList q_convs{nullptr}, p_convs{nullptr};
+  torch::nn::Linear q_head{nullptr}, p_head{nullptr};
+  torch::nn::LSTMCell p_lstm{nullptr};
+  torch::nn::ModuleList views{nullptr};  ///< shared_views(false): one VideoPredictor per camera
   int64_t cond_channels_ = 0;
 };
 TORCH_MODULE(VideoPredictor);

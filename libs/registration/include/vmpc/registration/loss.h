@@ -15,6 +15,14 @@ at::Tensor Charbonnier(const at::Tensor& x, double alpha = 0.45, double eps = 1e
 at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow,
                            const at::Tensor& mask = {});
 
+/// UnFlow's census (ternary) loss: the census transforms of warp(a, F) and b
+/// over a (2r+1)² neighbourhood (grey levels × 255, t / sqrt(0.81 + t²)),
+/// their soft Hamming distance Σ d² / (0.1 + d²), then ρ; mean over pixels at
+/// least r from the border (and over `mask` where given).  Unlike the
+/// Charbonnier data term it ignores brightness offsets (lighting changes).
+at::Tensor CensusLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow, const at::Tensor& mask = {},
+                      int radius = 3);
+
 /// Second-order smoothness: ρ of the second differences of the flow along x,
 /// y and both diagonals, averaged.  Zero for any affine flow.
 at::Tensor SecondOrderSmoothness(const at::Tensor& flow);
