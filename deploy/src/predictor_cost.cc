@@ -33,6 +33,13 @@ void PredictorCost::Set(const at::Tensor& context, const robot::State& state, co
   distributions_ = e.distributions.to(torch::kFloat32).unsqueeze(0);  // [1, V, K, H, W]
   goals_ = e.goals.to(torch::kFloat32);                                 // [V, K, 2]
   weights_ = e.weights.to(torch::kFloat32);                             // [V, K]
+  // λ_vk ‖p − g_vk‖ for every pixel p, once per replan: the cost of a rollout
+  // is then one product of its distributions with this map
+  const int64_t V = goals_.size(0), K = goals_.size(1), H = distributions_.size(3), W = distributions_.size(4);
+  const at::Tensor grid = flow::PixelGrid(H, W, goals_.options());  // [2, H, W]
+  const at::Tensor dx = grid[0].view({1, 1, H, W}) - goals_.select(2, 0).view({V, K, 1, 1});
+  const at::Tensor dy = grid[1].view({1, 1, H, W}) - goals_.select(2, 1).view({V, K, 1, 1});
+  weighted_distance_ = ((dx * dx + dy * dy).sqrt() * weights_.view({V, K, 1, 1})).reshape({V * K * H * W});
   seed_ = seed;
 }
 
@@ -64,11 +71,9 @@ void PredictorCost::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, E
     const predictor::PredictorOutput out = predictor_.Predict(in);
     timings_.predict += Since(t0);
     t0 = Clock::now();
-    // [b, T, V, K, H, W] -> expected distance to each estimate's goal
-    const at::Tensor P = out.distributions.to(torch::kCPU, torch::kFloat32).reshape({b * T * V, K, H, W});
-    const at::Tensor g = goals_.unsqueeze(0).expand({b * T, V, K, 2}).reshape({b * T * V, K, 2});
-    const at::Tensor d = flow::ExpectedDistance(P, g).view({b, T, V, K});
-    const at::Tensor c = (d * weights_.view({1, 1, V, K})).sum({2, 3}).mul(step_weights_.view({1, T})).sum(1);
+    // [b, T, V, K, H, W]: Σ_vk λ_vk E[‖p − g_vk‖] per step = P · (λ ‖p − g‖), then the step weights
+    const at::Tensor P = out.distributions.to(torch::kCPU, torch::kFloat32).reshape({b * T, V * K * H * W});
+    const at::Tensor c = P.mv(weighted_distance_).view({b, T}).mul(step_weights_.view({1, T})).sum(1);
     const at::Tensor cd = c.to(torch::kFloat64).contiguous();
     const double* cp = cd.data_ptr<double>();
     for (int n = 0; n < b; ++n) costs(first + n) = cp[n];

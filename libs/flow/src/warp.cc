@@ -13,18 +13,27 @@ at::Tensor PixelGrid(int64_t H, int64_t W, const at::TensorOptions& options) {
   return torch::stack({xs, ys}, 0);
 }
 
+at::Tensor SamplingGrid(const at::Tensor& flow) {
+  VMPC_CHECK(flow.dim() == 4 && flow.size(1) == 2, "SamplingGrid: flow must be [N, 2, H, W], got ", flow.sizes());
+  const int64_t H = flow.size(2), W = flow.size(3);
+  // p + F(p), normalised so that -1 and 1 are the centres of the border pixels;
+  // computed in [N, H, W, 2] order directly (no stack of the two channels)
+  const auto scale = torch::tensor({2.0 / std::max<int64_t>(W - 1, 1), 2.0 / std::max<int64_t>(H - 1, 1)}, flow.options());
+  return ((PixelGrid(H, W, flow.options()).unsqueeze(0) + flow).permute({0, 2, 3, 1}) * scale - 1.0).contiguous();
+}
+
+at::Tensor Sample(const at::Tensor& image, const at::Tensor& grid) {
+  VMPC_CHECK(image.dim() == 4 && grid.dim() == 4 && grid.size(3) == 2 && image.size(0) == grid.size(0),
+             "Sample: image [N, C, H, W] and grid [N, H, W, 2] must match, got ", image.sizes(), " and ", grid.sizes());
+  return F::grid_sample(image, grid,
+                        F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(true));
+}
+
 at::Tensor Warp(const at::Tensor& image, const at::Tensor& flow) {
   VMPC_CHECK(image.dim() == 4 && flow.dim() == 4 && flow.size(1) == 2 && image.size(0) == flow.size(0) &&
                  image.size(2) == flow.size(2) && image.size(3) == flow.size(3),
              "Warp: image [N, C, H, W] and flow [N, 2, H, W] must match, got ", image.sizes(), " and ", flow.sizes());
-  const int64_t H = image.size(2), W = image.size(3);
-  // p + F(p), normalised so that -1 and 1 are the centres of the border pixels
-  auto p = PixelGrid(H, W, flow.options()).unsqueeze(0) + flow;
-  auto gx = p.select(1, 0) * (2.0 / std::max<int64_t>(W - 1, 1)) - 1.0;
-  auto gy = p.select(1, 1) * (2.0 / std::max<int64_t>(H - 1, 1)) - 1.0;
-  auto grid = torch::stack({gx, gy}, -1);
-  return F::grid_sample(image, grid,
-                        F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(true));
+  return Sample(image, SamplingGrid(flow));
 }
 
 at::Tensor SplatPoints(const at::Tensor& points, int64_t H, int64_t W) {

@@ -31,6 +31,24 @@ TEST(Warp, ConventionOnHandMadeExample) {
   EXPECT_FLOAT_EQ(Warp(Ramp(), flow)[0][0][0][6].item<float>(), 7.0f);
 }
 
+TEST(Warp, SamplingGridIsGridSamplesNormalisedCoordinates) {
+  // grid_sample with align_corners: -1 and 1 are the centres of the border pixels
+  torch::manual_seed(2);
+  const int64_t H = 6, W = 7;
+  auto flow = torch::randn({3, 2, H, W}) * 2;
+  const auto grid = SamplingGrid(flow);
+  ASSERT_EQ(grid.sizes(), (std::vector<int64_t>{3, H, W, 2}));
+  for (int64_t y : {0, 2, 5})
+    for (int64_t x : {0, 3, 6}) {
+      const double gx = (x + flow[1][0][y][x].item<double>()) * 2.0 / (W - 1) - 1;
+      const double gy = (y + flow[1][1][y][x].item<double>()) * 2.0 / (H - 1) - 1;
+      EXPECT_NEAR(grid[1][y][x][0].item<double>(), gx, 1e-5);
+      EXPECT_NEAR(grid[1][y][x][1].item<double>(), gy, 1e-5);
+    }
+  // one grid serves maps with any number of channels
+  EXPECT_EQ(Sample(torch::rand({3, 5, H, W}), grid).sizes(), (std::vector<int64_t>{3, 5, H, W}));
+}
+
 TEST(Warp, ZeroFlowIsIdentity) {
   auto img = torch::rand({2, 3, 8, 8});
   EXPECT_TRUE(torch::allclose(Warp(img, torch::zeros({2, 2, 8, 8})), img, 1e-6, 1e-6));

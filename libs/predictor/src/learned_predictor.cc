@@ -174,6 +174,7 @@ PredictorOutput LearnedPredictor::Predict(const PredictorInput& in) {
     r.distributions = in.distributions.to(device_, torch::kFloat32).reshape({B * V, K, H, W});
   }
   r.seed = in.seed;
+  r.keep_masks = false;  // not part of the interface's output
   RolloutOutput o = net_->forward(r);
   PredictorOutput out;
   out.frames = o.frames.view({B, V, T, 3, H, W}).transpose(1, 2).clamp(0, 1);

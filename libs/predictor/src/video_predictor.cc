@@ -290,39 +290,55 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     // transformations of the last two input frames (and their distributions)
     const int64_t M = num_masks();
     torch::Tensor mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
-    std::vector<torch::Tensor> cand_img, cand_p;
+    // y = Σ_c mask_c · candidate_c, accumulated without stacking the candidates
+    auto m = [&](int64_t c) { return mask.narrow(1, c, 1); };  // [N, 1, H, W]
+    torch::Tensor y = first * m(M - 2);
+    y.addcmul_(x, m(M - 1));
+    torch::Tensor pn;
+    if (has_dist) {
+      pn = p_first * m(M - 2);
+      pn.addcmul_(p, m(M - 1));
+    }
     if (o.transform() == "flow") {
       const int64_t nf = o.num_flows();
       // flows predicted at half resolution, in half-resolution pixels: up and ×2
       auto flows = Up2(flow_head(d), H, W).mul(2.0).view({N, 2 * nf, 2, H, W});
       tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
            (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
-      auto src = torch::stack({x, x_prev}, 1).unsqueeze(2).expand({N, 2, nf, 3, H, W}).reshape({N * 2 * nf, 3, H, W});
-      auto warped = flow::Warp(src, flows.reshape({N * 2 * nf, 2, H, W})).view({N, 2 * nf, 3, H, W});
-      cand_img.push_back(warped);
-      if (has_dist) {
-        const int64_t K = p.size(1);
-        auto psrc = torch::stack({p, p_prev}, 1).unsqueeze(2).expand({N, 2, nf, K, H, W}).reshape({N * 2 * nf, K, H, W});
-        cand_p.push_back(flow::Warp(psrc, flows.reshape({N * 2 * nf, 2, H, W})).view({N, 2 * nf, K, H, W}));
+      // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f;
+      // one sampling grid per (source, flow) serves the image and its distributions
+      for (int64_t j = 0; j < 2; ++j) {
+        const torch::Tensor& img = j == 0 ? x : x_prev;
+        const auto grid = flow::SamplingGrid(flows.narrow(1, j * nf, nf).reshape({N * nf, 2, H, W}));
+        auto expand = [&](const torch::Tensor& t) {
+          return nf == 1 ? t : t.unsqueeze(1).expand({N, nf, t.size(1), H, W}).reshape({N * nf, t.size(1), H, W});
+        };
+        auto warped = flow::Sample(expand(img), grid).view({N, nf, 3, H, W});
+        torch::Tensor warped_p;
+        if (has_dist) {
+          const torch::Tensor& src = j == 0 ? p : p_prev;
+          warped_p = flow::Sample(expand(src), grid).view({N, nf, src.size(1), H, W});
+        }
+        for (int64_t f = 0; f < nf; ++f) {
+          y.addcmul_(warped.select(1, f), m(j * nf + f));
+          if (has_dist) pn.addcmul_(warped_p.select(1, f), m(j * nf + f));
+        }
       }
     } else {
       const int64_t nk = o.num_cdna_kernels(), ks = o.cdna_kernel_size();
       auto kernels = torch::softmax(cdna_head(bottleneck).view({N, nk, ks * ks}), 2).view({N, nk, ks, ks});
-      cand_img.push_back(ApplyKernels(x, kernels));
-      if (has_dist) cand_p.push_back(ApplyKernels(p, kernels));
+      auto moved = ApplyKernels(x, kernels);  // [N, nk, 3, H, W]
+      torch::Tensor moved_p = has_dist ? ApplyKernels(p, kernels) : torch::Tensor();
+      for (int64_t c = 0; c < nk; ++c) {
+        y.addcmul_(moved.select(1, c), m(c));
+        if (has_dist) pn.addcmul_(moved_p.select(1, c), m(c));
+      }
     }
-    cand_img.push_back(first.unsqueeze(1));
-    cand_img.push_back(x.unsqueeze(1));
-    auto candidates = torch::cat(cand_img, 1);  // [N, M, 3, H, W]
-    auto y = (candidates * mask.unsqueeze(2)).sum(1);
     frames.push_back(y);
-    masks.push_back(mask);
+    if (in.keep_masks) masks.push_back(mask);
     states.push_back(s_next);
-    TORCH_CHECK(candidates.size(1) == M, "internal: candidate count");
     if (has_dist) {
-      cand_p.push_back(p_first.unsqueeze(1));
-      cand_p.push_back(p.unsqueeze(1));
-      auto pn = flow::Renormalize((torch::cat(cand_p, 1) * mask.unsqueeze(2)).sum(1));
+      pn = flow::Renormalize(pn);
       dists.push_back(pn);
       p_prev = p;
       p = pn;
@@ -345,7 +361,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   RolloutOutput out;
   out.frames = torch::stack(frames, 1);
   out.states = torch::stack(states, 1);
-  out.masks = torch::stack(masks, 1);
+  if (in.keep_masks) out.masks = torch::stack(masks, 1);
   if (has_dist) out.distributions = torch::stack(dists, 1);
   out.flow_tv = tv / static_cast<double>(T);
   out.kl = kl;

@@ -57,6 +57,7 @@ class PredictorCost : public planning::CostFunction {
   int macro_actions_, repeat_, action_dim_;
   PredictorCostOptions options_;
   at::Tensor context_, state_, distributions_, goals_, weights_, step_weights_;
+  at::Tensor weighted_distance_;  // [V·K·H·W]: λ_vk ‖p − g_vk‖, from Set
   at::Tensor actions_;  // [batch, T, 4], reused
   std::uint64_t seed_ = 0;
   CostTimings timings_;

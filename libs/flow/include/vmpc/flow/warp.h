@@ -15,6 +15,12 @@ namespace vmpc::flow {
 /// warp(I, F)(p) = I(p + F(p)).  image [N, C, H, W], flow [N, 2, H, W].
 at::Tensor Warp(const at::Tensor& image, const at::Tensor& flow);
 
+/// Warp in two halves, for warping several maps with one flow:
+/// Warp(I, F) == Sample(I, SamplingGrid(F)).  The grid is [N, H, W, 2] in
+/// grid_sample's normalised coordinates.
+at::Tensor SamplingGrid(const at::Tensor& flow);
+at::Tensor Sample(const at::Tensor& image, const at::Tensor& grid);
+
 /// The pixel coordinates of an H×W image, [2, H, W] (x then y).
 at::Tensor PixelGrid(int64_t H, int64_t W, const at::TensorOptions& options);
 

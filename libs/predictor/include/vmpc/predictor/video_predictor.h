@@ -71,6 +71,7 @@ struct RolloutInput {
   torch::Tensor targets;        ///< [N, T, 3, H, W] the true future (posterior z, teacher forcing)
   torch::Tensor target_states;  ///< [N, T, 5]
   double teacher_forcing = 0;   ///< probability of feeding the true frame back
+  bool keep_masks = true;       ///< false: RolloutOutput::masks stays undefined (planning does not need them)
   /// Latent noise [N, T, nz] (test time, prior) and teacher-forcing draws
   /// [N, T] come from this seed, on the CPU, so results do not depend on the device.
   std::uint64_t seed = 0;
@@ -80,7 +81,7 @@ struct RolloutOutput {
   torch::Tensor frames;         ///< [N, T, 3, H, W]
   torch::Tensor distributions;  ///< [N, T, K, H, W] (undefined without input distributions)
   torch::Tensor states;         ///< [N, T, 5]
-  torch::Tensor masks;          ///< [N, T, M, H, W]
+  torch::Tensor masks;          ///< [N, T, M, H, W] (undefined unless keep_masks)
   torch::Tensor flow_tv;        ///< scalar: mean total variation of the flows
   torch::Tensor kl;             ///< scalar: KL(q || p) per sequence (0 without targets or nz)
 };
