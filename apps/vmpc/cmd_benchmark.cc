@@ -50,6 +50,18 @@ void Plot(const std::string& out) {
     Logger("benchmark")->warn("the plot failed ({}); the table is in {}/summary.md", cmd, out);
 }
 
+/// Prints the table, plots, and the exit code (130 if interrupted).
+int Finish(const std::string& out, const deploy::BenchmarkReport& r) {
+  std::cout << "benchmark: " << out << ": " << r.ran << " episodes run, " << r.reused << " reused\n\n"
+            << ReadTextFile(out + "/summary.md");
+  if (r.interrupted) {
+    std::cout << "\ninterrupted: rerun the same command to run the missing episodes\n";
+    return 130;
+  }
+  Plot(out);
+  return 0;
+}
+
 /// The real-robot benchmark: every task file with every cost; the operator
 /// sets up each start scene, marks the start point(s) where the task has
 /// none, and marks where the object ended on the final frame.  Resumable per
@@ -168,15 +180,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
     const deploy::Models models = o.load_models(*robot);
     MakeDirs(f.out);
     WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
-    const deploy::BenchmarkReport r = RunRealBenchmark(o, task_files, *robot, models);
-    std::cout << "benchmark: " << f.out << ": " << r.ran << " episodes run, " << r.reused << " reused\n\n"
-              << ReadTextFile(f.out + "/summary.md");
-    if (r.interrupted) {
-      std::cout << "\ninterrupted: rerun the same command to run the missing episodes\n";
-      return 130;
-    }
-    Plot(f.out);
-    return 0;
+    return Finish(f.out, RunRealBenchmark(o, task_files, *robot, models));
   }
   {
     // refuse mismatched models before the first episode, not in a worker
@@ -185,15 +189,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   }
   MakeDirs(f.out);
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
-  const deploy::BenchmarkReport r = deploy::RunBenchmark(o);
-  std::cout << "benchmark: " << f.out << ": " << r.ran << " episodes run, " << r.reused << " reused\n\n"
-            << ReadTextFile(f.out + "/summary.md");
-  if (r.interrupted) {
-    std::cout << "\ninterrupted: rerun the same command to run the missing episodes\n";
-    return 130;
-  }
-  Plot(f.out);
-  return 0;
+  return Finish(f.out, deploy::RunBenchmark(o));
 }
 
 }  // namespace

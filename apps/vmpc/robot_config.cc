@@ -87,9 +87,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
 
   o.image_height = cfg.Get("image.height", o.image_height);
   o.image_width = cfg.Get("image.width", o.image_width);
-  o.reflex.enabled = cfg.Get("reflex.enabled", o.reflex.enabled);
-  o.reflex.zthresh = cfg.Get("reflex.zthresh", o.reflex.zthresh);
-  o.reflex.reopen = cfg.Get("reflex.reopen", o.reflex.reopen);
+  o.reflex = ReadReflex(cfg, o.reflex);
   sawyer::ValidateSawyerOptions(o);
   return o;
 }

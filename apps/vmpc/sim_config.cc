@@ -83,11 +83,16 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   o.image_height = cfg.Get("image.height", o.image_height);
   o.image_width = cfg.Get("image.width", o.image_width);
 
-  o.reflex.enabled = cfg.Get("reflex.enabled", o.reflex.enabled);
-  o.reflex.zthresh = cfg.Get("reflex.zthresh", o.reflex.zthresh);
-  o.reflex.reopen = cfg.Get("reflex.reopen", o.reflex.reopen);
+  o.reflex = ReadReflex(cfg, o.reflex);
   sim::ValidateSimRobotOptions(o);
   return o;
+}
+
+robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions r) {
+  r.enabled = cfg.Get("reflex.enabled", r.enabled);
+  r.zthresh = cfg.Get("reflex.zthresh", r.zthresh);
+  r.reopen = cfg.Get("reflex.reopen", r.reopen);
+  return r;
 }
 
 data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg) {

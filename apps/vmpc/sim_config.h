@@ -14,6 +14,9 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg);
 /// The robot's name from `key` ("sim" or "sawyer").  @throws vmpc::Error naming the flag.
 std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
 
+/// Keys reflex.enabled, reflex.zthresh, reflex.reopen over `base`.
+robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions base);
+
 /// Keys under [explore].
 data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg);
 

@@ -250,7 +250,11 @@ class SawyerRobot : public robot::Robot {
   }
   void OnImage(size_t i, const sensor_msgs::Image& m) {
     std::string error;
-    viz::Image rgb = ToRgb(m, error);
+    const viz::Image rgb = ToRgb(m, error);
+    StoreFrame(i, rgb, m.header.stamp.toSec(), error);
+  }
+  /// Crops a new frame of camera i and makes it the latest (or records why not).
+  void StoreFrame(size_t i, const viz::Image& rgb, double stamp, std::string error) {
     viz::Image cropped;
     if (error.empty()) {
       try {
@@ -263,7 +267,7 @@ class SawyerRobot : public robot::Robot {
     frames_[i].error = error;
     if (error.empty()) {
       frames_[i].native = std::move(cropped);
-      frames_[i].stamp = m.header.stamp.toSec();
+      frames_[i].stamp = stamp;
     }
     frame_cv_.notify_all();
   }
@@ -287,20 +291,7 @@ class SawyerRobot : public robot::Robot {
       }
       const double stamp = ros::Time::now().toSec();
       cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-      std::string error;
-      viz::Image cropped;
-      try {
-        cropped = CropFrame(viz::Image::FromRgb(rgb.rows, rgb.cols, rgb.data), c.crop);
-      } catch (const Error& e) {
-        error = e.what();
-      }
-      std::lock_guard<std::mutex> lock(mu_);
-      frames_[i].error = error;
-      if (error.empty()) {
-        frames_[i].native = std::move(cropped);
-        frames_[i].stamp = stamp;
-      }
-      frame_cv_.notify_all();
+      StoreFrame(i, viz::Image::FromRgb(rgb.rows, rgb.cols, rgb.data), stamp, "");
     }
   }
 
