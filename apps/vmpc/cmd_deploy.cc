@@ -55,15 +55,9 @@ int RunDeploy(const DeployFlags& f) {
   task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set);
   const std::string task_source = f.task.empty() ? "the generated task" : f.task;
   task::CheckTaskMatchesRobot(task, robot->camera_names(), robot->image_height(), robot->image_width(), task_source);
-  if (robot->privileged() == nullptr) {
-    // a real robot: the first frame becomes I_0; d_0 from --point or clicked on it
-    const robot::Observation first = robot->Observe();
-    if (!f.points.empty() || !task.has_start()) {
-      const auto pts = PointsFromFlagsOrClicks(f.points, *robot, first, "the object to move (d_0)");
-      for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
-    }
-  } else if (!f.points.empty()) {
-    const auto pts = ParsePoints(f.points, robot->camera_names(), robot->image_height(), robot->image_width());
+  // d_0 from --point, or (a real robot, whose first frame becomes I_0) clicked on that frame
+  if (!f.points.empty() || (robot->privileged() == nullptr && !task.has_start())) {
+    const auto pts = PointsFromFlagsOrClicks(f.points, *robot, robot->Observe(), "the object to move (d_0)");
     for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
   }
   task::ValidateTask(task, task_source);

@@ -123,8 +123,7 @@ class SawyerRobot : public robot::Robot {
     if (o_.auto_enable) Enable();
     {
       std::lock_guard<std::mutex> lock(mu_);
-      hold_ = CurrentJointsLocked();
-      from_ = to_ = hold_;
+      from_ = to_ = CurrentJointsLocked();  // hold where the arm is
       segment_start_ = WallNow();
       segment_duration_ = 1e-3;
     }
@@ -564,7 +563,7 @@ class SawyerRobot : public robot::Robot {
   bool gripper_holding_ = false;
   std::vector<Frame> frames_;
   // the streamed segment
-  std::vector<double> from_, to_, hold_;
+  std::vector<double> from_, to_;
   double segment_start_ = 0, segment_duration_ = 1e-3;
 
   std::atomic<bool> quit_{false};
