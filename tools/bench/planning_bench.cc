@@ -5,7 +5,10 @@
 // rest (sampling, refit).  Untrained models of the small and the paper
 // configs (the time does not depend on the weights), two cameras, 48×64.
 //
-//   build/bin/bench_planning [--threads N] [--paper 0|1]
+// Each row runs with each predictor batch of --batches (CEM samples per
+// predictor call, cost.batch): the batch size changes the speed, not the result.
+//
+//   build/bin/bench_planning [--threads N] [--paper 0|1] [--batches 200,50]
 #include <torch/torch.h>
 
 #include <chrono>
@@ -24,17 +27,26 @@ static double Since(Clock::time_point t) { return std::chrono::duration<double>(
 
 int main(int argc, char** argv) {
   int threads = 0, paper = 1;
+  std::vector<int> batches = {200};
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--paper")) paper = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--batches")) {
+      batches.clear();
+      for (const char* p = argv[i + 1]; *p;) {
+        batches.push_back(std::atoi(p));
+        while (*p && *p != ',') ++p;
+        if (*p == ',') ++p;
+      }
+    }
   }
   ProcessOptions p;
   p.num_threads = threads;
   p.log_level = "warn";
   const int used = SetUpProcess(p);
   std::printf("planning on %d threads, 2 cameras, 48x64, horizon 15 (5 macro-actions x 3)\n\n", used);
-  std::printf("| predictor | registration | CEM samples | replan s | registration s | predict s | cost s | sampling+refit s "
-              "| per sample ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| predictor | registration | CEM samples | batch | replan s | registration s | predict s | cost s | "
+              "sampling+refit s | per sample ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
 
   predictor::PredictorRunInfo info;
   info.camera_names = {"front", "side"};
@@ -73,17 +85,25 @@ int main(int argc, char** argv) {
     }
     auto est = deploy::MakeRegistrationEstimator(reg);
     est->Begin(first, task);
-    for (const std::vector<int>& samples : {std::vector<int>{400, 200, 200}, std::vector<int>{200, 100, 100}}) {
+    // the paper config: ~2 min a replan, so once (800 samples, the first batch size)
+    const bool once = std::strcmp(c.name, "paper") == 0;
+    std::vector<std::vector<int>> sample_sets = {{400, 200, 200}, {200, 100, 100}};
+    std::vector<int> sizes = batches;
+    if (once) sample_sets.resize(1), sizes.resize(1);
+    for (const std::vector<int>& samples : sample_sets)
+    for (const int batch : sizes) {
       planning::CemOptions co;
       co.samples = samples;
       co.elite_fraction = samples[1] >= 200 ? 0.05 : 0.1;
       planning::CemPlanner cem(co);
-      deploy::PredictorCost cost(pred, co, {});
+      deploy::PredictorCostOptions po;
+      po.batch = batch;
+      deploy::PredictorCost cost(pred, co, po);
       const at::Tensor ctx = torch::stack({deploy::ObservationTensor(now), deploy::ObservationTensor(now)});
       // warm-up: the first predictor calls create oneDNN primitives and grow the allocator
       est->Estimate(now);
       {
-        deploy::PredictorCost warm(pred, co, {});
+        deploy::PredictorCost warm(pred, co, po);
         warm.Set(torch::stack({deploy::ObservationTensor(now), deploy::ObservationTensor(now)}), {}, est->Estimate(now), 0);
         Eigen::MatrixXd x = Eigen::MatrixXd::Zero(200, cem.dimension());
         Eigen::VectorXd c(200);
@@ -99,11 +119,10 @@ int main(int argc, char** argv) {
       const double plan_s = Since(t0);
       const auto& t = cost.timings();
       const int total = samples[0] + samples[1] + samples[2];
-      std::printf("| %s | %s | %d+%d+%d | %.2f | %.3f | %.2f | %.2f | %.3f | %.2f |\n", c.name, c.reg_name, samples[0],
-                  samples[1], samples[2], plan_s + reg_s, reg_s, t.predict, t.cost, plan_s - t.predict - t.cost,
-                  1000 * plan_s / total);
+      std::printf("| %s | %s | %d+%d+%d | %d | %.2f | %.3f | %.2f | %.2f | %.3f | %.2f |\n", c.name, c.reg_name,
+                  samples[0], samples[1], samples[2], batch, plan_s + reg_s, reg_s, t.predict, t.cost,
+                  plan_s - t.predict - t.cost, 1000 * plan_s / total);
       std::fflush(stdout);
-      if (std::strcmp(c.name, "paper") == 0) break;  // ~2 min a replan: once is enough
     }
   }
   return 0;
