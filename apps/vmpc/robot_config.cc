@@ -11,12 +11,6 @@ namespace vmpc::app {
 namespace {
 
 #ifdef VMPC_WITH_ROS
-std::array<double, 4> Get4(ConfigReader& cfg, const std::string& key, const std::array<double, 4>& fallback) {
-  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
-  VMPC_CHECK(v.size() == 4, cfg.source(), ": key '", key, "' must have 4 values, got ", v.size());
-  return {v[0], v[1], v[2], v[3]};
-}
-
 sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   sawyer::SawyerOptions o;
   auto str = [&](const char* key, std::string& v) { v = cfg.Get<std::string>(std::string("sawyer.") + key, v); };

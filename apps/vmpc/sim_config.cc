@@ -7,12 +7,6 @@
 namespace vmpc::app {
 namespace {
 
-std::array<double, 4> Get4(ConfigReader& cfg, const std::string& key, const std::array<double, 4>& fallback) {
-  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
-  VMPC_CHECK(v.size() == 4, cfg.source(), ": key '", key, "' must have 4 values (x, y, z, yaw), got ", v.size());
-  return {v[0], v[1], v[2], v[3]};
-}
-
 std::array<double, 3> Get3(ConfigReader& cfg, const std::string& key, const std::array<double, 3>& fallback) {
   const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
   VMPC_CHECK(v.size() == 3, cfg.source(), ": key '", key, "' must have 3 values (x, y, z), got ", v.size());
@@ -20,6 +14,12 @@ std::array<double, 3> Get3(ConfigReader& cfg, const std::string& key, const std:
 }
 
 }  // namespace
+
+std::array<double, 4> Get4(ConfigReader& cfg, const std::string& key, const std::array<double, 4>& fallback) {
+  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
+  VMPC_CHECK(v.size() == 4, cfg.source(), ": key '", key, "' must have 4 values, got ", v.size());
+  return {v[0], v[1], v[2], v[3]};
+}
 
 sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   sim::SimRobotOptions o;
