@@ -15,10 +15,14 @@ int RunTrainRegistration(const TrainFlags& flags) {
   m.down_widths(cfg.Get<std::vector<std::int64_t>>("model.down_widths", m.down_widths()));
   m.up_widths(cfg.Get<std::vector<std::int64_t>>("model.up_widths", m.up_widths()));
   m.kernel_size(cfg.Get<std::int64_t>("model.kernel_size", m.kernel_size()));
+  m.skip_connections(cfg.Get<bool>("model.skip_connections", m.skip_connections()));
   training::RegistrationTrainOptions o;
   o.batch_size = cfg.Get("train.batch_size", o.batch_size);
   o.learning_rate = cfg.Get("train.learning_rate", o.learning_rate);
   o.smoothness_weight = cfg.Get("train.smoothness_weight", o.smoothness_weight);
+  o.smoothness_edge_weight = cfg.Get("train.smoothness_edge_weight", o.smoothness_edge_weight);
+  VMPC_CHECK(o.smoothness_edge_weight >= 0, cfg.source(), ": train.smoothness_edge_weight must be >= 0 (0 = the paper's "
+             "plain smoothness), got ", o.smoothness_edge_weight);
   o.photometric = cfg.Get<std::string>("train.photometric", o.photometric);
   VMPC_CHECK(o.photometric == "charbonnier" || o.photometric == "census", cfg.source(), ": train.photometric '",
              o.photometric, "' is not a data term; valid values are: charbonnier, census");

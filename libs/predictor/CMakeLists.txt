@@ -4,5 +4,5 @@ vmpc_library(predictor
   PRIVATE_DEPS vmpc::config)
 
 vmpc_test(predictor
-  SOURCES tests/video_predictor_test.cc tests/video_discriminator_test.cc tests/learned_predictor_test.cc
+  SOURCES tests/conv_lstm_test.cc tests/video_predictor_test.cc tests/video_discriminator_test.cc tests/learned_predictor_test.cc
   DEPS vmpc::predictor)

@@ -5,12 +5,18 @@
 // same run; and one full CEM replan (800 rollouts × 15 steps for each of 2
 // cameras).
 //
-//   build/bin/bench_predictor [--threads N] [--repeats 3]
+//   build/bin/bench_predictor [--threads N] [--repeats 3] [--profile DIR]
+//
+// --profile DIR writes one inference call per config as a Chrome trace
+// (DIR/<config>_inference.json: chrome://tracing or ui.perfetto.dev).
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <string>
 
 #include "vmpc/core/process.h"
 #include "vmpc/predictor/video_predictor.h"
@@ -45,10 +51,13 @@ static RolloutInput Input(int64_t N, int64_t T, bool train) {
 
 int main(int argc, char** argv) {
   int threads = 0, repeats = 3;
+  std::string profile;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--profile")) profile = argv[i + 1];
   }
+
   ProcessOptions p;
   p.num_threads = threads;
   p.log_level = "warn";
@@ -100,6 +109,11 @@ int main(int argc, char** argv) {
     const double rollouts = 200 / secs;
     const double gflops = 200 * 16 * flop / secs / 1e9;  // 15 predicted + 1 warm-up step
     const double replan = 2 * 800 / rollouts;
+    if (!profile.empty()) {
+      std::filesystem::create_directories(profile);
+      torch::autograd::profiler::RecordProfile guard(profile + "/" + name + "_inference.json");
+      net->forward(infer_in);
+    }
     std::printf("| %s | %.1f | %.1f | %.0f | %.1f | %.0f%% | %.0f%% | %.1f s |\n", name, flop / 1e6, train_sps, rollouts,
                 gflops, 100 * gflops / matmul, 100 * gflops / conv, replan);
     std::fflush(stdout);

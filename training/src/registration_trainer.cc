@@ -87,7 +87,8 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
                                             : PhotometricLoss(x, y, f, m);
   };
   auto photo = data_term(a, c, f_ac, mask_ac) + data_term(c, a, f_ca, mask_ca);
-  auto smooth = SecondOrderSmoothness(flows);
+  // f_ac lives on c's pixel grid, f_ca on a's
+  auto smooth = SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight);
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
   optimizer_->zero_grad();
   loss.backward();
@@ -102,36 +103,50 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
   Metrics m;
   double photo = 0, photo_zero = 0;
   int photo_n = 0;
-  std::vector<double> err(options_.track_horizons.size(), 0), zero(options_.track_horizons.size(), 0),
-      count(options_.track_horizons.size(), 0);
+  // per horizon: Σ error, Σ zero-flow error, count, over the moved objects (all, and those in sight)
+  struct Tally {
+    double err = 0, zero = 0, count = 0;
+    void Add(const torch::Tensor& e, const torch::Tensor& z, const torch::Tensor& weight) {
+      err += (e * weight).sum().item<double>();
+      zero += (z * weight).sum().item<double>();
+      count += weight.sum().item<double>();
+    }
+  };
+  std::vector<Tally> moved_tally(options_.track_horizons.size()), seen_tally(options_.track_horizons.size());
+  constexpr double kSameColour = 0.1;  // mean absolute RGB difference in [0, 1]
   std::vector<std::vector<viz::Image>> strip(3);
   const auto to_image = TensorToImage;
   for (int k = 0; k < options_.val_batches; ++k) {
     const dataset::Batch batch = val_loader_->Get(k);
     const int64_t B = batch.images.size(0), V = batch.images.size(2);
     auto images = batch.images.to(device_);  // [B, L, V, 3, H, W]
+    // every pair (t, t + h) of the window: moved objects are a few percent of
+    // the pairs, so one t per window gave a few dozen of them
     for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
       const int h = options_.track_horizons[hi];
-      if (h >= window_) continue;
-      const int t = (k * 5) % (window_ - h);
-      auto a = images.select(1, t).reshape({B * V, 3, H, W}), c = images.select(1, t + h).reshape({B * V, 3, H, W});
-      auto f = net_->forward(a, c);  // warp(a, f) ≈ c: a point d of c is at d + f(d) in a
-      if (h == 1) {
-        photo += PhotometricLoss(a, c, f).item<double>();
-        photo_zero += PhotometricLoss(a, c, torch::zeros_like(f)).item<double>();
-        ++photo_n;
+      for (int t = 0; t + h < window_; ++t) {
+        auto a = images.select(1, t).reshape({B * V, 3, H, W}), c = images.select(1, t + h).reshape({B * V, 3, H, W});
+        auto f = net_->forward(a, c);  // warp(a, f) ≈ c: a point d of c is at d + f(d) in a
+        if (h == 1) {
+          photo += PhotometricLoss(a, c, f).item<double>();
+          photo_zero += PhotometricLoss(a, c, torch::zeros_like(f)).item<double>();
+          ++photo_n;
+        }
+        if (!batch.obj_pixels.defined()) continue;
+        const int64_t N = batch.obj_pixels.size(3);
+        auto p_src = batch.obj_pixels.select(1, t).to(device_).reshape({B * V, N, 2});
+        auto p_dst = batch.obj_pixels.select(1, t + h).to(device_).reshape({B * V, N, 2});
+        auto found = p_dst + flow::SampleAt(f, p_dst);
+        auto e = (found - p_src).norm(2, -1), z = (p_dst - p_src).norm(2, -1);
+        // objects that moved: the rest are tracked by the zero flow for free
+        auto moved = (z > 1.0).to(torch::kFloat32);
+        moved_tally[hi].Add(e, z, moved);
+        // and of those, the ones in sight in both frames: the object's centre
+        // shows the same colour (the gripper hides most pushed objects at
+        // some point, and there no registration can find them)
+        auto same = (flow::SampleAt(a, p_src) - flow::SampleAt(c, p_dst)).abs().mean(-1) < kSameColour;
+        seen_tally[hi].Add(e, z, moved * same.to(torch::kFloat32));
       }
-      if (!batch.obj_pixels.defined()) continue;
-      const int64_t N = batch.obj_pixels.size(3);
-      auto p_src = batch.obj_pixels.select(1, t).to(device_).reshape({B * V, N, 2});
-      auto p_dst = batch.obj_pixels.select(1, t + h).to(device_).reshape({B * V, N, 2});
-      auto found = p_dst + flow::SampleAt(f, p_dst);
-      auto e = (found - p_src).norm(2, -1), z = (p_dst - p_src).norm(2, -1);
-      // objects that moved: the rest are tracked by the zero flow for free
-      auto moved = (z > 1.0).to(torch::kFloat32);
-      err[hi] += (e * moved).sum().item<double>();
-      zero[hi] += (z * moved).sum().item<double>();
-      count[hi] += moved.sum().item<double>();
     }
     if (k == 0) {
       // strips: frames, warped to the first frame, warped to the last frame
@@ -152,15 +167,19 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
   }
   m.emplace_back("photometric_h1", photo / std::max(1, photo_n));
   m.emplace_back("zero_flow_photometric_h1", photo_zero / std::max(1, photo_n));
+  auto emit = [&](const Tally& t, const char* kind, int h) {
+    if (t.count <= 0) return;
+    char name[48];
+    std::snprintf(name, sizeof(name), "track_err%s_h%02d", kind, h);
+    m.emplace_back(name, t.err / t.count);
+    std::snprintf(name, sizeof(name), "zero_flow_track_err%s_h%02d", kind, h);
+    m.emplace_back(name, t.zero / t.count);
+    std::snprintf(name, sizeof(name), "moving%s_pairs_h%02d", kind, h);
+    m.emplace_back(name, t.count);
+  };
   for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
-    if (count[hi] <= 0) continue;
-    char name[40];
-    std::snprintf(name, sizeof(name), "track_err_h%02d", options_.track_horizons[hi]);
-    m.emplace_back(name, err[hi] / count[hi]);
-    std::snprintf(name, sizeof(name), "zero_flow_track_err_h%02d", options_.track_horizons[hi]);
-    m.emplace_back(name, zero[hi] / count[hi]);
-    std::snprintf(name, sizeof(name), "moving_pairs_h%02d", options_.track_horizons[hi]);
-    m.emplace_back(name, count[hi]);
+    emit(moved_tally[hi], "", options_.track_horizons[hi]);
+    emit(seen_tally[hi], "_visible", options_.track_horizons[hi]);
   }
   const fs::path samples = fs::path(out_dir) / "samples";
   fs::create_directories(samples);

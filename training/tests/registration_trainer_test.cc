@@ -108,5 +108,45 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
   }
 }
 
+// The validation bookkeeping on squares that the gripper pushes: with a net
+// that outputs the zero flow, the tracking error is the zero flow's at every
+// h, over every moved object; the visible pairs are a subset of them.
+TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) {
+  vmpc::testing::TempDir data, run;
+  auto s = Squares();
+  s.num_objects = 2;
+  s.square_size_px = 6;
+  RegistrationTrainOptions o = ShortRun();
+  o.val_batches = 2;
+  o.track_horizons = {1, 4};
+  RegistrationTask task(registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4}), o,
+                        {{SquaresData(data, s), 1.0}}, torch::kCPU);
+  {
+    torch::NoGradGuard g;
+    task.net()->head->weight.zero_();
+    task.net()->head->bias.zero_();
+  }
+  torch::NoGradGuard g;
+  const Metrics m = task.Evaluate(0, run.path());
+  auto get = [&](const std::string& name) {
+    for (const auto& [k, v] : m)
+      if (k == name) return v;
+    ADD_FAILURE() << "no metric " << name;
+    return -1.0;
+  };
+  EXPECT_NEAR(get("photometric_h1"), get("zero_flow_photometric_h1"), 1e-9);
+  for (const char* h : {"01", "04"}) {
+    const std::string hh = h;
+    EXPECT_GT(get("moving_pairs_h" + hh), 5) << h;  // the squares were pushed
+    EXPECT_NEAR(get("track_err_h" + hh), get("zero_flow_track_err_h" + hh), 1e-6) << h;
+    EXPECT_GT(get("zero_flow_track_err_h" + hh), 1.0) << h;  // only objects that moved more than 1 px count
+    EXPECT_LE(get("moving_visible_pairs_h" + hh), get("moving_pairs_h" + hh)) << h;
+    EXPECT_NEAR(get("track_err_visible_h" + hh), get("zero_flow_track_err_visible_h" + hh), 1e-6) << h;
+    std::printf("h=%s: %.0f moved pairs, %.0f of them visible in both frames\n", h, get("moving_pairs_h" + hh),
+                get("moving_visible_pairs_h" + hh));
+  }
+  EXPECT_TRUE(std::filesystem::exists(run.path() + "/warped.png"));
+}
+
 }  // namespace
 }  // namespace vmpc::training

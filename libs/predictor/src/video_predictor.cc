@@ -303,8 +303,9 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       const int64_t nf = o.num_flows();
       // flows predicted at half resolution, in half-resolution pixels: up and ×2
       auto flows = Up2(flow_head(d), H, W).mul(2.0).view({N, 2 * nf, 2, H, W});
-      tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
-           (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
+      if (train)  // a training loss term only
+        tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
+             (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
       // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f;
       // one sampling grid per (source, flow) serves the image and its distributions
       for (int64_t j = 0; j < 2; ++j) {
@@ -313,12 +314,12 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
         auto expand = [&](const torch::Tensor& t) {
           return nf == 1 ? t : t.unsqueeze(1).expand({N, nf, t.size(1), H, W}).reshape({N * nf, t.size(1), H, W});
         };
-        auto warped = flow::Sample(expand(img), grid).view({N, nf, 3, H, W});
-        torch::Tensor warped_p;
-        if (has_dist) {
-          const torch::Tensor& src = j == 0 ? p : p_prev;
-          warped_p = flow::Sample(expand(src), grid).view({N, nf, src.size(1), H, W});
-        }
+        // the image and its distributions in one sampling call
+        const int64_t K = has_dist ? p.size(1) : 0;
+        const torch::Tensor both = has_dist ? torch::cat({img, j == 0 ? p : p_prev}, 1) : img;
+        const auto moved = flow::Sample(expand(both), grid).view({N, nf, 3 + K, H, W});
+        const auto warped = moved.narrow(2, 0, 3);
+        const torch::Tensor warped_p = has_dist ? moved.narrow(2, 3, K) : torch::Tensor();
         for (int64_t f = 0; f < nf; ++f) {
           y.addcmul_(warped.select(1, f), m(j * nf + f));
           if (has_dist) pn.addcmul_(warped_p.select(1, f), m(j * nf + f));

@@ -32,7 +32,8 @@ void LearnedRegistration::Save(const std::string& dir, RegistrationNet& net, con
   };
   t << "# vmpc registration run: what deploy needs besides model.pt\n[model]\ndown_widths = "
     << list(net->options.down_widths()) << "\nup_widths = " << list(net->options.up_widths())
-    << "\nkernel_size = " << net->options.kernel_size() << "\n\n[data]\ncamera_names = [";
+    << "\nkernel_size = " << net->options.kernel_size()
+    << "\nskip_connections = " << (net->options.skip_connections() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
   for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
   t << "]\nimage_height = " << info.image_height << "\nimage_width = " << info.image_width << "\n";
   WriteTextFile((fs::path(dir) / "registration.toml").string(), t.str());
@@ -47,6 +48,7 @@ std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string
   o.down_widths(cfg.Require<std::vector<std::int64_t>>("model.down_widths"));
   o.up_widths(cfg.Require<std::vector<std::int64_t>>("model.up_widths"));
   o.kernel_size(cfg.Require<std::int64_t>("model.kernel_size"));
+  o.skip_connections(cfg.Get<bool>("model.skip_connections", false));  // older run folders: the paper's net
   RegistrationRunInfo info;
   info.camera_names = cfg.Require<std::vector<std::string>>("data.camera_names");
   info.image_height = cfg.Require<int>("data.image_height");

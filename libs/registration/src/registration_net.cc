@@ -18,9 +18,10 @@ RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : opti
     down->push_back(conv(in, w));
     in = w;
   }
-  for (int64_t w : o.up_widths()) {
-    up->push_back(conv(in, w));
-    in = w;
+  for (size_t i = 0; i < o.up_widths().size(); ++i) {
+    up->push_back(conv(in, o.up_widths()[i]));
+    // after up-sampling i, the resolution of down-sampling convolution 2 - i
+    in = o.up_widths()[i] + (o.skip_connections() ? o.down_widths()[o.down_widths().size() - 1 - i] : 0);
   }
   head = register_module("head", conv(in, 2));
   torch::NoGradGuard g;
@@ -41,8 +42,19 @@ torch::Tensor RegistrationNetImpl::forward(const torch::Tensor& a, const torch::
                                  .align_corners(false)
                                  .recompute_scale_factor(false));
   };
-  for (const auto& m : *down) h = resize(torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1), 0.5);
-  for (const auto& m : *up) h = resize(torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1), 2.0);
+  std::vector<torch::Tensor> skips;
+  for (const auto& m : *down) {
+    h = torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1);
+    if (options.skip_connections()) skips.push_back(h);
+    h = resize(h, 0.5);
+  }
+  for (const auto& m : *up) {
+    h = resize(torch::leaky_relu(m->as<torch::nn::Conv2d>()->forward(h), 0.1), 2.0);
+    if (options.skip_connections()) {
+      h = torch::cat({h, skips.back()}, 1);
+      skips.pop_back();
+    }
+  }
   return head(h);
 }
 
@@ -54,9 +66,10 @@ double RegistrationNetImpl::Macs(int64_t H, int64_t W) const {
     in = w;
     px /= 4;
   }
-  for (int64_t w : options.up_widths()) {
-    macs += px * in * w * k2;
-    in = w;
+  const auto& down = options.down_widths();
+  for (size_t i = 0; i < options.up_widths().size(); ++i) {
+    macs += px * in * options.up_widths()[i] * k2;
+    in = options.up_widths()[i] + (options.skip_connections() ? down[down.size() - 1 - i] : 0);
     px *= 4;
   }
   return macs + px * in * 2 * k2;
@@ -67,7 +80,7 @@ void RegistrationNetImpl::pretty_print(std::ostream& s) const {
   for (size_t i = 0; i < options.down_widths().size(); ++i) s << (i ? ", " : "") << options.down_widths()[i];
   s << "], up=[";
   for (size_t i = 0; i < options.up_widths().size(); ++i) s << (i ? ", " : "") << options.up_widths()[i];
-  s << "])";
+  s << "]" << (options.skip_connections() ? ", skip connections" : "") << ")";
 }
 
 }  // namespace vmpc::registration

@@ -31,5 +31,16 @@ TEST(LearnedRegistration, SaveLoadIdentical) {
   }
 }
 
+TEST(LearnedRegistration, SkipConnectionsRoundTrip) {
+  // the option is saved: loading builds the same layers (else the weights would not fit)
+  vmpc::testing::TempDir dir;
+  RegistrationNet net(RegistrationNetOptions().down_widths({4, 8, 8}).up_widths({8, 4, 4}).skip_connections(true));
+  LearnedRegistration::Save(dir.path(), net, {{"front", "side"}, 16, 24});
+  auto loaded = LearnedRegistration::Load(dir.path(), torch::kCPU);
+  auto s = torch::rand({4, 3, 16, 24}), t = torch::rand({4, 3, 16, 24});
+  EXPECT_TRUE(torch::equal(LearnedRegistration(net, {{"front", "side"}, 16, 24}, torch::kCPU).Register(s, t),
+                           loaded->Register(s, t)));
+}
+
 }  // namespace
 }  // namespace vmpc::registration

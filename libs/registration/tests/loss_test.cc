@@ -32,6 +32,24 @@ TEST(RegistrationLoss, ConstantAndAffineFlowsAreSmooth) {
   EXPECT_GT(SecondOrderSmoothness(torch::randn({1, 2, 8, 8})).item<float>(), 0.1f);
 }
 
+TEST(RegistrationLoss, EdgeAwareSmoothnessLetsTheFlowBreakWhereTheImageDoes) {
+  // a flow that jumps by 3 px between columns 7 and 8, and an image with an edge there
+  auto step = torch::zeros({1, 2, 16, 16});
+  step[0][0].narrow(1, 8, 8).fill_(3);
+  auto edge = torch::zeros({1, 3, 16, 16});
+  edge[0].narrow(2, 8, 8).fill_(1);
+  const float plain = SecondOrderSmoothness(step).item<float>();
+  EXPECT_GT(plain, 0.05f);
+  // on a flat image the weight is 1 everywhere: the plain term
+  EXPECT_NEAR(SecondOrderSmoothness(step, torch::full({1, 3, 16, 16}, 0.5), 10).item<float>(), plain, 1e-6);
+  // at the edge exp(-10 · 0.5): the jump costs < 1 % of the plain term
+  EXPECT_LT(SecondOrderSmoothness(step, edge, 10).item<float>(), 0.01f * plain);
+  // an edge elsewhere does not excuse the jump
+  EXPECT_NEAR(SecondOrderSmoothness(step, torch::roll(edge, {4}, {3}), 10).item<float>(), plain, 1e-6);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { SecondOrderSmoothness(step, {}, 10); }),
+            "SecondOrderSmoothness: edge-aware smoothness needs the image the flow is defined on, [1, C, 16, 16]");
+}
+
 TEST(RegistrationLoss, TheRightFlowExplainsATranslation) {
   // b is a shifted by (+2, +1): b(p) = a(p - (2, 1)), so warp(a, F = (-2, -1)) = b away from the border
   auto a = torch::rand({1, 3, 16, 16});

@@ -23,6 +23,8 @@ struct RegistrationTrainOptions {
   int batch_size = 16;
   double learning_rate = 1e-4;
   double smoothness_weight = 0.1;
+  /// > 0: edge-aware smoothness, exp(−edge · |∇I|) per pixel (ours; 0 = the paper)
+  double smoothness_edge_weight = 0;
   /// The data term: "charbonnier" (the paper) or "census" (UnFlow's ternary
   /// census transform, robust to lighting changes).
   std::string photometric = "charbonnier";

@@ -82,7 +82,7 @@ struct RolloutOutput {
   torch::Tensor distributions;  ///< [N, T, K, H, W] (undefined without input distributions)
   torch::Tensor states;         ///< [N, T, 5]
   torch::Tensor masks;          ///< [N, T, M, H, W] (undefined unless keep_masks)
-  torch::Tensor flow_tv;        ///< scalar: mean total variation of the flows
+  torch::Tensor flow_tv;        ///< scalar: mean total variation of the flows (0 without targets: a training term)
   torch::Tensor kl;             ///< scalar: KL(q || p) per sequence (0 without targets or nz)
 };
 

@@ -25,7 +25,13 @@ at::Tensor CensusLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor
 
 /// Second-order smoothness: ρ of the second differences of the flow along x,
 /// y and both diagonals, averaged.  Zero for any affine flow.
-at::Tensor SecondOrderSmoothness(const at::Tensor& flow);
+///
+/// Edge-aware (ours; `edge_weight` > 0 with the `image` [M, 3, H, W] the flow
+/// is defined on, i.e. the target): each pixel's term is weighted by
+/// exp(−edge_weight · |∇image|), |∇| the channel-mean absolute central
+/// differences in x plus y, so that the flow may break where the image does
+/// (an object's edge next to the moving gripper).
+at::Tensor SecondOrderSmoothness(const at::Tensor& flow, const at::Tensor& image = {}, double edge_weight = 0);
 
 /// UnFlow's forward–backward occlusion test: 1 where
 /// |F_ab + warp(F_ba, F_ab)|² < α₁(|F_ab|² + |warp(F_ba, F_ab)|²) + α₂, else 0

@@ -6,6 +6,12 @@
 /// 2-channel flow (in pixels, x then y).  The authors' widths are
 /// 128/256/512 then 256/128/64 (code).
 ///
+/// `skip_connections` (ours, off in the paper's architecture) concatenates
+/// each down-sampling convolution's output, before it is down-sampled, to the
+/// input of the up-sampling convolution (or the flow head) at the same
+/// resolution, U-Net style: without them every flow vector is decoded from the
+/// 1/8-resolution bottleneck, which cannot place a 3-pixel object's motion.
+///
 ///   RegistrationNet net(RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 16}));
 ///   auto flow = net->forward(a, b);   // warp(a, flow) ≈ b
 #include <torch/nn/module.h>
@@ -21,6 +27,7 @@ struct RegistrationNetOptions {
   TORCH_ARG(std::vector<int64_t>, down_widths) = std::vector<int64_t>{128, 256, 512};
   TORCH_ARG(std::vector<int64_t>, up_widths) = std::vector<int64_t>{256, 128, 64};
   TORCH_ARG(int64_t, kernel_size) = 3;
+  TORCH_ARG(bool, skip_connections) = false;
 };
 
 class RegistrationNetImpl : public torch::nn::Module {
