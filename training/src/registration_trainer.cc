@@ -87,8 +87,10 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
                                             : PhotometricLoss(x, y, f, m);
   };
   auto photo = data_term(a, c, f_ac, mask_ac) + data_term(c, a, f_ca, mask_ca);
-  // f_ac lives on c's pixel grid, f_ca on a's
-  auto smooth = SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight);
+  // edge-aware: f_ac lives on c's pixel grid, f_ca on a's
+  auto smooth = options_.smoothness_edge_weight > 0
+                    ? SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight)
+                    : SecondOrderSmoothness(flows);
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
   optimizer_->zero_grad();
   loss.backward();

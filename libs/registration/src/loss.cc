@@ -52,27 +52,20 @@ at::Tensor CensusLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor
 
 at::Tensor SecondOrderSmoothness(const at::Tensor& f, const at::Tensor& image, double edge_weight) {
   const int64_t H = f.size(2), W = f.size(3);
+  // x shifted by (dy, dx) over the pixels at least 1 from the border
   auto inner = [&](const at::Tensor& x, int64_t dy, int64_t dx) { return x.narrow(2, 1 + dy, H - 2).narrow(3, 1 + dx, W - 2); };
-  auto c = inner(f, 0, 0);
-  auto at = [&](int64_t dy, int64_t dx) { return inner(f, dy, dx); };
-  auto dxx = at(0, -1) - 2 * c + at(0, 1);
-  auto dyy = at(-1, 0) - 2 * c + at(1, 0);
-  auto d1 = at(-1, -1) - 2 * c + at(1, 1);
-  auto d2 = at(-1, 1) - 2 * c + at(1, -1);
-  if (edge_weight <= 0)
-    return (Charbonnier(dxx).mean() + Charbonnier(dyy).mean() + Charbonnier(d1).mean() + Charbonnier(d2).mean()) / 4.0;
+  auto second = [&](int64_t dy, int64_t dx) { return Charbonnier(inner(f, -dy, -dx) - 2 * inner(f, 0, 0) + inner(f, dy, dx)); };
+  auto term = second(0, 1) + second(1, 0) + second(1, 1) + second(1, -1);  // x, y and both diagonals
+  if (edge_weight <= 0) return term.mean() / 4.0;
   VMPC_CHECK(image.defined() && image.dim() == 4 && image.size(0) == f.size(0) && image.size(2) == H && image.size(3) == W,
              "SecondOrderSmoothness: edge-aware smoothness needs the image the flow is defined on, [", f.size(0), ", C, ",
              H, ", ", W, "]");
-  torch::Tensor w;
-  {
-    torch::NoGradGuard g;
-    auto grad = ((inner(image, 0, 1) - inner(image, 0, -1)).abs() + (inner(image, 1, 0) - inner(image, -1, 0)).abs())
-                    .mean(1, true) * 0.5;
-    w = torch::exp(-edge_weight * grad);
-  }
-  auto term = Charbonnier(dxx) + Charbonnier(dyy) + Charbonnier(d1) + Charbonnier(d2);
-  return (term * w).mean() / 4.0;
+  const at::Tensor weight = [&] {
+    torch::NoGradGuard g;  // a weight from the image, not a path for gradients
+    return torch::exp(-edge_weight * 0.5 *
+                      ((inner(image, 0, 1) - inner(image, 0, -1)).abs() + (inner(image, 1, 0) - inner(image, -1, 0)).abs()).mean(1, true));
+  }();
+  return (term * weight).mean() / 4.0;
 }
 
 at::Tensor NonOccludedMask(const at::Tensor& fab, const at::Tensor& fba) {

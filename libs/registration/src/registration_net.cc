@@ -5,6 +5,14 @@
 namespace vmpc::registration {
 namespace F = torch::nn::functional;
 
+namespace {
+// channels into the layer after up-sampling convolution i: its output, and
+// with skip connections the down-sampling convolution of that resolution
+int64_t ChannelsAfterUp(const RegistrationNetOptions& o, size_t i) {
+  return o.up_widths()[i] + (o.skip_connections() ? o.down_widths()[o.down_widths().size() - 1 - i] : 0);
+}
+}  // namespace
+
 RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : options(o) {
   TORCH_CHECK(o.down_widths().size() == 3 && o.up_widths().size() == 3,
               "RegistrationNet: down_widths and up_widths need 3 entries each (the paper's 3 + 3 convolutions)");
@@ -20,8 +28,7 @@ RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : opti
   }
   for (size_t i = 0; i < o.up_widths().size(); ++i) {
     up->push_back(conv(in, o.up_widths()[i]));
-    // after up-sampling i, the resolution of down-sampling convolution 2 - i
-    in = o.up_widths()[i] + (o.skip_connections() ? o.down_widths()[o.down_widths().size() - 1 - i] : 0);
+    in = ChannelsAfterUp(o, i);
   }
   head = register_module("head", conv(in, 2));
   torch::NoGradGuard g;
@@ -66,10 +73,9 @@ double RegistrationNetImpl::Macs(int64_t H, int64_t W) const {
     in = w;
     px /= 4;
   }
-  const auto& down = options.down_widths();
   for (size_t i = 0; i < options.up_widths().size(); ++i) {
     macs += px * in * options.up_widths()[i] * k2;
-    in = options.up_widths()[i] + (options.skip_connections() ? down[down.size() - 1 - i] : 0);
+    in = ChannelsAfterUp(options, i);
     px *= 4;
   }
   return macs + px * in * 2 * k2;
