@@ -27,6 +27,7 @@ int RunTrainRegistration(const TrainFlags& flags) {
   VMPC_CHECK(o.photometric == "charbonnier" || o.photometric == "census", cfg.source(), ": train.photometric '",
              o.photometric, "' is not a data term; valid values are: charbonnier, census");
   o.census_radius = cfg.Get("train.census_radius", o.census_radius);
+  o.photometric_levels = cfg.Get("train.photometric_levels", o.photometric_levels);
   o.forward_backward = cfg.Get("train.forward_backward", o.forward_backward);
   o.forward_backward_weight = cfg.Get("train.forward_backward_weight", o.forward_backward_weight);
   o.curriculum.h_start = cfg.Get("curriculum.h_start", o.curriculum.h_start);

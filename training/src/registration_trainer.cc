@@ -33,6 +33,15 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
   info_.image_width = first.dims.W;
   VMPC_CHECK(info_.image_height % 8 == 0 && info_.image_width % 8 == 0, "registration: image size ", info_.image_height,
              "x", info_.image_width, " must be divisible by 8");
+  const int coarsest = 1 << std::max(0, options_.photometric_levels - 1);
+  VMPC_CHECK(options_.photometric_levels >= 1 && info_.image_height % coarsest == 0 && info_.image_width % coarsest == 0,
+             "train.photometric_levels must be >= 1 with the image size divisible by 2^(levels - 1); got ",
+             options_.photometric_levels, " for ", info_.image_height, "x", info_.image_width, " images");
+  VMPC_CHECK(options_.photometric != "census" ||
+                 2 * options_.census_radius + 1 < std::min(info_.image_height, info_.image_width) / coarsest,
+             "train.photometric_levels = ", options_.photometric_levels, ": the coarsest level (",
+             info_.image_height / coarsest, "x", info_.image_width / coarsest, ") is too small for census windows of radius ",
+             options_.census_radius, "; use fewer levels or a smaller train.census_radius");
   torch::manual_seed(options_.seed);  // the initial weights come from the seed too
   net_ = registration::RegistrationNet(model_options_);
   net_->to(device_);
@@ -86,7 +95,17 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
     return options_.photometric == "census" ? registration::CensusLoss(x, y, f, m, options_.census_radius)
                                             : PhotometricLoss(x, y, f, m);
   };
-  auto photo = data_term(a, c, f_ac, mask_ac) + data_term(c, a, f_ca, mask_ca);
+  // level 0 is the full resolution; levels >= 1 pool images, flows and masks
+  torch::Tensor photo;
+  for (int l = 0; l < options_.photometric_levels; ++l) {
+    using registration::PoolFlow;
+    using registration::PoolImage;
+    const auto al = PoolImage(a, l), cl = PoolImage(c, l);
+    auto pooled_mask = [l](const torch::Tensor& m) { return m.defined() ? PoolImage(m, l) : m; };  // the share not occluded
+    const auto level = data_term(al, cl, PoolFlow(f_ac, l), pooled_mask(mask_ac)) +
+                       data_term(cl, al, PoolFlow(f_ca, l), pooled_mask(mask_ca));
+    photo = l == 0 ? level : photo + level;
+  }
   // edge-aware: f_ac lives on c's pixel grid, f_ca on a's
   auto smooth = options_.smoothness_edge_weight > 0
                     ? SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight)

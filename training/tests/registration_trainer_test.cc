@@ -10,6 +10,7 @@
 #include "vmpc/dataset/io.h"
 #include "vmpc/dataset/synth.h"
 #include "vmpc/flow/warp.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::training {
@@ -106,6 +107,36 @@ TEST(RegistrationTrainer, ShortRunRecoversTranslations) {
     EXPECT_LT(t.err, 1.0) << "h=" << h;
     EXPECT_GT(t.zero, 1.5) << "h=" << h;
   }
+}
+
+// The data term over a pyramid: the same first step (same weights, batch and
+// pairs) costs more with the pooled levels added, each level a positive term;
+// more levels than the image size allows are refused, naming the key.
+TEST(RegistrationTrainer, PyramidLevelsAddToTheDataTerm) {
+  vmpc::testing::TempDir data;
+  const auto s = Squares();  // 24x32
+  const std::string dir = SquaresData(data, s);
+  const auto net = registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4});
+  auto first_step = [&](int levels) {
+    RegistrationTrainOptions o = ShortRun();
+    o.photometric_levels = levels;
+    RegistrationTask task(net, o, {{dir, 1.0}}, torch::kCPU);
+    for (const auto& [k, v] : task.TrainStep(0))
+      if (k == "photometric") return v;
+    return -1.0;
+  };
+  const double one = first_step(1), four = first_step(4);
+  EXPECT_GT(one, 0.0);
+  EXPECT_GT(four, one * 1.5);
+  RegistrationTrainOptions o = ShortRun();
+  o.photometric_levels = 5;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{dir, 1.0}}, torch::kCPU); }),
+            "train.photometric_levels must be >= 1 with the image size divisible by 2^(levels - 1); got 5 for 24x32 images");
+  o.photometric_levels = 3;
+  o.photometric = "census";
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{dir, 1.0}}, torch::kCPU); }),
+            "train.photometric_levels = 3: the coarsest level (6x8) is too small for census windows of radius 3; use fewer "
+            "levels or a smaller train.census_radius");
 }
 
 // The validation bookkeeping on squares that the gripper pushes: with a net

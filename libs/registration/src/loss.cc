@@ -21,6 +21,20 @@ at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::T
   return (r * m).sum() / (m.sum() + 1e-6);
 }
 
+at::Tensor PoolImage(const at::Tensor& image, int level) {
+  VMPC_CHECK(level >= 0 && image.size(2) % (int64_t{1} << level) == 0 && image.size(3) % (int64_t{1} << level) == 0,
+             "PoolImage: ", image.size(2), "x", image.size(3), " images do not divide into pyramid level ", level,
+             " (need the size divisible by 2^level)");
+  if (level == 0) return image;
+  const int64_t s = int64_t{1} << level;
+  return torch::avg_pool2d(image, {s, s});
+}
+
+at::Tensor PoolFlow(const at::Tensor& flow, int level) {
+  if (level == 0) return flow;
+  return PoolImage(flow, level) / static_cast<double>(int64_t{1} << level);
+}
+
 namespace {
 
 /// [M, 3, H, W] in [0, 1] -> [M, (2r+1)², H, W] normalised differences to the centre.

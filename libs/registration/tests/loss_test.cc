@@ -113,6 +113,57 @@ TEST(RegistrationLoss, CensusGradientFindsTheShiftOfASmoothTexture) {
   EXPECT_NEAR(f[0][1][0][0].item<float>(), -1.0f, 0.15f);
 }
 
+TEST(RegistrationLoss, PooledFlowsAreInPixelsOfThePooledGrid) {
+  auto f = torch::zeros({1, 2, 8, 16});
+  f[0][0].fill_(4);
+  f[0][1].fill_(2);
+  const auto pooled = PoolFlow(f, 2);
+  ASSERT_EQ(pooled.sizes(), (std::vector<int64_t>{1, 2, 2, 4}));
+  EXPECT_NEAR(pooled[0][0].mean().item<float>(), 1.0f, 1e-6);
+  EXPECT_NEAR(pooled[0][1].mean().item<float>(), 0.5f, 1e-6);
+  EXPECT_TRUE(PoolImage(f, 0).equal(f));
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PoolImage(f, 4); }),
+            "PoolImage: 8x16 images do not divide into pyramid level 4 (need the size divisible by 2^level)");
+}
+
+// A 4×4 square moved 8 px, twice its size: at full resolution the data term
+// is flat until the squares overlap (no gradient towards the match); summed
+// with the levels pooled by 2, 4 and 8 it falls all the way from 0 to the
+// match, and descent from the zero flow finds it.
+TEST(RegistrationLoss, APyramidOfDataTermsFindsAShiftLargerThanTheObject) {
+  const int64_t H = 32, W = 32;
+  auto square = [&](int64_t x0) {
+    auto img = torch::full({1, 3, H, W}, 0.2);
+    img.narrow(2, 14, 4).narrow(3, x0, 4).fill_(0.8);
+    return img;
+  };
+  const auto a = square(9), b = square(17);  // b(p) = a(p − (8, 0)): the flow is (−8, 0)
+  auto loss_of = [&](const torch::Tensor& f, int levels) {
+    auto full = f.expand({1, 2, H, W});
+    auto loss = torch::zeros({});
+    for (int l = 0; l < levels; ++l) loss = loss + PhotometricLoss(PoolImage(a, l), PoolImage(b, l), PoolFlow(full, l));
+    return loss;
+  };
+  auto at = [&](double fx, int levels) { return loss_of(torch::tensor({fx, 0.0}).view({1, 2, 1, 1}), levels).item<float>(); };
+  EXPECT_NEAR(at(-3, 1), at(0, 1), 1e-6);  // flat: the squares do not meet
+  for (double fx = 0; fx > -8; fx -= 0.5) EXPECT_LT(at(fx - 0.5, 4), at(fx, 4)) << "at flow " << fx;
+  auto descend = [&](int levels) {
+    auto f = torch::zeros({1, 2, 1, 1}, torch::requires_grad());
+    torch::optim::Adam opt({f}, torch::optim::AdamOptions(0.1));
+    for (int i = 0; i < 300; ++i) {
+      auto loss = loss_of(f, levels);
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+    }
+    return f.detach().flatten();
+  };
+  const auto pyramid = descend(4), plain = descend(1);
+  EXPECT_NEAR(pyramid[0].item<float>(), -8.0f, 0.3f);
+  EXPECT_NEAR(pyramid[1].item<float>(), 0.0f, 0.3f);
+  EXPECT_GT(plain[0].item<float>(), -2.0f);  // stuck short of the overlap
+}
+
 TEST(RegistrationLoss, ForwardBackwardConsistency) {
   auto f = torch::zeros({1, 2, 8, 8});
   f[0][0].fill_(1);

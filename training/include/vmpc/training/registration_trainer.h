@@ -29,6 +29,10 @@ struct RegistrationTrainOptions {
   /// census transform, robust to lighting changes).
   std::string photometric = "charbonnier";
   int census_radius = 3;  ///< 7×7 neighbourhoods, as UnFlow
+  /// The data term summed over this many pyramid levels (ours; 1 = full
+  /// resolution only, the paper): images and flows average-pooled by 2, 4, …,
+  /// so that a displacement larger than the object still has a gradient.
+  int photometric_levels = 1;
   bool forward_backward = false;  ///< UnFlow's consistency term and occlusion masking
   double forward_backward_weight = 0.01;
   registration::CurriculumOptions curriculum;

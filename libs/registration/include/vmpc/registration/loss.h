@@ -15,6 +15,17 @@ at::Tensor Charbonnier(const at::Tensor& x, double alpha = 0.45, double eps = 1e
 at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow,
                            const at::Tensor& mask = {});
 
+/// An image pyramid level (ours, for a multi-scale data term): `image`
+/// [M, C, H, W] average-pooled by 2^level.  The pooled pixel grid keeps the
+/// SPEC convention (pixel centres at integers), so a point x of the full grid
+/// is at (x − (2^level − 1)/2) / 2^level on it.
+at::Tensor PoolImage(const at::Tensor& image, int level);
+
+/// A flow [M, 2, H, W] at pyramid level `level`: average-pooled by 2^level and
+/// divided by 2^level, in pixels of the pooled grid, so that
+/// warp(PoolImage(a), PoolFlow(F)) ≈ PoolImage(warp(a, F)) for smooth F.
+at::Tensor PoolFlow(const at::Tensor& flow, int level);
+
 /// UnFlow's census (ternary) loss: the census transforms of warp(a, F) and b
 /// over a (2r+1)² neighbourhood (grey levels × 255, t / sqrt(0.81 + t²)),
 /// their soft Hamming distance Σ d² / (0.1 + d²), then ρ; mean over pixels at
