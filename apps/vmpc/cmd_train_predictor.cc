@@ -26,6 +26,9 @@ int RunTrainPredictor(const TrainFlags& flags) {
   m.num_flows(cfg.Get<std::int64_t>("model.num_flows", m.num_flows()));
   m.num_cdna_kernels(cfg.Get<std::int64_t>("model.num_cdna_kernels", m.num_cdna_kernels()));
   m.cdna_kernel_size(cfg.Get<std::int64_t>("model.cdna_kernel_size", m.cdna_kernel_size()));
+  m.mask_init(cfg.Get<std::string>("model.mask_init", m.mask_init()));
+  VMPC_CHECK(m.mask_init() == "previous" || m.mask_init() == "uniform", cfg.source(), ": model.mask_init '",
+             m.mask_init(), "' is not a mask initialisation; valid values are: previous, uniform");
   m.nz(cfg.Get<std::int64_t>("model.nz", m.nz()));
   m.camera_embedding(cfg.Get<std::int64_t>("model.camera_embedding", m.camera_embedding()));
   m.prior(cfg.Get<std::string>("model.prior", m.prior()));
@@ -47,6 +50,10 @@ int RunTrainPredictor(const TrainFlags& flags) {
   o.validation_fraction = cfg.Get("train.validation_fraction", o.validation_fraction);
   o.val_batches = cfg.Get("train.val_batches", o.val_batches);
   o.strip_samples = cfg.Get("train.strip_samples", o.strip_samples);
+  o.strip_sequences = cfg.Get("train.strip_sequences", o.strip_sequences);
+  VMPC_CHECK(o.strip_samples >= 0 && o.strip_sequences >= 1, cfg.source(),
+             ": train.strip_samples must be >= 0 and train.strip_sequences >= 1, got ", o.strip_samples, " and ",
+             o.strip_sequences);
   o.gan_weight = cfg.Get("train.gan_weight", o.gan_weight);
   o.gan_learning_rate = cfg.Get("train.gan_learning_rate", o.gan_learning_rate);
   o.discriminator_widths = cfg.Get<std::vector<std::int64_t>>("train.discriminator_widths", o.discriminator_widths);

@@ -176,23 +176,33 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     base_l1 += (last.unsqueeze(1) - p.targets).abs().mean().item<double>();
     ++n;
     if (k == 0) {
-      // strips: truth, then samples with different latents, for sequence 0
-      std::vector<viz::Image> truth_row = {to_image(p.input.context[0][0]), to_image(p.input.context[0][1])};
-      for (int64_t t = 0; t < T; ++t) truth_row.push_back(to_image(p.targets[0][t]));
-      strip.push_back(truth_row);
+      // strips and video: the sequences whose frames change the most over the
+      // horizon (the first few are often a gripper at rest); per sequence the
+      // truth, then samples with different latents
+      const auto change = (p.targets - last.unsqueeze(1)).abs().mean({1, 2, 3, 4});
+      const auto order = std::get<1>(change.sort(0, /*descending=*/true)).to(torch::kCPU);
+      const int64_t seqs = std::min<int64_t>(options_.strip_sequences, pred.size(0));
+      auto strip_row = [&](const torch::Tensor& frames, int64_t i) {
+        std::vector<viz::Image> row = {to_image(p.input.context[i][0]), to_image(p.input.context[i][1])};
+        for (int64_t t = 0; t < T; ++t) row.push_back(to_image(frames[i][t]));
+        return row;
+      };
+      std::vector<torch::Tensor> samples;
       for (int s = 0; s < options_.strip_samples; ++s) {
         RolloutInput one = p.input;
         one.seed = static_cast<std::uint64_t>(s);
-        auto sample = net_->forward(one).frames;
-        std::vector<viz::Image> row = {to_image(p.input.context[0][0]), to_image(p.input.context[0][1])};
-        for (int64_t t = 0; t < T; ++t) row.push_back(to_image(sample[0][t]));
-        strip.push_back(row);
+        samples.push_back(net_->forward(one).frames.clamp(0, 1));
       }
-      // video: truth | prediction for the first sequences, side by side
-      const int64_t seqs = std::min<int64_t>(4, pred.size(0));
+      for (int64_t q = 0; q < seqs; ++q) {
+        const int64_t i = order[q].item<int64_t>();
+        strip.push_back(strip_row(p.targets, i));
+        for (const auto& sample : samples) strip.push_back(strip_row(sample, i));
+      }
+      // video: truth | prediction, the same sequences side by side
       for (int64_t t = 0; t < T; ++t) {
         std::vector<viz::Image> row;
-        for (int64_t i = 0; i < seqs; ++i) {
+        for (int64_t q = 0; q < seqs; ++q) {
+          const int64_t i = order[q].item<int64_t>();
           row.push_back(to_image(p.targets[i][t]));
           row.push_back(to_image(pred[i][t]));
         }

@@ -10,6 +10,7 @@
 #include "vmpc/dataset/io.h"
 #include "vmpc/dataset/synth.h"
 #include "vmpc/testing/temp_dir.h"
+#include "vmpc/viz/image.h"
 
 namespace vmpc::training {
 namespace {
@@ -63,6 +64,34 @@ TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
   EXPECT_TRUE(std::filesystem::exists(run.path() + "/validation.mp4"));
   auto loaded = predictor::LearnedPredictor::Load(run.path(), torch::kCPU);
   EXPECT_EQ(loaded->image_height(), 24);
+}
+
+// The strips hold strip_sequences sequences, each the truth and
+// strip_samples samples: 2 + horizon frames a row.
+TEST(PredictorTrainer, StripsShowTheChosenSequences) {
+  vmpc::testing::TempDir data, run;
+  WriteSquares(data.path(), 12);
+  PredictorTrainOptions o;
+  o.horizon = 3;
+  o.batch_size = 4;
+  o.loader_threads = 0;
+  o.val_batches = 1;
+  o.strip_samples = 2;
+  o.strip_sequences = 3;
+  o.validation_fraction = 0.5;
+  PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  torch::NoGradGuard g;
+  task.Evaluate(0, run.path());
+  viz::Image tile;
+  tile.height = 24;
+  tile.width = 32;
+  tile.rgb.assign(24 * 32 * 3, 0);
+  viz::TileOptions to;
+  to.scale = 2;
+  const viz::Image want = viz::Tile(std::vector<std::vector<viz::Image>>(3 * (1 + 2), std::vector<viz::Image>(2 + 3, tile)), to);
+  const viz::Image got = viz::ReadImage(run.path() + "/strip.png");
+  EXPECT_EQ(got.height, want.height);
+  EXPECT_EQ(got.width, want.width);
 }
 
 // The adversarial term: a discriminator trains alongside, its weights and

@@ -51,6 +51,8 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
               o.height(), "x", o.width(), " must be divisible by ", 1 << levels, " for ", levels, " levels");
   TORCH_CHECK(o.transform() == "flow" || o.transform() == "cdna", "VideoPredictor: transform must be \"flow\" or \"cdna\", got \"",
               o.transform(), "\"");
+  TORCH_CHECK(o.mask_init() == "previous" || o.mask_init() == "uniform",
+              "VideoPredictor: mask_init must be \"previous\" or \"uniform\", got \"", o.mask_init(), "\"");
   TORCH_CHECK(o.num_cameras() >= 1 && o.nz() >= 0 && o.num_flows() >= 1 && o.num_cdna_kernels() >= 1,
               "VideoPredictor: num_cameras, num_flows and num_cdna_kernels must be >= 1 and nz >= 0");
   const int64_t k = o.kernel_size();
@@ -96,9 +98,10 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
     torch::NoGradGuard g;
     state_head->weight.mul_(0.01);
     state_head->bias.zero_();
-    // and the masks favour the previous frame: training starts at copy-last
+    // and the masks favour the previous frame (training starts at copy-last),
+    // or start equal
     mask_head->bias.zero_();
-    mask_head->bias[num_masks() - 1] = 2.0;
+    if (o.mask_init() == "previous") mask_head->bias[num_masks() - 1] = 2.0;
   }
   if (o.nz() > 0) {
     // q(z | x_t, x_t+1): a small strided encoder of the frame pair

@@ -144,6 +144,28 @@ TEST(VideoPredictor, ConstantFlowMovesContentAndDeltaByMinusFlow) {
   EXPECT_NEAR(out.distributions[0][0][0][7][8].item<float>(), 1.0f, 1e-4);
 }
 
+// At initialisation: "previous" gives the previous frame e²/(e² + M − 1) of
+// the mask (0.71 of 4 masks, the copy-last start), "uniform" about 1/M each.
+TEST(VideoPredictor, MaskInitialisation) {
+  for (const std::string init : {"previous", "uniform"}) {
+    torch::manual_seed(5);
+    VideoPredictor net(Small().num_flows(1).mask_init(init));  // 4 masks
+    auto in = Input(2, 3, 16, 24);
+    in.keep_masks = true;
+    torch::NoGradGuard g;
+    const auto mean = net->forward(in).masks.mean({0, 1, 3, 4});  // per mask
+    const double want_previous = init == "previous" ? std::exp(2.0) / (std::exp(2.0) + 3) : 0.25;
+    EXPECT_NEAR(mean[3].item<double>(), want_previous, 0.05) << init;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c].item<double>(), (1 - want_previous) / 3, 0.05) << init << " mask " << c;
+  }
+  try {
+    VideoPredictor net(Small().mask_init("random"));
+    FAIL();
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mask_init must be \"previous\" or \"uniform\", got \"random\""), std::string::npos);
+  }
+}
+
 TEST(VideoPredictor, CountsMacs) {
   VideoPredictor net(Small());
   EXPECT_GT(net->MacsPerFrame(), 1e3);

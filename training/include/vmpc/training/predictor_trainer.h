@@ -32,6 +32,9 @@ struct PredictorTrainOptions {
   double validation_fraction = 0.1;
   int val_batches = 4;
   int strip_samples = 3;
+  /// validation sequences in the strips and the video: those of the first
+  /// validation batch whose frames change the most over the horizon
+  int strip_sequences = 2;
   /// SAVP's adversarial term: > 0 trains a video discriminator (LSGAN) on
   /// the last context frame + the predicted clip and adds gan_weight × its
   /// generator loss; 0 = off (no discriminator).

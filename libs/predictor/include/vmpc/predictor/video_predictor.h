@@ -49,6 +49,11 @@ struct VideoPredictorOptions {
   TORCH_ARG(int64_t, num_flows) = 4;          ///< per source frame
   TORCH_ARG(int64_t, num_cdna_kernels) = 4;
   TORCH_ARG(int64_t, cdna_kernel_size) = 5;
+  /// The masks at initialisation: "previous" (the previous-frame mask
+  /// favoured, so that training starts at copy-last) or "uniform" (every
+  /// candidate equal, as SAVP; the transformed candidates get their share of
+  /// the gradient from the first step).  Initialisation only: not saved.
+  TORCH_ARG(std::string, mask_init) = "previous";
   TORCH_ARG(int64_t, nz) = 8;                 ///< latent size; 0 = deterministic
   /// p(z_t): "fixed" N(0, I), or "learned" — an LSTM over the frames fed in
   /// (SVG-LP, Denton & Fergus 2018) that the KL pulls q towards and that z
