@@ -66,16 +66,24 @@ TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
   EXPECT_EQ(loaded->image_height(), 24);
 }
 
-// The strips hold strip_sequences sequences, each the truth and
-// strip_samples samples: 2 + horizon frames a row.
-TEST(PredictorTrainer, StripsShowTheChosenSequences) {
-  vmpc::testing::TempDir data, run;
-  WriteSquares(data.path(), 12);
+/// Horizon 3, batch 4, one validation batch, one strip sample, in the caller's thread.
+PredictorTrainOptions TinyRun() {
   PredictorTrainOptions o;
   o.horizon = 3;
   o.batch_size = 4;
   o.loader_threads = 0;
   o.val_batches = 1;
+  o.strip_samples = 1;
+  o.validation_fraction = 0.25;
+  return o;
+}
+
+// The strips hold strip_sequences sequences, each the truth and
+// strip_samples samples: 2 + horizon frames a row.
+TEST(PredictorTrainer, StripsShowTheChosenSequences) {
+  vmpc::testing::TempDir data, run;
+  WriteSquares(data.path(), 12);
+  PredictorTrainOptions o = TinyRun();
   o.strip_samples = 2;
   o.strip_sequences = 3;
   o.validation_fraction = 0.5;
@@ -99,13 +107,7 @@ TEST(PredictorTrainer, StripsShowTheChosenSequences) {
 TEST(PredictorTrainer, GanTermResumesExactly) {
   vmpc::testing::TempDir data, straight, split;
   WriteSquares(data.path(), 12);
-  PredictorTrainOptions o;
-  o.horizon = 3;
-  o.batch_size = 4;
-  o.loader_threads = 0;
-  o.val_batches = 1;
-  o.strip_samples = 1;
-  o.validation_fraction = 0.25;
+  PredictorTrainOptions o = TinyRun();
   o.gan_weight = 0.1;
   o.discriminator_widths = {4, 8};
   auto loop = [](const std::string& dir, std::int64_t steps) {
