@@ -4,9 +4,10 @@
     tools/plot_metrics.py runs/pred/metrics.csv [-o runs/pred/metrics.png]
 
 Panels: the training loss terms over steps; the validation metrics over steps
-next to their baselines (copy_last_* for the predictor, zero_flow_* for the
-registration net); and, at the last evaluation, the per-step curves (psnr_tNN,
-ssim_tNN, track_err_hNN) against the baseline.  Uses Debian's matplotlib.
+next to their baselines (copy_last_* and stay_put_* for the predictor,
+zero_flow_* for the registration net); and, at the last evaluation, the
+per-step curves (psnr_tNN, ssim_tNN, obj_dist_tNN, track_err_hNN) against the
+baseline.  Uses Debian's matplotlib.
 """
 import argparse
 import collections
@@ -20,7 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-BASELINES = ("copy_last_", "zero_flow_")
+BASELINES = ("copy_last_", "zero_flow_", "stay_put_")
+COUNTS = ("moved_objects", "moving_pairs", "moving_visible_pairs")  # how many were averaged, not plotted
 
 
 def load(path):
@@ -47,9 +49,20 @@ def main():
     train = sorted(m for (s, m) in series if s == "train" and m not in ("steps_per_s", "teacher_forcing"))
     val = sorted(m for (s, m) in series if s == "val" and not per_step.match(m) and not m.startswith(BASELINES))
     curves = sorted({per_step.match(m).group(1) for (s, m) in series
-                     if s == "val" and per_step.match(m) and not m.startswith(BASELINES)})
+                     if s == "val" and per_step.match(m) and not m.startswith(BASELINES + COUNTS)})
 
-    panels = 1 + len(val) + len(curves)
+    def indices(prefix):
+        return sorted({int(per_step.match(m).group(3)) for (sp, m) in series
+                       if sp == "val" and per_step.match(m) and per_step.match(m).group(1) == prefix})
+
+    # a family with one index (photometric_h1) is a metric over steps; a
+    # family without a mean (track_err_hNN) also gets every index over steps
+    val += [m for c in curves if len(indices(c)) == 1
+            for m in sorted(m for (sp, m) in series if sp == "val" and per_step.match(m)
+                            and per_step.match(m).group(1) == c)]
+    over_steps = [c for c in curves if len(indices(c)) > 1 and c not in val]
+    curves = [c for c in curves if len(indices(c)) > 1]
+    panels = 1 + len(val) + len(over_steps) + len(curves)
     cols = min(3, panels)
     rows = (panels + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 3.6 * rows), squeeze=False)
@@ -75,6 +88,22 @@ def main():
         ax.set_title(f"validation {m}")
         ax.set_xlabel("step")
         ax.legend(fontsize=7)
+    for c in over_steps:
+        ax = axes[i]
+        i += 1
+        for k, idx in enumerate(indices(c)):
+            for prefix, style in [("", "o-"), *[(b, "--") for b in BASELINES]]:
+                name = next((m for (sp, m) in series if sp == "val" and per_step.match(m)
+                             and per_step.match(m).group(1) == prefix + c and int(per_step.match(m).group(3)) == idx),
+                            None)
+                if name is None:
+                    continue
+                pts = series[("val", name)]
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color=f"C{k}", markersize=3,
+                        label=name if prefix == "" else None)
+        ax.set_title(f"validation {c} (dashed: baseline)")
+        ax.set_xlabel("step")
+        ax.legend(fontsize=7)
     for c in curves:
         ax = axes[i]
         i += 1
@@ -97,7 +126,7 @@ def main():
             if bx:
                 ax.plot(bx, by, "s--", label=b.rstrip("_").replace("_", "-"))
         ax.set_title(f"{c} per step (step {last})")
-        ax.set_xlabel("predicted step" if c in ("psnr", "ssim") else "h")
+        ax.set_xlabel("h" if c.startswith("track_err") else "predicted step")
         ax.legend(fontsize=7)
     for ax in axes[i:]:
         ax.axis("off")

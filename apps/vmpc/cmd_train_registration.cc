@@ -19,6 +19,8 @@ int RunTrainRegistration(const TrainFlags& flags) {
   training::RegistrationTrainOptions o;
   o.batch_size = cfg.Get("train.batch_size", o.batch_size);
   o.learning_rate = cfg.Get("train.learning_rate", o.learning_rate);
+  o.lr_decay_steps = cfg.Get<std::vector<std::int64_t>>("train.lr_decay_steps", o.lr_decay_steps);
+  o.lr_decay_factor = cfg.Get("train.lr_decay_factor", o.lr_decay_factor);
   o.smoothness_weight = cfg.Get("train.smoothness_weight", o.smoothness_weight);
   o.smoothness_edge_weight = cfg.Get("train.smoothness_edge_weight", o.smoothness_edge_weight);
   VMPC_CHECK(o.smoothness_edge_weight >= 0, cfg.source(), ": train.smoothness_edge_weight must be >= 0 (0 = the paper's "

@@ -2,13 +2,16 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "vmpc/flow/warp.h"
 #include "vmpc/training/image_metrics.h"
+#include "vmpc/training/tracking_metrics.h"
 #include "vmpc/viz/image.h"
 
 namespace vmpc::training {
@@ -159,10 +162,23 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   std::vector<std::vector<viz::Image>> strip;
   std::vector<viz::Image> video;
   const auto to_image = TensorToImage;
+  PixelTrackingSums tracking;
   for (int k = 0; k < options_.val_batches; ++k) {
-    Prepared p = Prepare(val_loader_->Get(k));
+    const dataset::Batch batch = val_loader_->Get(k);
+    Prepared p = Prepare(batch);
     p.input.seed = 0;
+    // simulated data: a delta at each object's centre in the last context
+    // frame, moved with the frames (the planner's designated pixels)
+    torch::Tensor obj_start, obj_truth;  // [N, K, 2], [N, T, K, 2]
+    if (batch.obj_pixels.defined()) {
+      const int64_t B = batch.obj_pixels.size(0), V = batch.obj_pixels.size(2), K = batch.obj_pixels.size(3);
+      auto per_sequence = batch.obj_pixels.to(device_).permute({0, 2, 1, 3, 4}).reshape({B * V, -1, K, 2});
+      obj_start = per_sequence.select(1, 1);
+      obj_truth = per_sequence.narrow(1, 2, T);
+      p.input.distributions = flow::SplatPoints(obj_start, info_.image_height, info_.image_width);
+    }
     auto out = net_->forward(p.input);
+    if (obj_start.defined()) AddPixelTracking(out.distributions, obj_start, obj_truth, tracking);
     auto pred = out.frames.clamp(0, 1);
     auto last = p.input.context.select(1, 1);
     for (int64_t t = 0; t < T; ++t) {
@@ -176,27 +192,52 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     base_l1 += (last.unsqueeze(1) - p.targets).abs().mean().item<double>();
     ++n;
     if (k == 0) {
-      // strips and video: the sequences whose frames change the most over the
-      // horizon (the first few are often a gripper at rest); per sequence the
-      // truth, then samples with different latents
-      const auto change = (p.targets - last.unsqueeze(1)).abs().mean({1, 2, 3, 4});
+      // strips and video: the sequences in which an object moves the most
+      // (simulated data), else whose frames change the most over the horizon
+      // (the first few are often a gripper at rest); per sequence the truth,
+      // then samples with different latents
+      const auto change = obj_start.defined()
+                              ? (obj_truth - obj_start.unsqueeze(1)).norm(2, -1).amax({1, 2})
+                              : (p.targets - last.unsqueeze(1)).abs().mean({1, 2, 3, 4});
       const auto order = std::get<1>(change.sort(0, /*descending=*/true)).to(torch::kCPU);
       const int64_t seqs = std::min<int64_t>(options_.strip_sequences, pred.size(0));
-      auto strip_row = [&](const torch::Tensor& frames, int64_t i) {
+      // with objects, each row marks the object that moves the most: its true
+      // centre (green) on the truth, the mean of its moved distribution (red)
+      // on the samples
+      constexpr std::array<std::uint8_t, 3> kTrue = {0, 255, 0}, kPredicted = {255, 0, 0};
+      auto strip_row = [&](const torch::Tensor& frames, const torch::Tensor& marks, int64_t i, int64_t k,
+                           std::array<std::uint8_t, 3> colour) {
         std::vector<viz::Image> row = {to_image(p.input.context[i][0]), to_image(p.input.context[i][1])};
         for (int64_t t = 0; t < T; ++t) row.push_back(to_image(frames[i][t]));
+        if (marks.defined()) {
+          const auto xy = marks[i].select(1, k).to(torch::kCPU);  // [T, 2]
+          const auto start = obj_start[i][k].to(torch::kCPU);
+          viz::DrawMarker(row[1], start[0].item<double>(), start[1].item<double>(), kTrue, 1);
+          for (int64_t t = 0; t < T; ++t)
+            viz::DrawMarker(row[2 + t], xy[t][0].item<double>(), xy[t][1].item<double>(), colour, 1);
+        }
         return row;
       };
-      std::vector<torch::Tensor> samples;
+      std::vector<torch::Tensor> samples, sample_means;  // frames; the distributions' means [N, T, K, 2]
+      const auto grid = flow::PixelGrid(info_.image_height, info_.image_width, pred.options());  // [2, H, W]
       for (int s = 0; s < options_.strip_samples; ++s) {
         RolloutInput one = p.input;
         one.seed = static_cast<std::uint64_t>(s);
-        samples.push_back(net_->forward(one).frames.clamp(0, 1));
+        auto o = net_->forward(one);
+        samples.push_back(o.frames.clamp(0, 1));
+        sample_means.push_back(o.distributions.defined()
+                                   ? (o.distributions.unsqueeze(3) * grid.view({1, 1, 1, 2, grid.size(1), grid.size(2)}))
+                                         .sum({-2, -1})
+                                   : torch::Tensor());
       }
       for (int64_t q = 0; q < seqs; ++q) {
         const int64_t i = order[q].item<int64_t>();
-        strip.push_back(strip_row(p.targets, i));
-        for (const auto& sample : samples) strip.push_back(strip_row(sample, i));
+        const int64_t k = obj_start.defined()
+                              ? (obj_truth[i] - obj_start[i].unsqueeze(0)).norm(2, -1).amax(0).argmax().item<int64_t>()
+                              : 0;
+        strip.push_back(strip_row(p.targets, obj_truth, i, k, kTrue));
+        for (int s = 0; s < options_.strip_samples; ++s)
+          strip.push_back(strip_row(samples[s], sample_means[s], i, k, kPredicted));
       }
       // video: truth | prediction, the same sequences side by side
       for (int64_t t = 0; t < T; ++t) {
@@ -236,6 +277,17 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     m.emplace_back(name, ssim[t] / n);
     std::snprintf(name, sizeof(name), "copy_last_ssim_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, base_ssim[t] / n);
+  }
+  // the designated-pixel cost of the objects that moved, at a few steps
+  for (int64_t t = 0; t < static_cast<int64_t>(tracking.count.size()); ++t) {
+    if (!(t + 1 == 1 || t + 1 == 2 || t + 1 == 4 || t + 1 == 8 || t + 1 == T) || tracking.count[t] <= 0) continue;
+    char name[40];
+    std::snprintf(name, sizeof(name), "obj_dist_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, tracking.model[t] / tracking.count[t]);
+    std::snprintf(name, sizeof(name), "stay_put_obj_dist_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, tracking.stay_put[t] / tracking.count[t]);
+    std::snprintf(name, sizeof(name), "moved_objects_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, tracking.count[t]);
   }
   const fs::path samples = fs::path(out_dir) / "samples";
   fs::create_directories(samples);

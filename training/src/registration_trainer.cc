@@ -17,11 +17,23 @@ namespace fs = std::filesystem;
 using registration::PhotometricLoss;
 using registration::SecondOrderSmoothness;
 
+double DecayedLearningRate(const RegistrationTrainOptions& options, std::int64_t step) {
+  double lr = options.learning_rate;
+  for (const std::int64_t at : options.lr_decay_steps)
+    if (step >= at) lr *= options.lr_decay_factor;
+  return lr;
+}
+
 RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, RegistrationTrainOptions o,
                                    std::vector<DataSource> data, torch::Device device)
     : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
   VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
   VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
+  VMPC_CHECK(options_.lr_decay_factor > 0 && options_.lr_decay_factor <= 1,
+             "train.lr_decay_factor must be in (0, 1], got ", options_.lr_decay_factor);
+  for (size_t i = 0; i < options_.lr_decay_steps.size(); ++i)
+    VMPC_CHECK(options_.lr_decay_steps[i] > 0 && (i == 0 || options_.lr_decay_steps[i] > options_.lr_decay_steps[i - 1]),
+               "train.lr_decay_steps must be increasing steps > 0, got ", options_.lr_decay_steps[i], " at position ", i);
   data_ = LoadTrainData(data, options_.validation_fraction);
   const int shortest = data_.shortest_trajectory;
   window_ = options_.window > 0 ? options_.window : shortest;
@@ -60,6 +72,10 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
 RegistrationTask::~RegistrationTask() = default;
 
 Metrics RegistrationTask::TrainStep(std::int64_t step) {
+  // the rate from the step, not from the optimiser's saved state: a resumed
+  // run continues the same schedule
+  const double lr = DecayedLearningRate(options_, step);
+  for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   if (!train_loader_)
     train_loader_ = MakeTrainLoader(data_, window_, options_.batch_size, options_.seed, options_.loader_threads,
                                     shard_rank_, shard_count_, step);
@@ -116,7 +132,8 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   AfterBackward();
   optimizer_->step();
   return {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()}, {"smoothness", smooth.item<double>()},
-          {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)}};
+          {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)},
+          {"learning_rate", lr}};
 }
 
 Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir) {
@@ -125,13 +142,25 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
   double photo = 0, photo_zero = 0;
   int photo_n = 0;
   // per horizon: Σ error, Σ zero-flow error, count, over the moved objects (all, and those in sight)
+  // (and every pair's two errors, for the medians and the share tracked better)
   struct Tally {
     double err = 0, zero = 0, count = 0;
+    std::vector<float> errs, zeros;
     void Add(const torch::Tensor& e, const torch::Tensor& z, const torch::Tensor& weight) {
       err += (e * weight).sum().item<double>();
       zero += (z * weight).sum().item<double>();
       count += weight.sum().item<double>();
+      auto append = [&](std::vector<float>& to, const torch::Tensor& x) {
+        const auto picked = x.masked_select(weight > 0).to(torch::kCPU, torch::kFloat32).contiguous();
+        to.insert(to.end(), picked.data_ptr<float>(), picked.data_ptr<float>() + picked.numel());
+      };
+      append(errs, e);
+      append(zeros, z);
     }
+  };
+  auto median = [](std::vector<float> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return static_cast<double>(v[v.size() / 2]);
   };
   std::vector<Tally> moved_tally(options_.track_horizons.size()), seen_tally(options_.track_horizons.size());
   constexpr double kSameColour = 0.1;  // mean absolute RGB difference in [0, 1]
@@ -197,6 +226,16 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
     m.emplace_back(name, t.zero / t.count);
     std::snprintf(name, sizeof(name), "moving%s_pairs_h%02d", kind, h);
     m.emplace_back(name, t.count);
+    if (std::string(kind).empty()) {
+      std::snprintf(name, sizeof(name), "track_err_median_h%02d", h);
+      m.emplace_back(name, median(t.errs));
+      std::snprintf(name, sizeof(name), "zero_flow_track_err_median_h%02d", h);
+      m.emplace_back(name, median(t.zeros));
+      size_t better = 0;
+      for (size_t i = 0; i < t.errs.size(); ++i) better += t.errs[i] < t.zeros[i];
+      std::snprintf(name, sizeof(name), "tracked_better_share_h%02d", h);  // than by the zero flow
+      m.emplace_back(name, static_cast<double>(better) / static_cast<double>(t.errs.size()));
+    }
   };
   for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
     emit(moved_tally[hi], "", options_.track_horizons[hi]);

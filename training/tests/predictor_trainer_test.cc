@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -78,18 +79,25 @@ PredictorTrainOptions TinyRun() {
   return o;
 }
 
-// The strips hold strip_sequences sequences, each the truth and
-// strip_samples samples: 2 + horizon frames a row.
-TEST(PredictorTrainer, StripsShowTheChosenSequences) {
-  vmpc::testing::TempDir data, run;
+/// One evaluation of an untrained TinyModel() on 12 squares trajectories,
+/// half of them for validation.
+Metrics EvaluateUntrained(PredictorTrainOptions o, const std::string& run_dir) {
+  vmpc::testing::TempDir data;
   WriteSquares(data.path(), 12);
-  PredictorTrainOptions o = TinyRun();
-  o.strip_samples = 2;
-  o.strip_sequences = 3;
   o.validation_fraction = 0.5;
   PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
   torch::NoGradGuard g;
-  task.Evaluate(0, run.path());
+  return task.Evaluate(0, run_dir);
+}
+
+// The strips hold strip_sequences sequences, each the truth and
+// strip_samples samples: 2 + horizon frames a row.
+TEST(PredictorTrainer, StripsShowTheChosenSequences) {
+  vmpc::testing::TempDir run;
+  PredictorTrainOptions o = TinyRun();
+  o.strip_samples = 2;
+  o.strip_sequences = 3;
+  EvaluateUntrained(o, run.path());
   viz::Image tile;
   tile.height = 24;
   tile.width = 32;
@@ -100,6 +108,27 @@ TEST(PredictorTrainer, StripsShowTheChosenSequences) {
   const viz::Image got = viz::ReadImage(run.path() + "/strip.png");
   EXPECT_EQ(got.height, want.height);
   EXPECT_EQ(got.width, want.width);
+}
+
+// Simulated or synthetic data carry the objects' true pixels: a delta at each
+// object's centre is moved with the frames and scored against the objects
+// standing still, over the objects that moved more than 1 px (so standing
+// still costs more than 1 px: the expected distance of a bilinear delta is at
+// least the distance of its centre).
+TEST(PredictorTrainer, ScoresTheMovedObjectDistributionsAgainstStandingStill) {
+  vmpc::testing::TempDir run;
+  PredictorTrainOptions o = TinyRun();
+  o.batch_size = 16;
+  const Metrics m = EvaluateUntrained(o, run.path());
+  std::map<std::string, double> by_name(m.begin(), m.end());
+  for (const char* t : {"t01", "t02", "t03"}) {
+    const std::string suffix = t;
+    ASSERT_TRUE(by_name.count("moved_objects_" + suffix)) << suffix;
+    EXPECT_GT(by_name["moved_objects_" + suffix], 0) << suffix;
+    EXPECT_GT(by_name["stay_put_obj_dist_" + suffix], 1.0) << suffix;
+    EXPECT_GE(by_name["obj_dist_" + suffix], 0.0) << suffix;
+  }
+  EXPECT_FALSE(by_name.count("moved_objects_t04"));  // horizon 3: 1, 2 and the last step
 }
 
 // The adversarial term: a discriminator trains alongside, its weights and

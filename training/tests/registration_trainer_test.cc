@@ -139,9 +139,54 @@ TEST(RegistrationTrainer, PyramidLevelsAddToTheDataTerm) {
             "levels or a smaller train.census_radius");
 }
 
+// Step decay: the rate at each step from the options alone (so a resumed run
+// continues the same schedule), set on the optimiser by every training step.
+TEST(RegistrationTrainer, StepDecayOfTheLearningRate) {
+  RegistrationTrainOptions o;
+  o.learning_rate = 1e-3;
+  EXPECT_EQ(DecayedLearningRate(o, 5000), 1e-3);  // no decay steps: constant
+  o.lr_decay_steps = {10, 20};
+  o.lr_decay_factor = 0.5;
+  EXPECT_DOUBLE_EQ(DecayedLearningRate(o, 0), 1e-3);
+  EXPECT_DOUBLE_EQ(DecayedLearningRate(o, 9), 1e-3);
+  EXPECT_DOUBLE_EQ(DecayedLearningRate(o, 10), 5e-4);
+  EXPECT_DOUBLE_EQ(DecayedLearningRate(o, 19), 5e-4);
+  EXPECT_DOUBLE_EQ(DecayedLearningRate(o, 25), 2.5e-4);
+
+  vmpc::testing::TempDir data;
+  const std::string dir = SquaresData(data, Squares());
+  const auto net = registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4});
+  RegistrationTrainOptions r = ShortRun();
+  r.learning_rate = 1e-3;
+  r.lr_decay_steps = {1};
+  r.lr_decay_factor = 0.1;
+  RegistrationTask task(net, r, {{dir, 1.0}}, torch::kCPU);
+  auto rate = [&] {
+    return static_cast<torch::optim::AdamOptions&>(task.optimizer().param_groups()[0].options()).lr();
+  };
+  auto logged = [](const Metrics& m) {
+    for (const auto& [k, v] : m)
+      if (k == "learning_rate") return v;
+    return -1.0;
+  };
+  EXPECT_DOUBLE_EQ(logged(task.TrainStep(0)), 1e-3);
+  EXPECT_DOUBLE_EQ(rate(), 1e-3);
+  EXPECT_DOUBLE_EQ(logged(task.TrainStep(1)), 1e-4);
+  EXPECT_DOUBLE_EQ(rate(), 1e-4);
+
+  r.lr_decay_steps = {20, 10};
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, r, {{dir, 1.0}}, torch::kCPU); }),
+            "train.lr_decay_steps must be increasing steps > 0, got 10 at position 1");
+  r.lr_decay_steps = {};
+  r.lr_decay_factor = 1.5;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, r, {{dir, 1.0}}, torch::kCPU); }),
+            "train.lr_decay_factor must be in (0, 1], got 1.5");
+}
+
 // The validation bookkeeping on squares that the gripper pushes: with a net
-// that outputs the zero flow, the tracking error is the zero flow's at every
-// h, over every moved object; the visible pairs are a subset of them.
+// that outputs the zero flow, the tracking error (mean and median) is the zero
+// flow's at every h, over every moved object, and none is tracked better; the
+// visible pairs are a subset of them.
 TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) {
   vmpc::testing::TempDir data, run;
   auto s = Squares();
@@ -173,6 +218,9 @@ TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) 
     EXPECT_GT(get("zero_flow_track_err_h" + hh), 1.0) << h;  // only objects that moved more than 1 px count
     EXPECT_LE(get("moving_visible_pairs_h" + hh), get("moving_pairs_h" + hh)) << h;
     EXPECT_NEAR(get("track_err_visible_h" + hh), get("zero_flow_track_err_visible_h" + hh), 1e-6) << h;
+    EXPECT_NEAR(get("track_err_median_h" + hh), get("zero_flow_track_err_median_h" + hh), 1e-6) << h;
+    EXPECT_GT(get("zero_flow_track_err_median_h" + hh), 1.0) << h;
+    EXPECT_EQ(get("tracked_better_share_h" + hh), 0.0) << h;  // the zero flow is never better than itself
     std::printf("h=%s: %.0f moved pairs, %.0f of them visible in both frames\n", h, get("moving_pairs_h" + hh),
                 get("moving_visible_pairs_h" + hh));
   }

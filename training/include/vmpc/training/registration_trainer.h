@@ -22,6 +22,10 @@ namespace vmpc::training {
 struct RegistrationTrainOptions {
   int batch_size = 16;
   double learning_rate = 1e-4;
+  /// Step decay (ours; none in the paper's config): from each of these steps
+  /// on (increasing), the learning rate is multiplied by lr_decay_factor.
+  std::vector<std::int64_t> lr_decay_steps;
+  double lr_decay_factor = 0.5;
   double smoothness_weight = 0.1;
   /// > 0: edge-aware smoothness, exp(−edge · |∇I|) per pixel (ours; 0 = the paper)
   double smoothness_edge_weight = 0;
@@ -43,6 +47,10 @@ struct RegistrationTrainOptions {
   int val_batches = 4;
   std::vector<int> track_horizons = {1, 2, 4, 8, 16};
 };
+
+/// The learning rate at `step` (0-based) under RegistrationTrainOptions'
+/// step decay: base · factor^(number of decay steps <= step).
+double DecayedLearningRate(const RegistrationTrainOptions& options, std::int64_t step);
 
 class RegistrationTask : public TrainTask {
  public:

@@ -1,0 +1,26 @@
+#pragma once
+/// How well a video predictor moves the planner's pixel distributions: a
+/// delta at each object's true centre in the last context frame, moved by the
+/// model over the horizon, scored at every predicted step by its expected
+/// distance Σ_p P(p)‖p − d_t‖ to the object's true centre d_t (the planner's
+/// cost, SPEC section 6), against the same delta left where it started (the
+/// objects standing still, what copy-last predicts).
+#include <ATen/core/Tensor.h>
+
+#include <vector>
+
+namespace vmpc::training {
+
+/// Per predicted step t: sums over the counted objects, and their number.
+/// Counted: inside the image at the start and at t, and moved more than
+/// `min_motion` px since the start (the others cost nothing to stand still).
+struct PixelTrackingSums {
+  std::vector<double> model, stay_put, count;
+};
+
+/// moved [N, T, K, H, W] (the model's distributions), start [N, K, 2] and
+/// truth [N, T, K, 2] (x, y) pixels.  Adds into `sums` (sized T on first use).
+void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
+                      double min_motion = 1.0);
+
+}  // namespace vmpc::training

@@ -1,0 +1,71 @@
+#include "vmpc/training/tracking_metrics.h"
+
+#include <torch/torch.h>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/flow/warp.h"
+
+namespace vmpc::training {
+namespace {
+
+// one sequence, two objects, two steps on an 8×10 image: object 0 moves
+// 3 px right per step, object 1 stays at rest
+struct Scene {
+  torch::Tensor start = torch::tensor({{{2.0f, 4.0f}, {7.0f, 1.0f}}});                         // [1, 2, 2]
+  torch::Tensor truth = torch::tensor({{{{5.0f, 4.0f}, {7.0f, 1.0f}}, {{8.0f, 4.0f}, {7.0f, 1.0f}}}});  // [1, 2, 2, 2]
+  torch::Tensor Moved(const torch::Tensor& positions) const {                                  // [1, T, K, 2] -> maps
+    return torch::stack({flow::SplatPoints(positions.select(1, 0), 8, 10), flow::SplatPoints(positions.select(1, 1), 8, 10)},
+                        1);
+  }
+};
+
+TEST(PixelTracking, ADistributionThatFollowsTheObjectCostsNothingAndStandingStillCostsItsMotion) {
+  Scene s;
+  PixelTrackingSums sums;
+  AddPixelTracking(s.Moved(s.truth), s.start, s.truth, sums);
+  ASSERT_EQ(sums.model.size(), 2u);
+  // only object 0 moved: counted once per step
+  EXPECT_EQ(sums.count[0], 1);
+  EXPECT_EQ(sums.count[1], 1);
+  EXPECT_NEAR(sums.model[0], 0, 1e-5);
+  EXPECT_NEAR(sums.model[1], 0, 1e-5);
+  EXPECT_NEAR(sums.stay_put[0], 3, 1e-5);
+  EXPECT_NEAR(sums.stay_put[1], 6, 1e-5);
+  // a model that leaves the distributions where they are scores as standing still
+  PixelTrackingSums still;
+  AddPixelTracking(s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2})), s.start, s.truth, still);
+  EXPECT_NEAR(still.model[1], still.stay_put[1], 1e-5);
+  // sums accumulate over calls
+  AddPixelTracking(s.Moved(s.truth), s.start, s.truth, sums);
+  EXPECT_EQ(sums.count[1], 2);
+  EXPECT_NEAR(sums.stay_put[1], 12, 1e-5);
+}
+
+TEST(PixelTracking, ObjectsOutsideTheImageAreNotCounted) {
+  Scene s;
+  auto truth = s.truth.clone();
+  truth[0][1][0][0] = 10.5f;  // object 0 leaves the 10 px wide image at step 2
+  PixelTrackingSums sums;
+  AddPixelTracking(s.Moved(truth), s.start, truth, sums);
+  EXPECT_EQ(sums.count[0], 1);
+  EXPECT_EQ(sums.count[1], 0);
+  EXPECT_EQ(sums.stay_put[1], 0);
+}
+
+TEST(PixelTracking, MismatchedShapesAreRefused) {
+  Scene s;
+  PixelTrackingSums sums;
+  try {
+    AddPixelTracking(s.Moved(s.truth), s.start.narrow(1, 0, 1), s.truth, sums);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("AddPixelTracking: expected moved [N, T, K, H, W], start [N, K, 2]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vmpc::training
