@@ -170,14 +170,13 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
       if (o.write_frames && previews < o.plan_previews) {
         // the best plan's predicted frames, every third step, with the expected positions
         const predictor::PredictorOutput ro = cost.Rollout(pr.best);
-        const at::Tensor grid = flow::PixelGrid(ro.frames.size(-2), ro.frames.size(-1), torch::kFloat32);
         std::vector<std::vector<viz::Image>> rows;
         for (int v = 0; v < V; ++v) {
           std::vector<viz::Image> row{Upscale(obs.cameras[v].image, 2)};
           for (int tau = R - 1; tau < T; tau += R) {
             viz::Image im = Upscale(ToImage(ro.frames[tau][v]), 2);
             if (ro.distributions.defined()) {
-              const at::Tensor m = (ro.distributions[tau][v].unsqueeze(1) * grid).sum({-1, -2});  // [K, 2]
+              const at::Tensor m = flow::ExpectedPosition(ro.distributions[tau][v]);  // [K, 2]
               for (int k = 0; k < K; ++k)
                 Mark(im, {m[k][0].item<double>(), m[k][1].item<double>()}, 2,
                      e.labels[k].rfind("goal", 0) == 0 ? kBlue : kRed);

@@ -160,8 +160,7 @@ class PropagationEstimator : public PointEstimator {
     const predictor::PredictorOutput out = p_.Predict(in);
     current_.distributions = flow::Renormalize(out.distributions[0][0].to(torch::kCPU, torch::kFloat32));
     // the expected positions, for logs and pictures
-    const at::Tensor grid = flow::PixelGrid(H_, W_, torch::kFloat32);  // [2, H, W]
-    const at::Tensor mean = (current_.distributions.unsqueeze(2) * grid).sum({-1, -2});  // [V, K, 2]
+    const at::Tensor mean = flow::ExpectedPosition(current_.distributions);  // [V, K, 2]
     auto acc = mean.accessor<float, 3>();
     for (size_t v = 0; v < current_.points.size(); ++v)
       for (size_t k = 0; k < current_.points[v].size(); ++k) current_.points[v][k] = {acc[v][k][0], acc[v][k][1]};

@@ -219,16 +219,12 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
         return row;
       };
       std::vector<torch::Tensor> samples, sample_means;  // frames; the distributions' means [N, T, K, 2]
-      const auto grid = flow::PixelGrid(info_.image_height, info_.image_width, pred.options());  // [2, H, W]
       for (int s = 0; s < options_.strip_samples; ++s) {
         RolloutInput one = p.input;
         one.seed = static_cast<std::uint64_t>(s);
         auto o = net_->forward(one);
         samples.push_back(o.frames.clamp(0, 1));
-        sample_means.push_back(o.distributions.defined()
-                                   ? (o.distributions.unsqueeze(3) * grid.view({1, 1, 1, 2, grid.size(1), grid.size(2)}))
-                                         .sum({-2, -1})
-                                   : torch::Tensor());
+        sample_means.push_back(o.distributions.defined() ? flow::ExpectedPosition(o.distributions) : torch::Tensor());
       }
       for (int64_t q = 0; q < seqs; ++q) {
         const int64_t i = order[q].item<int64_t>();

@@ -66,6 +66,11 @@ at::Tensor SampleAt(const at::Tensor& map, const at::Tensor& points) {
   return s.squeeze(2).transpose(1, 2);  // [N, K, C]
 }
 
+at::Tensor ExpectedPosition(const at::Tensor& distributions) {
+  const auto grid = PixelGrid(distributions.size(-2), distributions.size(-1), distributions.options());  // [2, H, W]
+  return (distributions.unsqueeze(-3) * grid).sum({-2, -1});
+}
+
 at::Tensor ExpectedDistance(const at::Tensor& distributions, const at::Tensor& goals) {
   const int64_t H = distributions.size(-2), W = distributions.size(-1);
   auto grid = PixelGrid(H, W, distributions.options());                      // [2, H, W]

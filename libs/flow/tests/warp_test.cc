@@ -73,11 +73,16 @@ TEST(Warp, ConstantFlowMovesADeltaByMinusFlow) {
   EXPECT_NEAR(moved[0][0][4][5].item<float>(), 1.0f, 1e-6);
 }
 
-TEST(Warp, SampleAtAndExpectedDistance) {
+TEST(Warp, SampleAtExpectedDistanceAndPosition) {
   auto s = SampleAt(Ramp(), torch::tensor({{{1.5f, 2.0f}}}));
   EXPECT_FLOAT_EQ(s[0][0][0].item<float>(), 21.5f);
   auto d = SplatPoints(torch::tensor({{{0.0f, 0.0f}}}), 8, 8);
   EXPECT_NEAR(ExpectedDistance(d, torch::tensor({{{3.0f, 4.0f}}}))[0][0].item<float>(), 5.0f, 1e-5);
+  auto mean = ExpectedPosition(SplatPoints(torch::tensor({{{2.25f, 5.5f}, {7.0f, 0.0f}}}), 8, 8));  // [1, 2, 2]
+  EXPECT_NEAR(mean[0][0][0].item<float>(), 2.25f, 1e-5);
+  EXPECT_NEAR(mean[0][0][1].item<float>(), 5.5f, 1e-5);
+  EXPECT_NEAR(mean[0][1][0].item<float>(), 7.0f, 1e-5);
+  EXPECT_NEAR(mean[0][1][1].item<float>(), 0.0f, 1e-5);
   auto r = Renormalize(torch::zeros({1, 1, 8, 8}));
   EXPECT_NEAR(r.sum().item<float>(), 1.0f, 1e-6);
 }

@@ -31,6 +31,9 @@ at::Tensor SplatPoints(const at::Tensor& points, int64_t H, int64_t W);
 /// Bilinear sample of a [N, C, H, W] map at points [N, K, 2] -> [N, K, C].
 at::Tensor SampleAt(const at::Tensor& map, const at::Tensor& points);
 
+/// Σ_p P(p) p, the mean pixel: distributions [..., H, W] -> [..., 2] (x, y).
+at::Tensor ExpectedPosition(const at::Tensor& distributions);
+
 /// Σ_p P(p) ‖p − g‖₂: distributions [N, K, H, W], goals [N, K, 2] -> [N, K].
 at::Tensor ExpectedDistance(const at::Tensor& distributions, const at::Tensor& goals);
 
