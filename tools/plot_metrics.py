@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 BASELINES = ("copy_last_", "zero_flow_", "stay_put_")
-COUNTS = ("moved_objects", "moving_pairs", "moving_visible_pairs")  # how many were averaged, not plotted
+COUNTS = ("moved_objects", "moving_pairs", "moving_visible_pairs", "moving_patch_pairs")  # how many were averaged, not plotted
 
 
 def load(path):
@@ -126,7 +126,7 @@ def main():
             if bx:
                 ax.plot(bx, by, "s--", label=b.rstrip("_").replace("_", "-"))
         ax.set_title(f"{c} per step (step {last})")
-        ax.set_xlabel("h" if c.startswith("track_err") else "predicted step")
+        ax.set_xlabel("h" if c.startswith(("track_err", "tracked_better")) else "predicted step")
         ax.legend(fontsize=7)
     for ax in axes[i:]:
         ax.axis("off")

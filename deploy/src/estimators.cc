@@ -9,29 +9,11 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "vmpc/core/error.h"
+#include "vmpc/flow/patch.h"
 #include "vmpc/flow/warp.h"
 
 namespace vmpc::deploy {
 namespace {
-
-struct Patch {
-  int x0, x1, y0, y1;  // inclusive
-};
-
-Patch PatchAt(const Point& p, int size, int H, int W) {
-  const int cx = std::clamp(static_cast<int>(std::lround(p[0])), 0, W - 1);
-  const int cy = std::clamp(static_cast<int>(std::lround(p[1])), 0, H - 1);
-  const int r = size / 2;
-  return {std::max(0, cx - r), std::min(W - 1, cx + r), std::max(0, cy - r), std::min(H - 1, cy + r)};
-}
-
-double Median(std::vector<float>& v) {
-  const size_t n = v.size(), m = n / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  if (n % 2) return v[m];
-  const float hi = v[m];
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
-}
 
 /// Builds the non-distribution parts shared by estimators with one estimate per point.
 Estimates FromPoints(const std::vector<std::vector<Point>>& points, const task::Task& task, int H, int W) {
@@ -86,7 +68,7 @@ class RegistrationEstimator : public PointEstimator {
     const at::Tensor sources = torch::cat({it, it});
     const at::Tensor flows = r_.Register(sources, targets_).to(torch::kCPU, torch::kFloat32);
     const at::Tensor warped = flow::Warp(sources, flows);
-    const int patch = o_.patch > 0 ? o_.patch : PatchSize(H_);
+    const int patch = o_.patch > 0 ? o_.patch : flow::PatchSize(H_);
     Estimates e;
     e.points.assign(V, std::vector<Point>(K));
     e.errors.assign(V, std::vector<double>(K));
@@ -97,9 +79,9 @@ class RegistrationEstimator : public PointEstimator {
         const bool start = k < N;
         const int i = k % N, j = start ? v : V + v;  // pair index: starts, then goals
         const Point d = start ? task_.cameras[v].start_points[i] : task_.cameras[v].goal_points[i];
-        const Point m = PatchMedian(flows[j], d, patch);
+        const Point m = flow::PatchMedian(flows[j], d, patch);
         e.points[v][k] = {d[0] + m[0], d[1] + m[1]};
-        e.errors[v][k] = PatchError(targets_[j], warped[j], d, patch);
+        e.errors[v][k] = flow::PatchError(targets_[j], warped[j], d, patch);
         all_errors.push_back(e.errors[v][k]);
         goals[v][k][0] = task_.cameras[v].goal_points[i][0];
         goals[v][k][1] = task_.cameras[v].goal_points[i][1];
@@ -293,33 +275,6 @@ class OracleEstimator : public PointEstimator {
 };
 
 }  // namespace
-
-int PatchSize(int image_height) { return image_height >= 96 ? 11 : 5; }
-
-Point PatchMedian(const at::Tensor& flow, const Point& p, int size) {
-  VMPC_CHECK(flow.dim() == 3 && flow.size(0) == 2, "PatchMedian: flow must be [2, H, W]");
-  const at::Tensor f = flow.to(torch::kCPU, torch::kFloat32).contiguous();
-  const int H = static_cast<int>(f.size(1)), W = static_cast<int>(f.size(2));
-  const Patch q = PatchAt(p, size, H, W);
-  auto a = f.accessor<float, 3>();
-  Point out{};
-  for (int c = 0; c < 2; ++c) {
-    std::vector<float> v;
-    for (int y = q.y0; y <= q.y1; ++y)
-      for (int x = q.x0; x <= q.x1; ++x) v.push_back(a[c][y][x]);
-    out[c] = Median(v);
-  }
-  return out;
-}
-
-double PatchError(const at::Tensor& a, const at::Tensor& b, const Point& p, int size) {
-  const int H = static_cast<int>(a.size(-2)), W = static_cast<int>(a.size(-1));
-  const Patch q = PatchAt(p, size, H, W);
-  using torch::indexing::Slice;
-  const auto sa = a.index({Slice(), Slice(q.y0, q.y1 + 1), Slice(q.x0, q.x1 + 1)});
-  const auto sb = b.index({Slice(), Slice(q.y0, q.y1 + 1), Slice(q.x0, q.x1 + 1)});
-  return (sa - sb).abs().mean().item<double>();
-}
 
 std::vector<double> LambdaWeights(const std::vector<double>& errors, double epsilon) {
   VMPC_CHECK(epsilon > 0, "lambda: epsilon must be > 0 (it keeps the weights finite at zero error), got ", epsilon);

@@ -8,7 +8,12 @@
 // Each row runs with each predictor batch of --batches (CEM samples per
 // predictor call, cost.batch): the batch size changes the speed, not the result.
 //
-//   build/bin/bench_planning [--threads N] [--paper 0|1] [--batches 200,50]
+// --floor 1 adds a model far too small to predict anything (widths 2/2/2,
+// no conv-LSTM): what is left of its time is the per-step work at full
+// resolution that no choice of widths removes (masks, flows, warps,
+// compositing, renormalisation).
+//
+//   build/bin/bench_planning [--threads N] [--paper 0|1] [--floor 0|1] [--batches 200,50]
 #include <torch/torch.h>
 
 #include <chrono>
@@ -26,11 +31,12 @@ using Clock = std::chrono::steady_clock;
 static double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 int main(int argc, char** argv) {
-  int threads = 0, paper = 1;
+  int threads = 0, paper = 1, floor = 0;
   std::vector<int> batches = {200};
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--paper")) paper = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--floor")) floor = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batches")) {
       batches.clear();
       for (const char* p = argv[i + 1]; *p;) {
@@ -62,6 +68,10 @@ int main(int argc, char** argv) {
       {"small", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}).encoder_lstm({0, 1, 1})
                     .decoder_widths({16, 8}).num_flows(1),
        "small", registration::RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 8})}};
+  if (floor)
+    configs.push_back({"floor", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({2, 2, 2}).encoder_lstm({0, 0, 0})
+                                    .decoder_widths({2, 2}).num_flows(1),
+                       "small", registration::RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 8})});
   if (paper)
     configs.push_back({"paper", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({32, 64, 128})
                                     .encoder_lstm({1, 1, 1}).decoder_widths({64, 32}).kernel_size(5).num_flows(4),

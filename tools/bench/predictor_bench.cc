@@ -5,7 +5,7 @@
 // same run; and one full CEM replan (800 rollouts × 15 steps for each of 2
 // cameras).
 //
-//   build/bin/bench_predictor [--threads N] [--repeats 3] [--profile DIR]
+//   build/bin/bench_predictor [--threads N] [--repeats 3] [--profile DIR] [--paper 0|1]
 //
 // --profile DIR writes one inference call per config as a Chrome trace
 // (DIR/<config>_inference.json: chrome://tracing or ui.perfetto.dev).
@@ -52,10 +52,12 @@ static RolloutInput Input(int64_t N, int64_t T, bool train) {
 int main(int argc, char** argv) {
   int threads = 0, repeats = 3;
   std::string profile;
+  int paper = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--profile")) profile = argv[i + 1];
+    if (!std::strcmp(argv[i], "--paper")) paper = std::atoi(argv[i + 1]);
   }
 
   ProcessOptions p;
@@ -80,7 +82,9 @@ int main(int argc, char** argv) {
               "%.1f GFLOP/s\n\n", used, matmul, conv);
   std::printf("| config | MFLOP/frame | train samples/s (B=16, 17 frames) | rollouts/s (B=200, T=15) | inference GFLOP/s | "
               "vs matmul | vs conv | CEM replan (800 x 15 x 2 cams) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (const auto& [name, opts] : {std::pair{"small", Small()}, std::pair{"paper", Paper()}}) {
+  std::vector<std::pair<const char*, VideoPredictorOptions>> configs = {{"small", Small()}};
+  if (paper) configs.emplace_back("paper", Paper());
+  for (const auto& [name, opts] : configs) {
     torch::manual_seed(0);
     VideoPredictor net(opts);
     const double flop = 2.0 * net->MacsPerFrame();

@@ -9,6 +9,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "vmpc/flow/patch.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/viz/image.h"
 
@@ -162,7 +163,9 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return static_cast<double>(v[v.size() / 2]);
   };
-  std::vector<Tally> moved_tally(options_.track_horizons.size()), seen_tally(options_.track_horizons.size());
+  std::vector<Tally> moved_tally(options_.track_horizons.size()), seen_tally(options_.track_horizons.size()),
+      patch_tally(options_.track_horizons.size());
+  const int patch = flow::PatchSize(H);
   constexpr double kSameColour = 0.1;  // mean absolute RGB difference in [0, 1]
   std::vector<std::vector<viz::Image>> strip(3);
   const auto to_image = TensorToImage;
@@ -191,6 +194,21 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
         // objects that moved: the rest are tracked by the zero flow for free
         auto moved = (z > 1.0).to(torch::kFloat32);
         moved_tally[hi].Add(e, z, moved);
+        // the planner's estimate (SPEC section 6): d + the median of the flow over the patch at d
+        {
+          const auto f_cpu = f.to(torch::kCPU, torch::kFloat32), dst = p_dst.to(torch::kCPU, torch::kFloat64).contiguous();
+          const auto d = dst.accessor<double, 3>();
+          auto patch_found = torch::empty({B * V, N, 2}, torch::kFloat64);
+          auto pf = patch_found.accessor<double, 3>();
+          for (int64_t i = 0; i < B * V; ++i)
+            for (int64_t j = 0; j < N; ++j) {
+              const auto med = flow::PatchMedian(f_cpu[i], {d[i][j][0], d[i][j][1]}, patch);
+              pf[i][j][0] = d[i][j][0] + med[0];
+              pf[i][j][1] = d[i][j][1] + med[1];
+            }
+          const auto e_patch = (patch_found.to(p_src.device(), torch::kFloat32) - p_src).norm(2, -1);
+          patch_tally[hi].Add(e_patch, z, moved);
+        }
         // and of those, the ones in sight in both frames: the object's centre
         // shows the same colour (the gripper hides most pushed objects at
         // some point, and there no registration can find them)
@@ -226,20 +244,21 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
     m.emplace_back(name, t.zero / t.count);
     std::snprintf(name, sizeof(name), "moving%s_pairs_h%02d", kind, h);
     m.emplace_back(name, t.count);
-    if (std::string(kind).empty()) {
-      std::snprintf(name, sizeof(name), "track_err_median_h%02d", h);
+    if (std::string(kind) != "_visible") {
+      std::snprintf(name, sizeof(name), "track_err%s_median_h%02d", kind, h);
       m.emplace_back(name, median(t.errs));
-      std::snprintf(name, sizeof(name), "zero_flow_track_err_median_h%02d", h);
+      std::snprintf(name, sizeof(name), "zero_flow_track_err%s_median_h%02d", kind, h);
       m.emplace_back(name, median(t.zeros));
       size_t better = 0;
       for (size_t i = 0; i < t.errs.size(); ++i) better += t.errs[i] < t.zeros[i];
-      std::snprintf(name, sizeof(name), "tracked_better_share_h%02d", h);  // than by the zero flow
+      std::snprintf(name, sizeof(name), "tracked_better_share%s_h%02d", kind, h);  // than by the zero flow
       m.emplace_back(name, static_cast<double>(better) / static_cast<double>(t.errs.size()));
     }
   };
   for (size_t hi = 0; hi < options_.track_horizons.size(); ++hi) {
     emit(moved_tally[hi], "", options_.track_horizons[hi]);
     emit(seen_tally[hi], "_visible", options_.track_horizons[hi]);
+    emit(patch_tally[hi], "_patch", options_.track_horizons[hi]);
   }
   const fs::path samples = fs::path(out_dir) / "samples";
   fs::create_directories(samples);

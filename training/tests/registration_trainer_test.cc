@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -59,6 +60,14 @@ Tracking TrackSquare(RegistrationTask& task, const dataset::SynthOptions& s, int
   }
   if (r.n > 0) r.err /= r.n, r.zero /= r.n;
   return r;
+}
+
+// a metric by name; a missing one fails the test
+double MetricOf(const Metrics& m, const std::string& name) {
+  for (const auto& [k, v] : m)
+    if (k == name) return v;
+  ADD_FAILURE() << "no metric " << name;
+  return -1.0;
 }
 
 RegistrationTrainOptions ShortRun() {
@@ -121,9 +130,7 @@ TEST(RegistrationTrainer, PyramidLevelsAddToTheDataTerm) {
     RegistrationTrainOptions o = ShortRun();
     o.photometric_levels = levels;
     RegistrationTask task(net, o, {{dir, 1.0}}, torch::kCPU);
-    for (const auto& [k, v] : task.TrainStep(0))
-      if (k == "photometric") return v;
-    return -1.0;
+    return MetricOf(task.TrainStep(0), "photometric");
   };
   const double one = first_step(1), four = first_step(4);
   EXPECT_GT(one, 0.0);
@@ -164,11 +171,7 @@ TEST(RegistrationTrainer, StepDecayOfTheLearningRate) {
   auto rate = [&] {
     return static_cast<torch::optim::AdamOptions&>(task.optimizer().param_groups()[0].options()).lr();
   };
-  auto logged = [](const Metrics& m) {
-    for (const auto& [k, v] : m)
-      if (k == "learning_rate") return v;
-    return -1.0;
-  };
+  auto logged = [](const Metrics& m) { return MetricOf(m, "learning_rate"); };
   EXPECT_DOUBLE_EQ(logged(task.TrainStep(0)), 1e-3);
   EXPECT_DOUBLE_EQ(rate(), 1e-3);
   EXPECT_DOUBLE_EQ(logged(task.TrainStep(1)), 1e-4);
@@ -204,12 +207,7 @@ TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) 
   }
   torch::NoGradGuard g;
   const Metrics m = task.Evaluate(0, run.path());
-  auto get = [&](const std::string& name) {
-    for (const auto& [k, v] : m)
-      if (k == name) return v;
-    ADD_FAILURE() << "no metric " << name;
-    return -1.0;
-  };
+  auto get = [&](const std::string& name) { return MetricOf(m, name); };
   EXPECT_NEAR(get("photometric_h1"), get("zero_flow_photometric_h1"), 1e-9);
   for (const char* h : {"01", "04"}) {
     const std::string hh = h;
@@ -221,10 +219,28 @@ TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) 
     EXPECT_NEAR(get("track_err_median_h" + hh), get("zero_flow_track_err_median_h" + hh), 1e-6) << h;
     EXPECT_GT(get("zero_flow_track_err_median_h" + hh), 1.0) << h;
     EXPECT_EQ(get("tracked_better_share_h" + hh), 0.0) << h;  // the zero flow is never better than itself
+    // the planner's patch-median estimate of a zero flow is the zero flow too
+    EXPECT_NEAR(get("track_err_patch_h" + hh), get("zero_flow_track_err_h" + hh), 1e-6) << h;
+    EXPECT_NEAR(get("track_err_patch_median_h" + hh), get("zero_flow_track_err_median_h" + hh), 1e-6) << h;
+    EXPECT_EQ(get("tracked_better_share_patch_h" + hh), 0.0) << h;
     std::printf("h=%s: %.0f moved pairs, %.0f of them visible in both frames\n", h, get("moving_pairs_h" + hh),
                 get("moving_visible_pairs_h" + hh));
   }
   EXPECT_TRUE(std::filesystem::exists(run.path() + "/warped.png"));
+  // a constant flow c: every pixel's flow is c, so the patch median is c and
+  // both estimates find d + c — the same error, and not the zero flow's
+  {
+    torch::NoGradGuard g2;
+    task.net()->head->bias[0] = 1.5;
+    task.net()->head->bias[1] = -2.0;
+  }
+  const Metrics shifted = task.Evaluate(0, run.path());
+  auto get2 = [&](const std::string& name) { return MetricOf(shifted, name); };
+  for (const char* h : {"01", "04"}) {
+    const std::string hh = h;
+    EXPECT_NEAR(get2("track_err_patch_h" + hh), get2("track_err_h" + hh), 1e-4) << h;
+    EXPECT_GT(std::abs(get2("track_err_h" + hh) - get2("zero_flow_track_err_h" + hh)), 0.1) << h;
+  }
 }
 
 }  // namespace

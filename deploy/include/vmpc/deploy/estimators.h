@@ -57,19 +57,13 @@ class PointEstimator {
 
 // --- the registration cost's pieces (SPEC section 6, steps 2 and 3) -------
 
-/// 5×5 at heights under 96 px, 11×11 from 96 px (SPEC).
-int PatchSize(int image_height);
-/// The median of each flow channel over a size×size patch centred at the
-/// pixel nearest `p` (clipped to the image): flow [2, H, W] -> (x, y).
-Point PatchMedian(const at::Tensor& flow, const Point& p, int size);
-/// The mean absolute difference of two [3, H, W] images over the same patch.
-double PatchError(const at::Tensor& a, const at::Tensor& b, const Point& p, int size);
+// the patch median and patch error: vmpc/flow/patch.h
 /// λ_j = (1 / (e_j + ε)) / Σ_i 1 / (e_i + ε).  @throws vmpc::Error on a negative error or ε <= 0.
 std::vector<double> LambdaWeights(const std::vector<double>& errors, double epsilon);
 
 struct RegistrationEstimatorOptions {
   double epsilon = 1e-3;
-  int patch = 0;  ///< 0: PatchSize(H)
+  int patch = 0;  ///< 0: flow::PatchSize(H)
 };
 
 /// Uses `registration` (not owned) once per Estimate: M = 2V pairs.
