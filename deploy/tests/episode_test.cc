@@ -123,7 +123,7 @@ TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
     };
     auto est = MakeOracleEstimator(truth);
     vmpc::testing::TempDir dir;
-    EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth};
+    EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth, {}};
     EpisodeOptions o;
     o.steps = 1;
     o.cem.samples = {20, 20};

@@ -154,7 +154,7 @@ TEST(TrackerEstimator, FollowsAMovingSquare) {
     viz::Image native(96, 128, {40, 60, 40});
     for (int y = 30; y < 54; ++y)
       for (int x = 30 + dx; x < 54 + dx; ++x)
-        if (y >= 36 && y < 48 || x < 40 + dx) {
+        if ((y >= 36 && y < 48) || x < 40 + dx) {
           std::uint8_t* p = native.at(y, x);
           p[0] = 250;
           p[1] = 200;

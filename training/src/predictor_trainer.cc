@@ -264,7 +264,7 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   m.emplace_back("ssim", ms / T);
   m.emplace_back("copy_last_ssim", bs / T);
   for (int64_t t = 0; t < T; ++t) {
-    char name[32];
+    char name[48];  // room for any int64 step: no truncation
     std::snprintf(name, sizeof(name), "psnr_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, psnr[t] / n);
     std::snprintf(name, sizeof(name), "copy_last_psnr_t%02lld", static_cast<long long>(t + 1));
