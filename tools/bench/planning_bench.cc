@@ -64,14 +64,15 @@ int main(int argc, char** argv) {
     const char* reg_name;
     registration::RegistrationNetOptions reg;
   };
+  const auto small_registration = registration::RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 8});
   std::vector<Config> configs = {
       {"small", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({8, 16, 32}).encoder_lstm({0, 1, 1})
                     .decoder_widths({16, 8}).num_flows(1),
-       "small", registration::RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 8})}};
+       "small", small_registration}};
   if (floor)
     configs.push_back({"floor", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({2, 2, 2}).encoder_lstm({0, 0, 0})
                                     .decoder_widths({2, 2}).num_flows(1),
-                       "small", registration::RegistrationNetOptions().down_widths({16, 32, 64}).up_widths({32, 16, 8})});
+                       "small", small_registration});
   if (paper)
     configs.push_back({"paper", predictor::VideoPredictorOptions(2, 48, 64).encoder_widths({32, 64, 128})
                                     .encoder_lstm({1, 1, 1}).decoder_widths({64, 32}).kernel_size(5).num_flows(4),

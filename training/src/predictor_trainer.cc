@@ -196,9 +196,10 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
       // (simulated data), else whose frames change the most over the horizon
       // (the first few are often a gripper at rest); per sequence the truth,
       // then samples with different latents
-      const auto change = obj_start.defined()
-                              ? (obj_truth - obj_start.unsqueeze(1)).norm(2, -1).amax({1, 2})
-                              : (p.targets - last.unsqueeze(1)).abs().mean({1, 2, 3, 4});
+      // how far each object gets from its start over the horizon [N, K]
+      const torch::Tensor motion =
+          obj_start.defined() ? (obj_truth - obj_start.unsqueeze(1)).norm(2, -1).amax(1) : torch::Tensor();
+      const auto change = motion.defined() ? motion.amax(1) : (p.targets - last.unsqueeze(1)).abs().mean({1, 2, 3, 4});
       const auto order = std::get<1>(change.sort(0, /*descending=*/true)).to(torch::kCPU);
       const int64_t seqs = std::min<int64_t>(options_.strip_sequences, pred.size(0));
       // with objects, each row marks the object that moves the most: its true
@@ -228,9 +229,7 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
       }
       for (int64_t q = 0; q < seqs; ++q) {
         const int64_t i = order[q].item<int64_t>();
-        const int64_t k = obj_start.defined()
-                              ? (obj_truth[i] - obj_start[i].unsqueeze(0)).norm(2, -1).amax(0).argmax().item<int64_t>()
-                              : 0;
+        const int64_t k = motion.defined() ? motion[i].argmax().item<int64_t>() : 0;
         strip.push_back(strip_row(p.targets, obj_truth, i, k, kTrue));
         for (int s = 0; s < options_.strip_samples; ++s)
           strip.push_back(strip_row(samples[s], sample_means[s], i, k, kPredicted));
@@ -264,7 +263,7 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   m.emplace_back("ssim", ms / T);
   m.emplace_back("copy_last_ssim", bs / T);
   for (int64_t t = 0; t < T; ++t) {
-    char name[48];  // room for any int64 step: no truncation
+    char name[48];  // room for any int64 predicted step: no truncation
     std::snprintf(name, sizeof(name), "psnr_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, psnr[t] / n);
     std::snprintf(name, sizeof(name), "copy_last_psnr_t%02lld", static_cast<long long>(t + 1));
