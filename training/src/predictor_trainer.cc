@@ -2,7 +2,9 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -23,6 +25,38 @@ struct PredictorTask::Prepared {
   torch::Tensor targets;  // [N, T, 3, H, W]
 };
 
+std::vector<int64_t> PickTrainingWindows(const at::Tensor& obj_pixels, int64_t keep, double motion_share, int context) {
+  VMPC_CHECK(obj_pixels.dim() == 5 && obj_pixels.size(4) == 2 && obj_pixels.size(1) > context && context >= 1,
+             "PickTrainingWindows: obj_pixels must be [B, L > context, V, N, 2], got ", obj_pixels.sizes());
+  const int64_t B = obj_pixels.size(0);
+  VMPC_CHECK(keep >= 1 && keep <= B, "PickTrainingWindows: keep must be in [1, ", B, "], got ", keep);
+  VMPC_CHECK(motion_share >= 0 && motion_share <= 1, "PickTrainingWindows: motion_share must be in [0, 1], got ",
+             motion_share);
+  const auto p = obj_pixels.to(torch::kCPU, torch::kFloat32);
+  const auto L = p.size(1);
+  // [B]: the furthest any object gets from its place in the last context frame
+  const auto reach = (p.narrow(1, context, L - context) - p.select(1, context - 1).unsqueeze(1))
+                         .norm(2, -1)
+                         .reshape({B, -1})
+                         .amax(1)
+                         .contiguous();
+  const float* r = reach.data_ptr<float>();
+  std::vector<int64_t> order(static_cast<size_t>(B));
+  for (int64_t i = 0; i < B; ++i) order[static_cast<size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [r](int64_t a, int64_t b) { return r[a] > r[b]; });
+  const auto moving = static_cast<int64_t>(std::llround(motion_share * static_cast<double>(keep)));
+  std::vector<bool> taken(static_cast<size_t>(B), false);
+  int64_t n = 0;
+  for (int64_t i = 0; i < moving && r[order[static_cast<size_t>(i)]] > 1.0f; ++i, ++n)
+    taken[static_cast<size_t>(order[static_cast<size_t>(i)])] = true;
+  for (int64_t i = 0; i < B && n < keep; ++i)
+    if (!taken[static_cast<size_t>(i)]) taken[static_cast<size_t>(i)] = true, ++n;
+  std::vector<int64_t> picked;
+  for (int64_t i = 0; i < B; ++i)
+    if (taken[static_cast<size_t>(i)]) picked.push_back(i);
+  return picked;
+}
+
 PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTrainOptions o, std::vector<DataSource> data,
                              torch::Device device)
     : model_options_(std::move(model)), options_(o), device_(device) {
@@ -30,9 +64,16 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.horizon >= 1, "train.horizon must be >= 1, got ", o.horizon);
   VMPC_CHECK(o.batch_size >= 1, "train.batch_size must be >= 1, got ", o.batch_size);
   VMPC_CHECK(o.learning_rate > 0, "train.learning_rate must be > 0, got ", o.learning_rate);
+  VMPC_CHECK(o.window_sampling == "uniform" || o.window_sampling == "object_motion", "train.window_sampling '",
+             o.window_sampling, "' is not a window sampling; valid values are: uniform, object_motion");
+  VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
+             o.object_motion_share);
   data_ = LoadTrainData(data, o.validation_fraction);
   // cameras, image size and action bounds from the first dataset
   const auto& first = data_.first();
+  VMPC_CHECK(o.window_sampling != "object_motion" || first.dims.N > 0,
+             "train.window_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); ",
+             "these trajectories have none: use window_sampling = \"uniform\"");
   info_.camera_names = first.meta.camera_names;
   info_.image_height = first.dims.H;
   info_.image_width = first.dims.W;
@@ -98,10 +139,19 @@ PredictorTask::Prepared PredictorTask::Prepare(const dataset::Batch& batch) cons
 }
 
 Metrics PredictorTask::TrainStep(std::int64_t step) {
-  if (!train_loader_)
-    train_loader_ = MakeTrainLoader(data_, options_.context + options_.horizon, options_.batch_size, options_.seed,
-                                    options_.loader_threads, shard_rank_, shard_count_, step);
-  Prepared p = Prepare(train_loader_->Next());
+  const bool by_motion = options_.window_sampling == "object_motion";
+  if (!train_loader_)  // object_motion: twice the windows to choose from
+    train_loader_ = MakeTrainLoader(data_, options_.context + options_.horizon, (by_motion ? 2 : 1) * options_.batch_size,
+                                    options_.seed, options_.loader_threads, shard_rank_, shard_count_, step);
+  dataset::Batch batch = train_loader_->Next();
+  if (by_motion) {
+    const auto picked =
+        torch::tensor(PickTrainingWindows(batch.obj_pixels, options_.batch_size, options_.object_motion_share,
+                                          options_.context),
+                      torch::kLong);
+    for (at::Tensor* t : {&batch.images, &batch.actions, &batch.states, &batch.obj_pixels}) *t = t->index_select(0, picked);
+  }
+  Prepared p = Prepare(batch);
   p.input.targets = p.targets;
   p.input.teacher_forcing = TeacherForcingProbability(step, options_.schedule_k);
   p.input.seed = shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1})

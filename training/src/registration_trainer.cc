@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -23,6 +24,29 @@ double DecayedLearningRate(const RegistrationTrainOptions& options, std::int64_t
   for (const std::int64_t at : options.lr_decay_steps)
     if (step >= at) lr *= options.lr_decay_factor;
   return lr;
+}
+
+FramePair DrawFramePair(Rng& rng, int window, int h_max, double motion_share, const at::Tensor& obj_pixels) {
+  VMPC_CHECK(h_max >= 1 && h_max < window, "DrawFramePair: h_max must be in [1, window - 1], got ", h_max,
+             " for a window of ", window);
+  if (obj_pixels.defined() && motion_share > 0 && rng.Bernoulli(motion_share)) {
+    VMPC_CHECK(obj_pixels.dim() == 3 && obj_pixels.size(0) == window && obj_pixels.size(2) == 2,
+               "DrawFramePair: obj_pixels must be [window, N, 2], got ", obj_pixels.sizes());
+    const auto p = obj_pixels.to(torch::kCPU, torch::kFloat32).contiguous();
+    const auto px = p.accessor<float, 3>();
+    const int64_t N = p.size(1);
+    std::vector<FramePair> moved;
+    for (int h = 1; h <= h_max; ++h)
+      for (int t = 0; t + h < window; ++t)
+        for (int64_t j = 0; j < N; ++j)
+          if (std::hypot(px[t + h][j][0] - px[t][j][0], px[t + h][j][1] - px[t][j][1]) > 1.0) {
+            moved.push_back({t, h});
+            break;
+          }
+    if (!moved.empty()) return moved[static_cast<size_t>(rng.Int(0, static_cast<int64_t>(moved.size()) - 1))];
+  }
+  const int h = static_cast<int>(rng.Int(1, h_max));
+  return {static_cast<int>(rng.Int(0, window - 1 - h)), h};
 }
 
 RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, RegistrationTrainOptions o,
@@ -55,6 +79,13 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
              "train.photometric_levels = ", options_.photometric_levels, ": the coarsest level (",
              info_.image_height / coarsest, "x", info_.image_width / coarsest, ") is too small for census windows of radius ",
              options_.census_radius, "; use fewer levels or a smaller train.census_radius");
+  VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
+             "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
+  VMPC_CHECK(options_.object_motion_share >= 0 && options_.object_motion_share <= 1,
+             "train.object_motion_share must be in [0, 1], got ", options_.object_motion_share);
+  VMPC_CHECK(options_.pair_sampling != "object_motion" || first.dims.N > 0,
+             "train.pair_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); ",
+             "these trajectories have none: use pair_sampling = \"uniform\"");
   torch::manual_seed(options_.seed);  // the initial weights come from the seed too
   net_ = registration::RegistrationNet(model_options_);
   net_->to(device_);
@@ -84,14 +115,17 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   const int64_t B = batch.images.size(0), V = batch.images.size(2);
   const int h_max = std::min(registration::HMax(options_.curriculum, step), window_ - 1);
   // per example: t uniform over the window, t + h with h uniform in {1..h_max}
+  // (or, with train.pair_sampling = object_motion, often a pair where an object moved)
   Rng rng(shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2})
                              : DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2,
                                                           static_cast<std::uint64_t>(shard_rank_)}));
   std::vector<int64_t> src_index, dst_index;
   for (int64_t b = 0; b < B; ++b)
     for (int64_t v = 0; v < V; ++v) {
-      const int h = static_cast<int>(rng.Int(1, h_max));
-      const int t = static_cast<int>(rng.Int(0, window_ - 1 - h));
+      const double share = options_.pair_sampling == "object_motion" ? options_.object_motion_share : 0.0;
+      const auto [t, h] =
+          DrawFramePair(rng, window_, h_max, share,
+                        share > 0 ? batch.obj_pixels.select(0, b).select(1, v) : at::Tensor());
       src_index.push_back((b * window_ + t) * V + v);
       dst_index.push_back((b * window_ + t + h) * V + v);
     }

@@ -10,6 +10,7 @@
 
 #include "vmpc/dataset/io.h"
 #include "vmpc/dataset/synth.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/testing/temp_dir.h"
 #include "vmpc/viz/image.h"
 
@@ -170,6 +171,58 @@ TEST(PredictorTrainer, GanTermResumesExactly) {
   const std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find(",train,gan_d,"), std::string::npos) << "the discriminator's loss is logged";
   EXPECT_NE(text.find(",train,gan_g,"), std::string::npos);
+}
+
+// Window picking for object_motion: the windows whose objects move furthest
+// after the last context frame first (share · keep of them, only those that
+// move more than 1 px), then the rest in order; motion within the context
+// does not count.
+TEST(PredictorTrainer, PicksTheWindowsWhereObjectsMove) {
+  // 5 windows of 6 frames, 2 cameras, 1 object
+  auto p = torch::full({5, 6, 2, 1, 2}, 8.0f);
+  p[3].narrow(0, 2, 4).select(1, 0).fill_(13.0f);   // window 3: 7 px after frame 1, camera 0
+  p[1].narrow(0, 4, 2).select(1, 1).fill_(10.0f);   // window 1: 2.8 px, camera 1
+  p[2].narrow(0, 1, 5).fill_(30.0f);                // window 2: moves in the context only
+  p[4].narrow(0, 3, 3).select(0, 1).fill_(8.5f);    // window 4: 0.7 px, too little
+  using V = std::vector<int64_t>;
+  EXPECT_EQ(PickTrainingWindows(p, 2, 0.5, 2), (V{0, 3}));
+  EXPECT_EQ(PickTrainingWindows(p, 2, 1.0, 2), (V{1, 3}));
+  EXPECT_EQ(PickTrainingWindows(p, 4, 1.0, 2), (V{0, 1, 2, 3}));  // only two move: the others in order
+  EXPECT_EQ(PickTrainingWindows(p, 3, 0.0, 2), (V{0, 1, 2}));
+  EXPECT_EQ(PickTrainingWindows(p, 5, 0.5, 2), (V{0, 1, 2, 3, 4}));
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PickTrainingWindows(p, 6, 0.5, 2); }),
+            "PickTrainingWindows: keep must be in [1, 5], got 6");
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PickTrainingWindows(p.select(4, 0), 2, 0.5, 2); }),
+            "PickTrainingWindows: obj_pixels must be [B, L > context, V, N, 2], got [5, 6, 2, 1]");
+}
+
+// object_motion trains a step on data with objects; the bad values and data
+// without objects are refused, naming the key.
+TEST(PredictorTrainer, ObjectMotionWindowsNeedObjects) {
+  vmpc::testing::TempDir data, plain;
+  WriteSquares(data.path(), 12);
+  dataset::SynthOptions s;
+  s.image_height = 24;
+  s.image_width = 32;
+  s.num_objects = 0;
+  for (int i = 0; i < 12; ++i)
+    dataset::WriteTrajectory(plain.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+  PredictorTrainOptions o = TinyRun();
+  o.window_sampling = "object_motion";
+  PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  const Metrics m = task.TrainStep(0);
+  std::map<std::string, double> by_name(m.begin(), m.end());
+  EXPECT_GT(by_name.at("l1"), 0.0);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{plain.path(), 1.0}}, torch::kCPU); }),
+            "train.window_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); these "
+            "trajectories have none: use window_sampling = \"uniform\"");
+  o.window_sampling = "moving";
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.window_sampling 'moving' is not a window sampling; valid values are: uniform, object_motion");
+  o.window_sampling = "object_motion";
+  o.object_motion_share = -0.5;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.object_motion_share must be in [0, 1], got -0.5");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -241,6 +242,76 @@ TEST(RegistrationTrainer, EvaluationTracksMovedObjectsOverEveryPairOfTheWindow) 
     EXPECT_NEAR(get2("track_err_patch_h" + hh), get2("track_err_h" + hh), 1e-4) << h;
     EXPECT_GT(std::abs(get2("track_err_h" + hh) - get2("zero_flow_track_err_h" + hh)), 0.1) << h;
   }
+}
+
+// obj_pixels [window, N, 2] of one camera: object 1 stands still, object 0
+// jumps 3 px between frames 5 and 6 and stands still before and after.
+torch::Tensor OneJump(int window) {
+  auto p = torch::full({window, 2, 2}, 10.0f);
+  p.narrow(0, 6, window - 6).select(1, 0).select(1, 0).fill_(13.0f);
+  return p;
+}
+
+// object_motion sampling: every pair it draws spans the jump (t <= 5 < t + h),
+// with every h of the curriculum and every such t; share 0, no motion or no
+// obj_pixels give the paper's uniform pairs, which mostly do not.
+TEST(RegistrationTrainer, ObjectMotionPairsSpanAnObjectsMotion) {
+  const int window = 20, h_max = 4;
+  auto spans = [](const FramePair& p) { return p.t <= 5 && p.t + p.h >= 6; };
+  Rng rng(3);
+  std::set<std::pair<int, int>> seen;
+  for (int i = 0; i < 400; ++i) {
+    const FramePair p = DrawFramePair(rng, window, h_max, 1.0, OneJump(window));
+    ASSERT_TRUE(spans(p)) << p.t << " " << p.h;
+    ASSERT_TRUE(p.h >= 1 && p.h <= h_max) << p.h;
+    seen.insert({p.t, p.h});
+  }
+  EXPECT_EQ(seen.size(), 1u + 2u + 3u + 4u);  // h pairs straddle the jump for each h
+  auto share_spanning = [&](double share, const torch::Tensor& obj) {
+    Rng r(4);
+    int n = 0;
+    for (int i = 0; i < 400; ++i) {
+      const FramePair p = DrawFramePair(r, window, h_max, share, obj);
+      EXPECT_TRUE(p.h >= 1 && p.h <= h_max && p.t >= 0 && p.t + p.h < window) << p.t << " " << p.h;
+      n += spans(p);
+    }
+    return n / 400.0;
+  };
+  EXPECT_LT(share_spanning(0.0, OneJump(window)), 0.3);
+  EXPECT_LT(share_spanning(1.0, torch::full({window, 2, 2}, 10.0f)), 0.3);  // nothing moved
+  EXPECT_LT(share_spanning(1.0, torch::Tensor()), 0.3);
+  const double half = share_spanning(0.5, OneJump(window));
+  EXPECT_GT(half, 0.5);
+  EXPECT_LT(half, 0.75);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { DrawFramePair(rng, window, h_max, 1.0, torch::zeros({window, 2})); }),
+            "DrawFramePair: obj_pixels must be [window, N, 2], got [20, 2]");
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { DrawFramePair(rng, window, window, 1.0, OneJump(window)); }),
+            "DrawFramePair: h_max must be in [1, window - 1], got 20 for a window of 20");
+}
+
+// The trainer with object_motion sampling trains on data with objects; its
+// option errors name the key.
+TEST(RegistrationTrainer, ObjectMotionSamplingNeedsObjects) {
+  vmpc::testing::TempDir with, without;
+  auto s = Squares();
+  const std::string plain = SquaresData(without, s);  // no objects
+  s.num_objects = 2;
+  const std::string objects = SquaresData(with, s);
+  const auto net = registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4});
+  RegistrationTrainOptions o = ShortRun();
+  o.pair_sampling = "object_motion";
+  RegistrationTask task(net, o, {{objects, 1.0}}, torch::kCPU);
+  EXPECT_GT(MetricOf(task.TrainStep(0), "photometric"), 0.0);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{plain, 1.0}}, torch::kCPU); }),
+            "train.pair_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); these "
+            "trajectories have none: use pair_sampling = \"uniform\"");
+  o.pair_sampling = "moving";
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{objects, 1.0}}, torch::kCPU); }),
+            "train.pair_sampling 'moving' is not a pair sampling; valid values are: uniform, object_motion");
+  o.pair_sampling = "object_motion";
+  o.object_motion_share = 1.5;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{objects, 1.0}}, torch::kCPU); }),
+            "train.object_motion_share must be in [0, 1], got 1.5");
 }
 
 }  // namespace

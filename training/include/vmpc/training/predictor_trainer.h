@@ -41,7 +41,23 @@ struct PredictorTrainOptions {
   double gan_weight = 0;
   double gan_learning_rate = 1e-4;
   std::vector<int64_t> discriminator_widths = {16, 32, 64};
+  /// Which windows a step trains on: "uniform" (every window of the data
+  /// equally likely) or "object_motion" (ours, simulated data only): each
+  /// step reads 2 × batch_size windows and keeps, for object_motion_share of
+  /// the batch, those in which a recorded object moves the most (the dataset's
+  /// obj_pixels choose the windows; the loss never sees them), the rest in
+  /// the order read.  Validation is unchanged.
+  std::string window_sampling = "uniform";
+  double object_motion_share = 0.5;
 };
+
+/// The `keep` windows of a batch of candidates (obj_pixels [B, L, V, N, 2],
+/// B >= keep) that a step trains on: first the round(motion_share · keep)
+/// windows whose objects move furthest from where they are in frame
+/// `context - 1` (over every camera, object and later frame; only windows
+/// with a motion of more than 1 px), then the other windows in order.
+/// Returns indices into the batch, in increasing order.
+std::vector<int64_t> PickTrainingWindows(const at::Tensor& obj_pixels, int64_t keep, double motion_share, int context);
 
 class PredictorTask : public TrainTask {
  public:

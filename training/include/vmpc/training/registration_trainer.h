@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/random.h"
 #include "vmpc/dataset/loader.h"
 #include "vmpc/registration/learned_registration.h"
 #include "vmpc/registration/loss.h"
@@ -40,6 +41,13 @@ struct RegistrationTrainOptions {
   bool forward_backward = false;  ///< UnFlow's consistency term and occlusion masking
   double forward_backward_weight = 0.01;
   registration::CurriculumOptions curriculum;
+  /// Which frame pairs an example trains on: "uniform" (the paper: t uniform,
+  /// h uniform in {1..h_max}) or "object_motion" (ours, simulated data only):
+  /// with probability object_motion_share, a pair drawn uniformly among those
+  /// with h <= h_max in which a recorded object moved more than 1 px (the
+  /// dataset's obj_pixels choose the pair; the loss never sees them).
+  std::string pair_sampling = "uniform";
+  double object_motion_share = 0.5;
   int window = 0;  ///< frames read per example; 0 = the shortest trajectory
   std::uint64_t seed = 0;
   int loader_threads = 2;
@@ -47,6 +55,18 @@ struct RegistrationTrainOptions {
   int val_batches = 4;
   std::vector<int> track_horizons = {1, 2, 4, 8, 16};
 };
+
+/// One example's frames: t and t + h of its window.
+struct FramePair {
+  int t = 0, h = 1;
+};
+
+/// Draws one example's pair: with probability `motion_share` uniformly among
+/// the pairs (t, t + h), 1 <= h <= h_max, t + h < window, in which some object
+/// of `obj_pixels` ([window, N, 2] pixels of one camera, CPU float) moved more
+/// than 1 px, otherwise (or when none moved, or `obj_pixels` is undefined)
+/// h uniform in {1..h_max} and t uniform in {0..window - 1 - h}.
+FramePair DrawFramePair(Rng& rng, int window, int h_max, double motion_share, const at::Tensor& obj_pixels);
 
 /// The learning rate at `step` (0-based) under RegistrationTrainOptions'
 /// step decay: base · factor^(number of decay steps <= step).
