@@ -39,6 +39,7 @@ int RunTrainRegistration(const TrainFlags& flags) {
   VMPC_CHECK(o.pair_sampling == "uniform" || o.pair_sampling == "object_motion", cfg.source(), ": train.pair_sampling '",
              o.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
   o.object_motion_share = cfg.Get("train.object_motion_share", o.object_motion_share);
+  o.init_from = cfg.Get<std::string>("train.init_from", o.init_from);
   o.window = cfg.Get("train.window", o.window);
   o.seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("train.seed", 0));
   o.loader_threads = cfg.Get("train.loader_threads", o.loader_threads);

@@ -88,6 +88,19 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
              "these trajectories have none: use pair_sampling = \"uniform\"");
   torch::manual_seed(options_.seed);  // the initial weights come from the seed too
   net_ = registration::RegistrationNet(model_options_);
+  if (!options_.init_from.empty()) {
+    std::unique_ptr<registration::LearnedRegistration> from;
+    try {
+      from = registration::LearnedRegistration::Load(options_.init_from, torch::kCPU);
+    } catch (const Error& e) {
+      Fail("train.init_from: ", e.what());
+    }
+    VMPC_CHECK(from->image_height() == info_.image_height && from->image_width() == info_.image_width,
+               "train.init_from: ", options_.init_from, " was trained on ", from->image_height(), "x",
+               from->image_width(), " images, this data is ", info_.image_height, "x", info_.image_width);
+    registration::WarmStart(*net_, *from->net());
+    Logger("train-registration")->info("weights warm-started from {}", options_.init_from);
+  }
   net_->to(device_);
   optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(options_.learning_rate));
   dataset::LoaderOptions lo;

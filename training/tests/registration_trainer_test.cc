@@ -314,5 +314,45 @@ TEST(RegistrationTrainer, ObjectMotionSamplingNeedsObjects) {
             "train.object_motion_share must be in [0, 1], got 1.5");
 }
 
+// train.init_from: the task starts from a saved run's weights (here adding
+// skip connections, which leaves the flow unchanged); another image size is
+// refused, naming the key.
+TEST(RegistrationTrainer, WarmStartsFromARunFolder) {
+  vmpc::testing::TempDir data, from, other;
+  const std::string dir = SquaresData(data, Squares());  // 24x32
+  const auto widths = registration::RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4});
+  torch::manual_seed(5);
+  registration::RegistrationNet saved(widths);
+  {
+    torch::NoGradGuard g;
+    saved->head->weight.normal_(0, 0.5);
+  }
+  registration::RegistrationRunInfo info;
+  info.camera_names = {"cam0"};
+  info.image_height = 24;
+  info.image_width = 32;
+  registration::LearnedRegistration::Save(from.path(), saved, info);
+  RegistrationTrainOptions o = ShortRun();
+  o.init_from = from.path();
+  RegistrationTask task(registration::RegistrationNetOptions(widths).skip_connections(true), o, {{dir, 1.0}},
+                        torch::kCPU);
+  torch::NoGradGuard g;
+  const auto a = torch::rand({1, 3, 24, 32}), b = torch::rand({1, 3, 24, 32});
+  const auto want = saved->forward(a, b);
+  EXPECT_GT(want.abs().max().item<double>(), 0.1);
+  EXPECT_TRUE(torch::allclose(task.net()->forward(a, b), want, 1e-5, 1e-6));
+  info.image_height = 48;
+  info.image_width = 64;
+  registration::LearnedRegistration::Save(other.path(), saved, info);
+  o.init_from = other.path();
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(widths, o, {{dir, 1.0}}, torch::kCPU); }),
+            "train.init_from: " + other.path() + " was trained on 48x64 images, this data is 24x32");
+  o.init_from = data.path();  // trajectories, not a registration run
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(widths, o, {{dir, 1.0}}, torch::kCPU); }),
+            "train.init_from: " + data.path() +
+                " is not a registration run folder (needs model.pt and registration.toml; train one with `vmpc "
+                "train-registration`)");
+}
+
 }  // namespace
 }  // namespace vmpc::training

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "vmpc/core/error.h"
+
 namespace vmpc::registration {
 namespace F = torch::nn::functional;
 
@@ -87,6 +89,28 @@ void RegistrationNetImpl::pretty_print(std::ostream& s) const {
   s << "], up=[";
   for (size_t i = 0; i < options.up_widths().size(); ++i) s << (i ? ", " : "") << options.up_widths()[i];
   s << "]" << (options.skip_connections() ? ", skip connections" : "") << ")";
+}
+
+void WarmStart(RegistrationNetImpl& to, const RegistrationNetImpl& from) {
+  const auto source = from.named_parameters();
+  torch::NoGradGuard g;
+  for (auto& item : to.named_parameters()) {
+    const std::string& name = item.key();
+    torch::Tensor& dst = item.value();
+    const torch::Tensor* src = source.find(name);
+    VMPC_CHECK(src != nullptr, "registration warm start: the network to start from has no parameter '", name, "'");
+    if (src->sizes() == dst.sizes()) {
+      dst.copy_(*src);
+      continue;
+    }
+    const bool wider_input = src->dim() == 4 && dst.dim() == 4 && src->size(0) == dst.size(0) &&
+                             src->size(1) < dst.size(1) && src->size(2) == dst.size(2) && src->size(3) == dst.size(3);
+    VMPC_CHECK(wider_input, "registration warm start: parameter '", name, "' is ", src->sizes(),
+               " in the network to start from and ", dst.sizes(),
+               " here; only the same widths and kernel size, with or without skip connections, can be warm-started");
+    dst.zero_();
+    dst.narrow(1, 0, src->size(1)).copy_(*src);
+  }
 }
 
 }  // namespace vmpc::registration

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vmpc/testing/error_of.h"
+
 namespace vmpc::registration {
 namespace {
 
@@ -31,6 +33,34 @@ TEST(RegistrationNet, SkipConnectionsFeedEachResolutionsDownConvolutionToTheUpPa
   RegistrationNet plain(RegistrationNetOptions().down_widths({4, 8, 8}).up_widths({8, 4, 4}));
   EXPECT_EQ(plain->head->weight.size(1), 4);
   EXPECT_LT(plain->Macs(16, 24), net->Macs(16, 24));
+}
+
+// A net with skip connections warm-started from one without computes the
+// same flow (the skip channels' weights are zero) and trains on from there.
+TEST(RegistrationNet, WarmStartAddsSkipConnectionsWithoutChangingTheFlow) {
+  torch::manual_seed(1);
+  const auto widths = RegistrationNetOptions().down_widths({4, 8, 8}).up_widths({8, 4, 4});
+  RegistrationNet plain(widths);
+  {
+    torch::NoGradGuard g;
+    plain->head->weight.normal_(0, 0.5);  // a flow far from zero
+  }
+  RegistrationNet skips(RegistrationNetOptions(widths).skip_connections(true));
+  WarmStart(*skips, *plain);
+  const auto a = torch::rand({2, 3, 16, 24}), b = torch::rand({2, 3, 16, 24});
+  const auto want = plain->forward(a, b);
+  EXPECT_GT(want.abs().max().item<double>(), 0.1);
+  EXPECT_TRUE(torch::allclose(skips->forward(a, b), want, 1e-5, 1e-6));
+  skips->forward(a, b).pow(2).sum().backward();  // the skip channels' weights learn
+  EXPECT_GT(skips->head->weight.grad().narrow(1, 4, 4).abs().sum().item<double>(), 0.0);
+  RegistrationNet same(widths);  // equal shapes: a copy
+  WarmStart(*same, *plain);
+  EXPECT_TRUE(torch::equal(same->forward(a, b), want));
+  RegistrationNet wider(RegistrationNetOptions().down_widths({4, 8, 16}).up_widths({8, 4, 4}));
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { WarmStart(*wider, *plain); }),
+            "registration warm start: parameter 'down.2.weight' is [8, 8, 3, 3] in the network to start from and [16, "
+            "8, 3, 3] here; only the same widths and kernel size, with or without skip connections, can be "
+            "warm-started");
 }
 
 TEST(RegistrationNet, BadInputs) {

@@ -48,6 +48,11 @@ struct RegistrationTrainOptions {
   /// dataset's obj_pixels choose the pair; the loss never sees them).
   std::string pair_sampling = "uniform";
   double object_motion_share = 0.5;
+  /// A registration run folder to warm-start the weights from (ours; empty:
+  /// the seeded initialisation): the same widths and kernel size, with or
+  /// without skip connections (registration::WarmStart).  A resumed run's
+  /// checkpoint replaces them.
+  std::string init_from;
   int window = 0;  ///< frames read per example; 0 = the shortest trajectory
   std::uint64_t seed = 0;
   int loader_threads = 2;

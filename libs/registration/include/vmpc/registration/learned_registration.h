@@ -30,6 +30,7 @@ class LearnedRegistration : public Registration {
   int image_height() const override { return info_.image_height; }
   int image_width() const override { return info_.image_width; }
   const RegistrationRunInfo& info() const { return info_; }
+  const RegistrationNet& net() const { return net_; }
 
  private:
   RegistrationNet net_;

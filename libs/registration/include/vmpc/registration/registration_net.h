@@ -45,4 +45,12 @@ class RegistrationNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(RegistrationNet);
 
+/// Warm start: copies the weights of `from` into `to`.  Parameters of equal
+/// shape are copied; a convolution of `to` with more input channels than
+/// `from`'s (skip connections: the concatenated features come after the
+/// layer's own) gets `from`'s weights in its leading input channels and zeros
+/// in the others, so that `to` computes what `from` computes until it trains.
+/// @throws vmpc::Error naming the parameter whose shapes allow neither.
+void WarmStart(RegistrationNetImpl& to, const RegistrationNetImpl& from);
+
 }  // namespace vmpc::registration
