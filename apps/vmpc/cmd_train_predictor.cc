@@ -55,9 +55,6 @@ int RunTrainPredictor(const TrainFlags& flags) {
              ": train.strip_samples must be >= 0 and train.strip_sequences >= 1, got ", o.strip_samples, " and ",
              o.strip_sequences);
   o.window_sampling = cfg.Get<std::string>("train.window_sampling", o.window_sampling);
-  VMPC_CHECK(o.window_sampling == "uniform" || o.window_sampling == "object_motion", cfg.source(),
-             ": train.window_sampling '", o.window_sampling, "' is not a window sampling; valid values are: uniform, "
-             "object_motion");
   o.object_motion_share = cfg.Get("train.object_motion_share", o.object_motion_share);
   o.gan_weight = cfg.Get("train.gan_weight", o.gan_weight);
   o.gan_learning_rate = cfg.Get("train.gan_learning_rate", o.gan_learning_rate);

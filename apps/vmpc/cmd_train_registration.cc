@@ -36,8 +36,6 @@ int RunTrainRegistration(const TrainFlags& flags) {
   o.curriculum.h_cap = cfg.Get("curriculum.h_max", o.curriculum.h_cap);
   o.curriculum.ramp_steps = cfg.Get<std::int64_t>("curriculum.ramp_steps", o.curriculum.ramp_steps);
   o.pair_sampling = cfg.Get<std::string>("train.pair_sampling", o.pair_sampling);
-  VMPC_CHECK(o.pair_sampling == "uniform" || o.pair_sampling == "object_motion", cfg.source(), ": train.pair_sampling '",
-             o.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
   o.object_motion_share = cfg.Get("train.object_motion_share", o.object_motion_share);
   o.init_from = cfg.Get<std::string>("train.init_from", o.init_from);
   o.window = cfg.Get("train.window", o.window);
