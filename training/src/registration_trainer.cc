@@ -59,6 +59,10 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
   for (size_t i = 0; i < options_.lr_decay_steps.size(); ++i)
     VMPC_CHECK(options_.lr_decay_steps[i] > 0 && (i == 0 || options_.lr_decay_steps[i] > options_.lr_decay_steps[i - 1]),
                "train.lr_decay_steps must be increasing steps > 0, got ", options_.lr_decay_steps[i], " at position ", i);
+  VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
+             "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
+  VMPC_CHECK(options_.object_motion_share >= 0 && options_.object_motion_share <= 1,
+             "train.object_motion_share must be in [0, 1], got ", options_.object_motion_share);
   data_ = LoadTrainData(data, options_.validation_fraction);
   const int shortest = data_.shortest_trajectory;
   window_ = options_.window > 0 ? options_.window : shortest;
@@ -79,10 +83,6 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
              "train.photometric_levels = ", options_.photometric_levels, ": the coarsest level (",
              info_.image_height / coarsest, "x", info_.image_width / coarsest, ") is too small for census windows of radius ",
              options_.census_radius, "; use fewer levels or a smaller train.census_radius");
-  VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
-             "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
-  VMPC_CHECK(options_.object_motion_share >= 0 && options_.object_motion_share <= 1,
-             "train.object_motion_share must be in [0, 1], got ", options_.object_motion_share);
   VMPC_CHECK(options_.pair_sampling != "object_motion" || first.dims.N > 0,
              "train.pair_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); ",
              "these trajectories have none: use pair_sampling = \"uniform\"");
@@ -132,10 +132,10 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   Rng rng(shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2})
                              : DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2,
                                                           static_cast<std::uint64_t>(shard_rank_)}));
+  const double share = options_.pair_sampling == "object_motion" ? options_.object_motion_share : 0.0;
   std::vector<int64_t> src_index, dst_index;
   for (int64_t b = 0; b < B; ++b)
     for (int64_t v = 0; v < V; ++v) {
-      const double share = options_.pair_sampling == "object_motion" ? options_.object_motion_share : 0.0;
       const auto [t, h] =
           DrawFramePair(rng, window_, h_max, share,
                         share > 0 ? batch.obj_pixels.select(0, b).select(1, v) : at::Tensor());
