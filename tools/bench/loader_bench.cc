@@ -1,11 +1,14 @@
 // Loader throughput: windows/s of L = 17 at 48×64 with 2 cameras, for 0
-// (synchronous), 1 and 2 background threads.
+// (synchronous), 1 and 2 background threads; and the registration trainer's
+// read — whole 31-frame windows against the 4 frames of its two pairs
+// (LoaderOptions::pick_frames), synchronous, in the same run.
 //
 //   build/bin/bench_loader [--trajectories 64] [--batches 40] [--dir DIR]
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "vmpc/core/fs.h"
 #include "vmpc/core/process.h"
@@ -51,6 +54,27 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("| %d%s | %.0f | %.1f | %.1f |\n", threads, threads == 0 ? " (in Next)" : "", batches * 16 / s,
                 batches / s, 1000 * s / batches);
+  }
+
+  std::printf("\nregistration reads: L = 31 (whole trajectories), batch 16, synchronous, %d batches\n\n", batches);
+  std::printf("| frames read per window | windows/s | ms/batch |\n|---|---:|---:|\n");
+  for (const bool pick : {false, true}) {
+    dataset::LoaderOptions opts;
+    opts.window_length = 31;
+    opts.num_threads = 0;
+    opts.seed = 1;
+    if (pick)  // a pair (t, t + h) per camera, as the registration trainer draws them
+      opts.pick_frames = [](std::int64_t k, int b, const at::Tensor&) {
+        const int t = static_cast<int>((k * 7 + b * 3) % 23);
+        return std::vector<int>{t, t + 8, t + 1, t + 5};
+      };
+    dataset::SequenceLoader loader({{&index, all, 1.0}}, opts);
+    loader.Next();
+    const auto start = std::chrono::steady_clock::now();
+    for (int b = 0; b < batches; ++b) loader.Next();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("| %s | %.0f | %.1f |\n", pick ? "4 (pick_frames)" : "31 (whole window)", batches * 16 / s,
+                1000 * s / batches);
   }
   return 0;
 }

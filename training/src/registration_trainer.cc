@@ -121,26 +121,38 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   // run continues the same schedule
   const double lr = DecayedLearningRate(options_, step);
   for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-  if (!train_loader_)
+  if (!train_loader_) {
+    // only the frames of the pairs are read: per camera v, frames 2v and
+    // 2v + 1 of the batch are (t, t + h) — per example, t uniform over the
+    // window and h uniform in {1..h_max} (or, with train.pair_sampling =
+    // object_motion, often a pair where an object moved)
+    const double share = options_.pair_sampling == "object_motion" ? options_.object_motion_share : 0.0;
+    const int64_t V = static_cast<int64_t>(info_.camera_names.size());
+    const int count = shard_count_;
+    dataset::FramePicker pick = [this, share, V, count](std::int64_t k, int b, const at::Tensor& obj_pixels) {
+      const std::int64_t at_step = k / count;  // batch k = step · count + rank
+      const int h_max = std::min(registration::HMax(options_.curriculum, at_step), window_ - 1);
+      Rng rng(DeriveSeed(options_.seed, {static_cast<std::uint64_t>(k), 2, static_cast<std::uint64_t>(b)}));
+      std::vector<int> frames;
+      for (int64_t v = 0; v < V; ++v) {
+        const auto [t, h] =
+            DrawFramePair(rng, window_, h_max, share, share > 0 ? obj_pixels.select(1, v) : at::Tensor());
+        frames.push_back(t);
+        frames.push_back(t + h);
+      }
+      return frames;
+    };
     train_loader_ = MakeTrainLoader(data_, window_, options_.batch_size, options_.seed, options_.loader_threads,
-                                    shard_rank_, shard_count_, step);
+                                    shard_rank_, shard_count_, step, std::move(pick));
+  }
   const dataset::Batch batch = train_loader_->Next();
-  const int64_t B = batch.images.size(0), V = batch.images.size(2);
+  const int64_t B = batch.images.size(0), P = batch.images.size(1), V = batch.images.size(2);
   const int h_max = std::min(registration::HMax(options_.curriculum, step), window_ - 1);
-  // per example: t uniform over the window, t + h with h uniform in {1..h_max}
-  // (or, with train.pair_sampling = object_motion, often a pair where an object moved)
-  Rng rng(shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2})
-                             : DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 2,
-                                                          static_cast<std::uint64_t>(shard_rank_)}));
-  const double share = options_.pair_sampling == "object_motion" ? options_.object_motion_share : 0.0;
   std::vector<int64_t> src_index, dst_index;
   for (int64_t b = 0; b < B; ++b)
     for (int64_t v = 0; v < V; ++v) {
-      const auto [t, h] =
-          DrawFramePair(rng, window_, h_max, share,
-                        share > 0 ? batch.obj_pixels.select(0, b).select(1, v) : at::Tensor());
-      src_index.push_back((b * window_ + t) * V + v);
-      dst_index.push_back((b * window_ + t + h) * V + v);
+      src_index.push_back((b * P + 2 * v) * V + v);
+      dst_index.push_back((b * P + 2 * v + 1) * V + v);
     }
   auto frames = batch.images.to(device_).reshape({-1, 3, info_.image_height, info_.image_width});
   auto a = frames.index_select(0, torch::tensor(src_index, torch::kLong).to(device_));

@@ -27,7 +27,8 @@ TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_f
 
 std::unique_ptr<dataset::SequenceLoader> MakeTrainLoader(const TrainData& data, int window_length, int batch_size,
                                                          std::uint64_t seed, int threads, int shard_rank,
-                                                         int shard_count, std::int64_t step) {
+                                                         int shard_count, std::int64_t step,
+                                                         dataset::FramePicker pick) {
   dataset::LoaderOptions lo;
   lo.window_length = window_length;
   lo.batch_size = batch_size;
@@ -35,6 +36,7 @@ std::unique_ptr<dataset::SequenceLoader> MakeTrainLoader(const TrainData& data, 
   lo.num_threads = threads;
   lo.shard_rank = shard_rank;
   lo.shard_count = shard_count;
+  lo.pick_frames = std::move(pick);
   auto loader = std::make_unique<dataset::SequenceLoader>(data.train, lo);
   loader->SeekTo(step * shard_count + shard_rank);
   return loader;

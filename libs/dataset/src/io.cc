@@ -214,12 +214,13 @@ void ReadRows(H5::H5File& f, const std::string& path, const FieldSpec& field, co
   }
 }
 
-// Reads image frames [t0, t0+count) chunk by chunk with H5Dread_chunk and
-// inflates them here rather than inside HDF5: the library holds one global
-// lock, so decompressing outside it lets the loader's threads run in
-// parallel.  Returns false (nothing read) for a layout it does not know, and
-// the caller falls back to an ordinary hyperslab read.
-bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, int t0, int count, std::uint8_t* out) {
+// Reads the image frames `frames` (in that order) chunk by chunk with
+// H5Dread_chunk and inflates them here rather than inside HDF5: the library
+// holds one global lock, so decompressing outside it lets the loader's threads
+// run in parallel.  Returns false (nothing read) for a layout it does not
+// know, and the caller falls back to ordinary hyperslab reads.
+bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, const std::vector<int>& frames,
+                     std::uint8_t* out) {
   auto ds = f.openDataSet("images");
   auto dcpl = ds.getCreatePlist();
   if (dcpl.getLayout() != H5D_CHUNKED) return false;
@@ -240,23 +241,24 @@ bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, int 
     return false;
   }
   std::vector<std::uint8_t> packed;
-  for (int t = 0; t < count; ++t) {
-    const hsize_t offset[5] = {static_cast<hsize_t>(t0 + t), 0, 0, 0, 0};
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const int t = frames[i];
+    const hsize_t offset[5] = {static_cast<hsize_t>(t), 0, 0, 0, 0};
     hsize_t bytes = 0;
     std::uint32_t mask = 0;
     VMPC_CHECK(H5Dget_chunk_storage_size(ds.getId(), offset, &bytes) >= 0 && bytes > 0, path,
-               ": field 'images' frame ", t0 + t, " cannot be read (truncated or corrupt file?)");
+               ": field 'images' frame ", t, " cannot be read (truncated or corrupt file?)");
     packed.resize(bytes);
     VMPC_CHECK(H5Dread_chunk(ds.getId(), H5P_DEFAULT, offset, &mask, packed.data()) >= 0, path,
-               ": field 'images' frame ", t0 + t, " cannot be read (truncated or corrupt file?)");
-    std::uint8_t* dst = out + frame * t;
+               ": field 'images' frame ", t, " cannot be read (truncated or corrupt file?)");
+    std::uint8_t* dst = out + frame * i;
     if (!deflate || (mask & 1u)) {  // stored raw (bit 0: the deflate filter was skipped)
-      VMPC_CHECK(bytes == frame, path, ": field 'images' frame ", t0 + t, " has ", bytes, " bytes, expected ", frame);
+      VMPC_CHECK(bytes == frame, path, ": field 'images' frame ", t, " has ", bytes, " bytes, expected ", frame);
       std::copy(packed.begin(), packed.end(), dst);
     } else {
       uLongf len = static_cast<uLongf>(frame);
       const int rc = uncompress(dst, &len, packed.data(), static_cast<uLong>(bytes));
-      VMPC_CHECK(rc == Z_OK && len == frame, path, ": field 'images' frame ", t0 + t,
+      VMPC_CHECK(rc == Z_OK && len == frame, path, ": field 'images' frame ", t,
                  " does not decompress (corrupt file?)");
     }
   }
@@ -367,9 +369,11 @@ void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow
   out.actions.resize(static_cast<size_t>(length - 1) * kActionDim);
   out.states.resize(static_cast<size_t>(length) * kStateDim);
   if (with_images) {
+    std::vector<int> frames(length);
+    for (int t = 0; t < length; ++t) frames[t] = t0 + t;
     bool direct = false;
     try {
-      direct = ReadImageChunks(f, info.path, d, t0, length, out.images.data());
+      direct = ReadImageChunks(f, info.path, d, frames, out.images.data());
     } catch (const H5::Exception& e) {
       Fail(info.path, ": field 'images' cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
     }
@@ -385,6 +389,24 @@ void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow
   } else {
     out.obj_pixels.clear();
   }
+}
+
+void ReadFrames(const TrajectoryInfo& info, const std::vector<int>& frames, std::vector<std::uint8_t>& images) {
+  const Dims& d = info.dims;
+  for (const int t : frames)
+    VMPC_CHECK(t >= 0 && t < d.T, info.path, ": frame ", t, " does not exist (", d.T, " frames)");
+  H5::H5File f = OpenFile(info.path);
+  const size_t frame = static_cast<size_t>(d.C) * d.H * d.W * 3;
+  images.resize(frame * frames.size());
+  bool direct = false;
+  try {
+    direct = ReadImageChunks(f, info.path, d, frames, images.data());
+  } catch (const H5::Exception& e) {
+    Fail(info.path, ": field 'images' cannot be read (truncated or corrupt file?): ", e.getDetailMsg());
+  }
+  if (!direct)
+    for (size_t i = 0; i < frames.size(); ++i)
+      ReadRows(f, info.path, FieldNamed("images"), d, frames[i], 1, images.data() + frame * i);
 }
 
 }  // namespace vmpc::dataset

@@ -6,6 +6,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/random.h"
+#include "vmpc/dataset/io.h"
 
 namespace vmpc::dataset {
 
@@ -62,18 +63,35 @@ void SequenceLoader::SeekTo(std::int64_t next_k) {
   next_ordinal_ = claimed_ordinal_ = (next_k + options_.shard_count - 1 - options_.shard_rank) / options_.shard_count;
 }
 
+namespace {
+
+// HWC uint8 frames (each C cameras) -> CHW float in [0, 1]
+void ToFloatImages(const std::uint8_t* in, int frames, int C, std::size_t hw, float* out) {
+  for (int t = 0; t < frames; ++t)
+    for (int c = 0; c < C; ++c) {
+      const std::uint8_t* src = in + ((static_cast<std::size_t>(t) * C + c) * hw) * 3;
+      float* dst = out + (static_cast<std::size_t>(t) * C + c) * 3 * hw;
+      for (std::size_t p = 0; p < hw; ++p)
+        for (int ch = 0; ch < 3; ++ch) dst[ch * hw + p] = src[p * 3 + ch] * (1.0f / 255.0f);
+    }
+}
+
+}  // namespace
+
 Batch SequenceLoader::Get(std::int64_t k) const {
   const int B = options_.batch_size, L = options_.window_length;
   const int C = cameras_, H = height_, W = width_, N = objects_;
+  const bool pick = static_cast<bool>(options_.pick_frames);
   Batch batch;
   batch.index = k;
-  batch.images = torch::empty({B, L, C, 3, H, W}, torch::kFloat32);
+  if (!pick) batch.images = torch::empty({B, L, C, 3, H, W}, torch::kFloat32);
   batch.actions = torch::empty({B, L - 1, kActionDim}, torch::kFloat32);
   batch.states = torch::empty({B, L, kStateDim}, torch::kFloat32);
   if (N > 0) batch.obj_pixels = torch::empty({B, L, C, N, 2}, torch::kFloat32);
 
   Rng rng(DeriveSeed(options_.seed, {static_cast<std::uint64_t>(k)}));
   TrajectoryWindow w;
+  std::vector<std::uint8_t> picked_images;
   const std::size_t hw = static_cast<std::size_t>(H) * W;
   for (int b = 0; b < B; ++b) {
     // draw the source by weight, then a trajectory and an offset uniformly
@@ -85,20 +103,29 @@ Batch SequenceLoader::Get(std::int64_t k) const {
     const TrajectoryInfo& info = src.index->trajectories[ti];
     const int t0 = static_cast<int>(rng.Int(0, info.dims.T - L));
     batch.origins.push_back({s, ti, t0});
-    ReadWindow(info, t0, L, w);
-
-    // HWC uint8 -> CHW float in [0, 1]
-    float* img = batch.images[b].data_ptr<float>();
-    for (int t = 0; t < L; ++t)
-      for (int c = 0; c < C; ++c) {
-        const std::uint8_t* in = w.images.data() + ((static_cast<std::size_t>(t) * C + c) * hw) * 3;
-        float* out = img + (static_cast<std::size_t>(t) * C + c) * 3 * hw;
-        for (std::size_t p = 0; p < hw; ++p)
-          for (int ch = 0; ch < 3; ++ch) out[ch * hw + p] = in[p * 3 + ch] * (1.0f / 255.0f);
+    ReadWindow(info, t0, L, w, /*with_images=*/!pick);
+    if (N > 0) std::copy(w.obj_pixels.begin(), w.obj_pixels.end(), batch.obj_pixels[b].data_ptr<float>());
+    if (pick) {
+      std::vector<int> frames = options_.pick_frames(k, b, N > 0 ? batch.obj_pixels[b] : at::Tensor());
+      VMPC_CHECK(!frames.empty(), "the loader's pick_frames returned no frames for example ", b, " of batch ", k);
+      VMPC_CHECK(b == 0 || frames.size() == batch.picked.front().size(), "the loader's pick_frames returned ",
+                 frames.size(), " frames for example ", b, " of batch ", k, " but ", batch.picked.front().size(),
+                 " for example 0; every example needs as many");
+      for (int& f : frames) {
+        VMPC_CHECK(f >= 0 && f < L, "the loader's pick_frames returned frame ", f, " for example ", b, " of batch ", k,
+                   "; frames of a window are in [0, ", L, ")");
+        f += t0;
       }
+      ReadFrames(info, frames, picked_images);
+      if (b == 0) batch.images = torch::empty({B, static_cast<int64_t>(frames.size()), C, 3, H, W}, torch::kFloat32);
+      ToFloatImages(picked_images.data(), static_cast<int>(frames.size()), C, hw, batch.images[b].data_ptr<float>());
+      for (int& f : frames) f -= t0;
+      batch.picked.push_back(std::move(frames));
+    } else {
+      ToFloatImages(w.images.data(), L, C, hw, batch.images[b].data_ptr<float>());
+    }
     std::copy(w.actions.begin(), w.actions.end(), batch.actions[b].data_ptr<float>());
     std::copy(w.states.begin(), w.states.end(), batch.states[b].data_ptr<float>());
-    if (N > 0) std::copy(w.obj_pixels.begin(), w.obj_pixels.end(), batch.obj_pixels[b].data_ptr<float>());
   }
   return batch;
 }

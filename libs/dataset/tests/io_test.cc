@@ -87,6 +87,28 @@ TEST_F(IoTest, WindowMatchesFile) {
             path_ + ": window [20, 37) does not fit in 31 frames");
 }
 
+TEST_F(IoTest, FramesMatchFileInTheOrderAsked) {
+  const std::size_t frame = 2 * 12 * 16 * 3;
+  for (const int level : {4, 0}) {  // inflated here, and stored raw
+    const std::string path = dir_.path() + "/traj_000007.h5";
+    WriteOptions wo;
+    wo.compression_level = level;
+    WriteTrajectory(path, traj_, wo);
+    const auto info = ReadTrajectoryInfo(path);
+    std::vector<std::uint8_t> images;
+    ReadFrames(info, {9, 2, 9, 30}, images);
+    ASSERT_EQ(images.size(), 4 * frame);
+    int i = 0;
+    for (const int t : {9, 2, 9, 30}) {
+      EXPECT_TRUE(std::equal(images.begin() + i * frame, images.begin() + (i + 1) * frame,
+                             traj_.images.begin() + t * frame))
+          << "frame " << t << ", compression " << level;
+      ++i;
+    }
+    EXPECT_EQ(ErrorOf([&] { ReadFrames(info, {3, 31}, images); }), path + ": frame 31 does not exist (31 frames)");
+  }
+}
+
 TEST_F(IoTest, TruncatedFileNamesTheFile) {
   const std::string bytes = ReadTextFile(path_);
   { std::ofstream(path_, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2); }

@@ -6,10 +6,13 @@
 
 #include "fixtures.h"
 #include "vmpc/core/error.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::dataset {
 namespace {
+
+using vmpc::testing::ErrorOf;
 
 class LoaderTest : public ::testing::Test {
  protected:
@@ -101,6 +104,46 @@ TEST_F(LoaderTest, MixesSourcesByWeight) {
       EXPECT_EQ(o.source == 0, o.trajectory < 2);
     }
   EXPECT_NEAR(static_cast<double>(from_a) / total, 0.75, 0.08);
+}
+
+TEST_F(LoaderTest, PickedFramesAreThoseOfTheWholeWindow) {
+  LoaderOptions opts;
+  opts.batch_size = 3;
+  opts.seed = 4;
+  opts.num_threads = 0;
+  SequenceLoader whole({All()}, opts);
+  // the picker sees the window's obj_pixels and the example: frames depend on both
+  std::vector<at::Tensor> seen;
+  opts.pick_frames = [&seen](std::int64_t k, int b, const at::Tensor& obj_pixels) {
+    seen.push_back(obj_pixels.clone());
+    return std::vector<int>{static_cast<int>(k + b) % 17, 16, 0, 16};
+  };
+  SequenceLoader picked({All()}, opts);
+  const Batch w = whole.Get(5), p = picked.Get(5);
+  ASSERT_EQ(p.images.sizes(), (std::vector<int64_t>{3, 4, 2, 3, 12, 16}));
+  EXPECT_TRUE(p.actions.equal(w.actions));
+  EXPECT_TRUE(p.states.equal(w.states));
+  EXPECT_TRUE(p.obj_pixels.equal(w.obj_pixels));
+  ASSERT_EQ(p.picked.size(), 3u);
+  ASSERT_EQ(seen.size(), 3u);
+  for (int b = 0; b < 3; ++b) {
+    EXPECT_EQ(p.origins[b].t0, w.origins[b].t0);
+    EXPECT_EQ(p.picked[b], (std::vector<int>{(5 + b) % 17, 16, 0, 16}));
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(p.images[b][i].equal(w.images[b][p.picked[b][i]])) << b << " " << i;
+    EXPECT_TRUE(seen[b].equal(w.obj_pixels[b]));
+  }
+  EXPECT_TRUE(w.picked.empty());
+
+  opts.pick_frames = [](std::int64_t, int b, const at::Tensor&) { return std::vector<int>(b == 0 ? 2 : 3, 1); };
+  EXPECT_EQ(ErrorOf([&] { SequenceLoader({All()}, opts).Get(2); }),
+            "the loader's pick_frames returned 3 frames for example 1 of batch 2 but 2 for example 0; every example "
+            "needs as many");
+  opts.pick_frames = [](std::int64_t, int, const at::Tensor&) { return std::vector<int>{0, 17}; };
+  EXPECT_EQ(ErrorOf([&] { SequenceLoader({All()}, opts).Get(2); }),
+            "the loader's pick_frames returned frame 17 for example 0 of batch 2; frames of a window are in [0, 17)");
+  opts.pick_frames = [](std::int64_t, int, const at::Tensor&) { return std::vector<int>{}; };
+  EXPECT_EQ(ErrorOf([&] { SequenceLoader({All()}, opts).Get(2); }),
+            "the loader's pick_frames returned no frames for example 0 of batch 2");
 }
 
 TEST_F(LoaderTest, BadOptionsAreClearErrors) {

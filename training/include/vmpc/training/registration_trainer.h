@@ -53,7 +53,7 @@ struct RegistrationTrainOptions {
   /// without skip connections (registration::WarmStart).  A resumed run's
   /// checkpoint replaces them.
   std::string init_from;
-  int window = 0;  ///< frames read per example; 0 = the shortest trajectory
+  int window = 0;  ///< the window each pair is drawn from (only its frames are read); 0 = the shortest trajectory
   std::uint64_t seed = 0;
   int loader_threads = 2;
   double validation_fraction = 0.1;

@@ -33,10 +33,12 @@ TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_f
 
 /// The training loader of one data-parallel shard, positioned so that the
 /// next batch is the one of `step`: step s trains batch s·count + rank (batch
-/// s with one process), also after a resume.
+/// s with one process), also after a resume.  `pick` (optional): read only
+/// these frames of each window (dataset::LoaderOptions::pick_frames).
 std::unique_ptr<dataset::SequenceLoader> MakeTrainLoader(const TrainData& data, int window_length, int batch_size,
                                                          std::uint64_t seed, int threads, int shard_rank,
-                                                         int shard_count, std::int64_t step);
+                                                         int shard_count, std::int64_t step,
+                                                         dataset::FramePicker pick = {});
 
 /// A [3, H, W] float tensor in [0, 1] as an 8-bit image.
 viz::Image TensorToImage(const at::Tensor& chw);

@@ -9,6 +9,7 @@
 /// every field and fails with a vmpc::Error that names the file and the field.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "vmpc/dataset/schema.h"
 
@@ -52,5 +53,9 @@ struct TrajectoryWindow {
 /// Reads a window; `info` must come from ReadTrajectoryInfo of the same file.
 /// With `with_images` false only the small arrays are read (statistics).
 void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow& out, bool with_images = true);
+/// Reads the images of the frames `frames` (each in [0, T), any order,
+/// repeats allowed) into `images`, frames.size()×C×H×W×3 in that order —
+/// for readers that need a few frames of a window, not all of them.
+void ReadFrames(const TrajectoryInfo& info, const std::vector<int>& frames, std::vector<std::uint8_t>& images);
 
 }  // namespace vmpc::dataset

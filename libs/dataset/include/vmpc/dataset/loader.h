@@ -14,10 +14,15 @@
 ///
 /// Batch k depends only on (seed, k): the same seed gives the same windows
 /// whatever the number of threads.
+///
+/// A trainer that uses only a few frames of each window (the registration
+/// trainer: two per camera) names them with LoaderOptions::pick_frames, and
+/// only those are read, inflated and converted.
 #include <ATen/core/Tensor.h>
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -27,6 +32,14 @@
 #include "vmpc/dataset/index.h"
 
 namespace vmpc::dataset {
+
+/// Which frames of a window to read the images of: called with the batch
+/// number k, the example b in the batch and the window's obj_pixels
+/// [L, V, N, 2] (undefined without objects); returns frame indices in [0, L)
+/// (any order, repeats allowed), as many for every example.  It must depend on
+/// nothing else, so that batch k stays a function of (seed, k); it may run on
+/// the loader's threads at once.
+using FramePicker = std::function<std::vector<int>(std::int64_t k, int b, const at::Tensor& obj_pixels)>;
 
 struct LoaderOptions {
   int window_length = 17;  ///< L: context 2 + horizon 15
@@ -38,6 +51,10 @@ struct LoaderOptions {
   /// batches k with k % world_size == r.
   int shard_rank = 0;
   int shard_count = 1;
+  /// Set: Batch::images holds only the picked frames of each example,
+  /// [B, P, V, 3, H, W] in the order picked (Batch::picked says which);
+  /// actions, states and obj_pixels stay whole windows.
+  FramePicker pick_frames;
 };
 
 /// Trajectories of one dataset directory and the weight of that directory in
@@ -59,6 +76,9 @@ struct Batch {
   std::int64_t index = 0;  ///< k: the batch number
   at::Tensor images, actions, states, obj_pixels;
   std::vector<WindowOrigin> origins;
+  /// With LoaderOptions::pick_frames: per example, the window frames that
+  /// images holds, in order (empty otherwise).
+  std::vector<std::vector<int>> picked;
 };
 
 class SequenceLoader {
