@@ -111,15 +111,15 @@ Batch SequenceLoader::Get(std::int64_t k) const {
       VMPC_CHECK(b == 0 || frames.size() == batch.picked.front().size(), "the loader's pick_frames returned ",
                  frames.size(), " frames for example ", b, " of batch ", k, " but ", batch.picked.front().size(),
                  " for example 0; every example needs as many");
-      for (int& f : frames) {
+      std::vector<int> in_file;  // the frames' indices in the trajectory
+      for (const int f : frames) {
         VMPC_CHECK(f >= 0 && f < L, "the loader's pick_frames returned frame ", f, " for example ", b, " of batch ", k,
                    "; frames of a window are in [0, ", L, ")");
-        f += t0;
+        in_file.push_back(t0 + f);
       }
-      ReadFrames(info, frames, picked_images);
+      ReadFrames(info, in_file, picked_images);
       if (b == 0) batch.images = torch::empty({B, static_cast<int64_t>(frames.size()), C, 3, H, W}, torch::kFloat32);
       ToFloatImages(picked_images.data(), static_cast<int>(frames.size()), C, hw, batch.images[b].data_ptr<float>());
-      for (int& f : frames) f -= t0;
       batch.picked.push_back(std::move(frames));
     } else {
       ToFloatImages(w.images.data(), L, C, hw, batch.images[b].data_ptr<float>());
