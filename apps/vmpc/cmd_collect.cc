@@ -40,6 +40,10 @@ int RunCollect(const CollectFlags& flags) {
   const RobotSetup robot = ReadRobot(cfg, "collect.robot", StopFlag());
   const auto seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("collect.seed", 0));
   const data_collection::ExplorationOptions explore = ReadExploration(cfg);
+  const double min_displacement = cfg.Get("collect.min_object_displacement", 0.0);
+  const int max_attempts = cfg.Get("collect.max_attempts", 10);
+  VMPC_CHECK(min_displacement == 0 || robot.name == "sim", cfg.source(),
+             ": collect.min_object_displacement needs the simulator's object poses; use 0 with --robot ", robot.name);
   const std::string hash = cfg.Fingerprint();
 
   data_collection::CollectOptions o;
@@ -52,6 +56,8 @@ int RunCollect(const CollectFlags& flags) {
   data_collection::ParseShard(flags.shard, o.shard_index, o.shard_count);
   o.seed = seed;
   o.explore = explore;
+  o.min_object_displacement = min_displacement;
+  o.max_attempts = max_attempts;
   o.reflex = robot.reflex;
   o.config_hash = hash;
   o.make_robot = robot.make;

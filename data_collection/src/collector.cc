@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -38,7 +39,13 @@ std::string CollectSummary::Report() const {
                 static_cast<long long>(written), static_cast<long long>(kept), static_cast<long long>(failed),
                 interrupted ? ", interrupted" : "", seconds, seconds > 0 ? 60.0 * written / seconds : 0.0,
                 100.0 * moved / w, 100.0 * grasped / w);
-  return buf;
+  std::string out = buf;
+  if (redrawn > 0 || below_threshold > 0) {
+    std::snprintf(buf, sizeof(buf), "\nre-drawn (no object moved far enough): %lld attempts; stored without it: %lld",
+                  static_cast<long long>(redrawn), static_cast<long long>(below_threshold));
+    out += buf;
+  }
+  return out;
 }
 
 namespace {
@@ -65,6 +72,11 @@ CollectSummary Collect(const CollectOptions& o) {
   VMPC_CHECK(o.workers >= 1 && o.workers <= 64, "--workers must be in [1, 64], got ", o.workers);
   VMPC_CHECK(o.shard_count >= 1 && o.shard_index >= 0 && o.shard_index < o.shard_count, "invalid shard");
   VMPC_CHECK(static_cast<bool>(o.make_robot), "collect: no robot factory");
+  VMPC_CHECK(std::isfinite(o.min_object_displacement) && o.min_object_displacement >= 0,
+             "collect.min_object_displacement must be >= 0 m (0 = keep every trajectory), got ",
+             o.min_object_displacement);
+  VMPC_CHECK(o.max_attempts >= 1 && o.max_attempts <= 1000, "collect.max_attempts must be in [1, 1000], got ",
+             o.max_attempts);
   ValidateExploration(o.explore);
   MakeDirs(o.out_dir);
   RemoveStalePartials(o.out_dir);
@@ -104,8 +116,19 @@ CollectSummary Collect(const CollectOptions& o) {
         const size_t k = next.fetch_add(1);
         if (k >= todo.size()) return;
         const std::int64_t i = todo[k];
-        RecordedEpisode ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash);
+        RecordedEpisode ep;
+        int attempt = 0;
+        for (;; ++attempt) {
+          ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash, attempt);
+          if (o.min_object_displacement <= 0 || ep.stats.status != robot::StepStatus::kOk ||
+              ep.stats.max_object_displacement >= o.min_object_displacement || attempt + 1 >= o.max_attempts)
+            break;
+        }
         std::lock_guard<std::mutex> lock(mutex);
+        summary.redrawn += attempt;
+        if (o.min_object_displacement > 0 && ep.stats.status == robot::StepStatus::kOk &&
+            ep.stats.max_object_displacement < o.min_object_displacement)
+          ++summary.below_threshold;
         if (ep.stats.status != robot::StepStatus::kOk) {
           ++summary.failed;
           log->warn("trajectory {} ended early ({}: {}); not stored", i, robot::StatusName(ep.stats.status),

@@ -43,8 +43,11 @@ void AppendFrame(const robot::Observation& obs, robot::Robot& robot, dataset::Tr
 }  // namespace
 
 RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& explore, std::uint64_t seed,
-                              std::int64_t index, bool reflex, const std::string& config_hash) {
-  const std::uint64_t episode_seed = DeriveSeed(seed, {static_cast<std::uint64_t>(index)});
+                              std::int64_t index, bool reflex, const std::string& config_hash, int attempt) {
+  VMPC_CHECK(attempt >= 0, "RecordEpisode: attempt must be >= 0, got ", attempt);
+  const std::uint64_t episode_seed =
+      attempt == 0 ? DeriveSeed(seed, {static_cast<std::uint64_t>(index)})
+                   : DeriveSeed(seed, {static_cast<std::uint64_t>(index), static_cast<std::uint64_t>(attempt)});
   Rng rng(DeriveSeed(episode_seed, {1}));
   const auto actions = SampleExploration(explore, rng);
 
@@ -76,7 +79,8 @@ RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& exp
       ep.stats.detail = r.detail;
       return ep;
     }
-    for (int k = 0; k < 4; ++k) t.actions.push_back(static_cast<float>(a[k]));
+    const robot::Action executed = ws.ClipAction(a);
+    for (int k = 0; k < 4; ++k) t.actions.push_back(static_cast<float>(executed[k]));
     AppendFrame(r.observation, robot, t, &first_poses, ep.stats);
   }
   t.num_frames = static_cast<int>(actions.size()) + 1;

@@ -1,5 +1,6 @@
 #include "vmpc/data_collection/collector.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -9,6 +10,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/dataset/index.h"
+#include "vmpc/dataset/io.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::data_collection {
@@ -41,6 +43,49 @@ TEST(Collector, WritesAValidDatasetAndSameBytesWithTwoWorkers) {
   for (int i = 0; i < 3; ++i) {
     const std::string name = dataset::TrajectoryFileName(i);
     EXPECT_EQ(ReadTextFile(one.path() + "/" + name), ReadTextFile(two.path() + "/" + name)) << name;
+  }
+}
+
+TEST(Collector, RedrawsTrajectoriesWhoseObjectsDidNotMove) {
+  vmpc::testing::TempDir plain, dense;
+  auto o = Options(plain.path(), 4);
+  o.make_robot = [] {
+    auto s = testing::TinySim();
+    s.start_near_object = 0;  // random starts: objects are rarely touched
+    return sim::MakeSimRobot(s);
+  };
+  Collect(o);
+  o.out_dir = dense.path();
+  o.min_object_displacement = 0.02;
+  o.max_attempts = 30;
+  const CollectSummary s = Collect(o);
+  EXPECT_EQ(s.written, 4);
+  EXPECT_GT(s.redrawn, 0);
+  EXPECT_EQ(s.below_threshold, 0);
+  EXPECT_NE(s.Report().find("re-drawn (no object moved far enough): "), std::string::npos) << s.Report();
+  int moved_plain = 0;
+  for (int i = 0; i < 4; ++i) {
+    const std::string name = dataset::TrajectoryFileName(i);
+    for (const std::string& dir : {plain.path(), dense.path()}) {
+      const dataset::Trajectory t = dataset::ReadTrajectory(dir + "/" + name);
+      double moved = 0;  // the largest displacement of an object from its first pose
+      for (int f = 1; f < t.num_frames; ++f)
+        for (int n = 0; n < t.num_objects; ++n) {
+          const float* a = &t.obj_poses[static_cast<size_t>(n) * 7];
+          const float* b = &t.obj_poses[(static_cast<size_t>(f) * t.num_objects + n) * 7];
+          moved = std::max(moved, static_cast<double>(std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2])));
+        }
+      if (dir == dense.path()) EXPECT_GE(moved, 0.02) << name;
+      else moved_plain += moved >= 0.02;
+    }
+  }
+  EXPECT_LT(moved_plain, 4) << "the test needs a trajectory that the re-draw replaces";
+  o.min_object_displacement = -1;
+  try {
+    Collect(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "collect.min_object_displacement must be >= 0 m (0 = keep every trajectory), got -1");
   }
 }
 

@@ -1,5 +1,7 @@
 #include "vmpc/data_collection/recorder.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
@@ -26,6 +28,29 @@ TEST(Recorder, EpisodeMatchesTheSchemaAndIsDeterministic) {
   EXPECT_EQ(a.trajectory.obj_poses, b.trajectory.obj_poses);
   // actions are the exploration's, repeated
   EXPECT_EQ(t.actions[0], t.actions[4]);
+}
+
+TEST(Recorder, StoresTheExecutedActionsAndRedrawsByAttempt) {
+  auto robot = sim::MakeSimRobot(testing::TinySim());
+  ExplorationOptions e = testing::ShortExploration();
+  e.sigma_z = 0.5;  // most draws beyond the robot's dz bounds of ±0.2
+  const RecordedEpisode a = RecordEpisode(*robot, e, 7, 3, false, "h");
+  const auto& ws = robot->workspace();
+  int at_bound = 0;
+  for (size_t i = 0; i < a.trajectory.actions.size(); ++i) {
+    const int k = static_cast<int>(i % 4);
+    EXPECT_GE(a.trajectory.actions[i], static_cast<float>(ws.action_low[k])) << "action value " << i;
+    EXPECT_LE(a.trajectory.actions[i], static_cast<float>(ws.action_high[k])) << "action value " << i;
+    at_bound += k == 2 && std::abs(std::abs(a.trajectory.actions[i]) - 0.2f) < 1e-6f;
+  }
+  EXPECT_GT(at_bound, 0) << "the test's draws should reach the dz bound";
+  // attempt 0 is the trajectory of (seed, index); a re-drawn attempt is another scene, itself deterministic
+  const RecordedEpisode b = RecordEpisode(*robot, e, 7, 3, false, "h", 0);
+  const RecordedEpisode c = RecordEpisode(*robot, e, 7, 3, false, "h", 1);
+  const RecordedEpisode d = RecordEpisode(*robot, e, 7, 3, false, "h", 1);
+  EXPECT_EQ(a.trajectory.images, b.trajectory.images);
+  EXPECT_NE(a.trajectory.images, c.trajectory.images);
+  EXPECT_EQ(c.trajectory.images, d.trajectory.images);
 }
 
 }  // namespace

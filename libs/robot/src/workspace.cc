@@ -23,9 +23,16 @@ Target Workspace::Clip(const Target& t) const {
   return out;
 }
 
+std::array<double, 4> Workspace::ClipAction(const std::array<double, 4>& action) const {
+  std::array<double, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = std::clamp(action[k], action_low[k], action_high[k]);
+  return out;
+}
+
 Target Workspace::Apply(const Target& current, const std::array<double, 4>& action) const {
+  const std::array<double, 4> a = ClipAction(action);
   Target next;
-  for (int k = 0; k < 4; ++k) next[k] = current[k] + std::clamp(action[k], action_low[k], action_high[k]);
+  for (int k = 0; k < 4; ++k) next[k] = current[k] + a[k];
   return Clip(next);
 }
 

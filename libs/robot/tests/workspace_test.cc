@@ -26,6 +26,9 @@ TEST(Workspace, ApplyClipsActionThenTarget) {
   EXPECT_DOUBLE_EQ(t[3], 1.0);
   EXPECT_TRUE(ws.Contains(t));
   EXPECT_FALSE(ws.Contains({0.2, 0, 0, 0}));
+  // the executed action: clipped to the action bounds only
+  const auto a = ws.ClipAction({0.3, -0.02, -0.4, 0.9});
+  EXPECT_EQ(a, (std::array<double, 4>{0.05, -0.02, -0.1, 0.5}));
 }
 
 TEST(Workspace, NormalizedHeight) {

@@ -25,6 +25,12 @@ struct CollectOptions {
   int shard_index = 0;
   int shard_count = 1;
   ExplorationOptions explore;
+  /// Interaction-dense data (the anchors' displacement_threshold, sim only):
+  /// > 0 re-draws trajectory i (attempts 1, 2, ... of RecordEpisode) until an
+  /// object moved at least this far (m); after max_attempts the last attempt
+  /// is stored as it is (counted in CollectSummary::below_threshold).
+  double min_object_displacement = 0;
+  int max_attempts = 10;
   bool reflex = false;
   std::string config_hash;
   /// Written as <out_dir>/config.toml once the directory passed the resume
@@ -45,6 +51,8 @@ struct CollectSummary {
   std::int64_t failed = 0;     ///< ended early (not stored)
   std::int64_t moved = 0;      ///< written trajectories in which an object moved > 2 cm
   std::int64_t grasped = 0;    ///< written trajectories with a grasp
+  std::int64_t redrawn = 0;    ///< attempts discarded for min_object_displacement
+  std::int64_t below_threshold = 0;  ///< stored after max_attempts without the displacement
   double seconds = 0;
   bool interrupted = false;
   std::string Report() const;

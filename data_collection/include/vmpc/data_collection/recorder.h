@@ -24,10 +24,13 @@ struct RecordedEpisode {
 };
 
 /// Trajectory `index` of a collection: the robot is reset with
-/// DeriveSeed(seed, {index}) and the exploration drawn from the same stream,
-/// so the result depends only on (seed, index).  An episode that a step ends
-/// early (not kOk) is returned with its status and is not to be stored.
+/// DeriveSeed(seed, {index}) (DeriveSeed(seed, {index, attempt}) for a
+/// re-drawn attempt > 0) and the exploration drawn from the same stream, so
+/// the result depends only on (seed, index, attempt).  The stored actions are
+/// the executed ones (clipped to the workspace's action bounds).  An episode
+/// that a step ends early (not kOk) is returned with its status and is not to
+/// be stored.
 RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& explore, std::uint64_t seed,
-                              std::int64_t index, bool reflex, const std::string& config_hash);
+                              std::int64_t index, bool reflex, const std::string& config_hash, int attempt = 0);
 
 }  // namespace vmpc::data_collection

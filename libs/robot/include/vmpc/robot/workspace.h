@@ -21,7 +21,10 @@ struct Workspace {
 
   /// @throws vmpc::Error if any low >= high or an action bound excludes 0.
   void Validate() const;
-  /// current + clip(action, action bounds), clipped to [low, high].
+  /// The action clipped to the action bounds: what a robot executes and what
+  /// `collect` stores (the predictor never sees an action the robot cannot do).
+  std::array<double, 4> ClipAction(const std::array<double, 4>& action) const;
+  /// current + ClipAction(action), clipped to [low, high].
   Target Apply(const Target& current, const std::array<double, 4>& action) const;
   Target Clip(const Target& target) const;
   bool Contains(const Target& target, double tolerance = 1e-9) const;
