@@ -17,6 +17,9 @@ void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_
   cmd->add_option("--steps", flags.steps, "training steps (train.steps)");
   cmd->add_option("--device", flags.device, "cpu or cuda (train.device)");
   cmd->add_flag("--resume", flags.resume, "continue the run in --out from its checkpoint");
+  cmd->add_option("--max-minutes", flags.max_minutes,
+                  "stop after this many minutes of wall clock, checkpointed and exported as at the last step "
+                  "(exit 0); resume with --resume");
 }
 
 std::vector<training::DataSource> ParseDataFlags(const std::vector<std::string>& data) {
@@ -47,6 +50,7 @@ training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& 
   o.log_every = cfg.Get<std::int64_t>("train.log_every", o.log_every);
   o.eval_every = cfg.Get<std::int64_t>("train.eval_every", o.eval_every);
   o.checkpoint_every = cfg.Get<std::int64_t>("train.checkpoint_every", o.checkpoint_every);
+  if (flags.max_minutes) o.max_minutes = *flags.max_minutes;
   return o;
 }
 
@@ -73,7 +77,7 @@ int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, con
   }
   const auto r = training::RunTraining(task, loop, StopFlag());
   std::cout << task.name() << ": " << loop.out_dir << ": steps " << r.first_step << " -> " << r.last_step << " at "
-            << r.steps_per_second << " steps/s";
+            << r.steps_per_second << " steps/s" << (r.timed_out ? " (--max-minutes spent)" : "");
   if (group) std::cout << " (rank " << group->rank() << " of " << group->world_size() << ")";
   std::cout << (summary && writer ? summary() : "") << "\n";
   if (r.diverged) return 1;

@@ -20,6 +20,7 @@ struct TrainFlags {
   std::string out;
   std::optional<std::int64_t> steps;
   std::optional<std::string> device;
+  std::optional<double> max_minutes;
   bool resume = false;
 };
 

@@ -135,6 +135,8 @@ std::string Describe(const Metrics& m) {
 TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::atomic<bool>* stop) {
   VMPC_CHECK(o.steps >= 0 && o.log_every >= 1 && o.eval_every >= 1 && o.checkpoint_every >= 1,
              "training: steps must be >= 0 and log_every, eval_every, checkpoint_every >= 1");
+  VMPC_CHECK(std::isfinite(o.max_minutes) && o.max_minutes >= 0 && o.max_minutes <= 60 * 24 * 366,
+             "--max-minutes must be in [0, 527040] (0 = no limit), got ", o.max_minutes);
   auto log = Logger(task.name());
   distributed::ProcessGroup* group = o.group;
   const bool writer = group == nullptr || group->rank() == 0;  // only rank 0 writes
@@ -164,9 +166,20 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
   std::int64_t steps_at_last_log = result.first_step;
   for (std::int64_t step = result.first_step; step < o.steps; ++step) {
     bool stop_now = stop && stop->load();
-    if (group != nullptr) stop_now = group->AnyTrue(stop_now);
+    bool out_of_time =
+        o.max_minutes > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= 60.0 * o.max_minutes;
+    if (group != nullptr) {
+      stop_now = group->AnyTrue(stop_now);
+      out_of_time = group->AnyTrue(out_of_time);
+    }
     if (stop_now) {
       result.interrupted = true;
+      break;
+    }
+    if (out_of_time) {
+      result.timed_out = true;
+      log->info("step {}: --max-minutes {} spent; checkpointing and stopping", step, o.max_minutes);
       break;
     }
     task.model().train();

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -125,13 +126,50 @@ TEST(TrainLoop, StopFlagSavesAndExits) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() + "/checkpoint.pt"));
 }
 
+TEST(TrainLoop, MaxMinutesCheckpointsExportsAndResumes) {
+  vmpc::testing::TempDir dir;
+  struct SlowLine : LineTask {
+    Metrics TrainStep(std::int64_t step) override {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      return LineTask::TrainStep(step);
+    }
+  } t;
+  auto o = Options(dir.path(), 100000);
+  o.checkpoint_every = 100000;  // only the exit writes one
+  o.max_minutes = 0.002;        // 120 ms: a handful of 20 ms steps
+  const auto r = RunTraining(t, o);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_FALSE(r.interrupted);
+  EXPECT_GE(r.last_step, 2);
+  EXPECT_LT(r.last_step, 100);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() + "/checkpoint.pt"));
+  EXPECT_EQ(ReadTextFile(dir.path() + "/exported.txt"), "ok");
+  LineTask resumed;
+  o.resume = true;
+  o.max_minutes = 0;
+  o.steps = r.last_step + 2;
+  const auto r2 = RunTraining(resumed, o);
+  EXPECT_EQ(r2.first_step, r.last_step);
+  EXPECT_EQ(r2.last_step, r.last_step + 2);
+  EXPECT_FALSE(r2.timed_out);
+  o.max_minutes = -1;
+  try {
+    RunTraining(resumed, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "--max-minutes must be in [0, 527040] (0 = no limit), got -1");
+  }
+}
+
 TEST(TrainLoop, TeacherForcingScheduleAndDevices) {
   EXPECT_NEAR(TeacherForcingProbability(0, 900), 900.0 / 901.0, 1e-12);
   EXPECT_NEAR(TeacherForcingProbability(6122, 900), 0.5, 1e-3);  // 900 ln 900 ≈ 6122
   EXPECT_EQ(TeacherForcingProbability(100, 0), 0.0);
   EXPECT_EQ(ParseDevice("cpu"), torch::Device(torch::kCPU));
   EXPECT_THROW(ParseDevice("gpu"), Error);
-  if (!torch::cuda::is_available()) EXPECT_THROW(ParseDevice("cuda"), Error);
+  if (!torch::cuda::is_available()) {
+    EXPECT_THROW(ParseDevice("cuda"), Error);
+  }
 }
 
 }  // namespace

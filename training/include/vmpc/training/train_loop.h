@@ -71,6 +71,11 @@ struct TrainLoopOptions {
   std::int64_t checkpoint_every = 500;
   bool resume = false;
   bool show_progress = true;
+  /// Wall-clock budget of this run in minutes (0 = none): when it is spent the
+  /// loop stops after the step in flight and exits as at the last step
+  /// (checkpoint, evaluation, the deployable files), so a campaign can train
+  /// for a fixed time a day and resume the next.
+  double max_minutes = 0;
   /// Data parallel: rank 0's weights are broadcast at the start (after a
   /// resume), every rank stops at the same step (Ctrl-C or a NaN anywhere),
   /// and only rank 0 writes checkpoints, metrics, images and the model.
@@ -81,6 +86,7 @@ struct TrainResult {
   std::int64_t first_step = 0;  ///< where this run started (after a resume)
   std::int64_t last_step = 0;   ///< steps completed in all
   bool interrupted = false;
+  bool timed_out = false;       ///< stopped because max_minutes was spent
   bool diverged = false;        ///< stopped on a NaN/Inf loss
   double steps_per_second = 0;
 };
