@@ -160,6 +160,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   o.workers = cfg.Get("benchmark.workers", o.workers);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
   o.runner = ReadRunnerOptions(cfg);
+  const int sim_workers = cfg.Get("sim_predictor.workers", 1);
   cfg.CheckAllUsed();
   for (const auto& c : o.costs) deploy::CheckCostName(c);
   bool needs_registration = false;
@@ -169,7 +170,12 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   o.out_dir = f.out;
   o.make_robot = setup.make;
   const std::string pred = f.predictor, reg = needs_registration ? f.registration : "";
-  o.load_models = [pred, reg, device](robot::Robot& robot) { return deploy::LoadModels(pred, reg, device, robot); };
+  o.load_models = [pred, reg, device, sim_workers](robot::Robot& robot) {
+    return LoadModelsFor(pred, reg, device, robot, sim_workers);
+  };
+  if (IsSimPredictor(pred))
+    std::printf("benchmark: --predictor sim: the simulator is the model (the upper bound); the propagation cost is "
+                "then the exact propagation\n");
   o.stop = StopFlag();
   o.runner.episode.stop = StopFlag();
   if (setup.name != "sim") {
@@ -198,7 +204,8 @@ Runner AddBenchmark(CLI::App& app) {
   auto f = std::make_shared<BenchmarkFlags>();
   CLI::App* cmd = app.add_subcommand("benchmark", "run the pushing benchmark with every cost (seeded sim tasks, or task files on a real robot)");
   AddCommonFlags(cmd, f->common, "configs/benchmark/sim_push.toml");
-  cmd->add_option("--predictor", f->predictor, "predictor run folder")->required();
+  cmd->add_option("--predictor", f->predictor, "predictor run folder, or sim: the simulator as the model (the upper "
+                  "bound; sim only)")->required();
   cmd->add_option("--registration", f->registration, "registration run folder (for the registration cost)");
   cmd->add_option("--out", f->out, "benchmark folder (resumable)")->required();
   cmd->add_option("--costs", f->costs, "comma-separated: registration,propagation,tracker,oracle (benchmark.costs)");

@@ -45,6 +45,7 @@ int RunDeploy(const DeployFlags& f) {
     o.episode.dry_run = f.dry_run;
     return o;
   }();
+  const int sim_workers = cfg.Get("sim_predictor.workers", 1);
   cfg.CheckAllUsed();
   VMPC_CHECK(f.cost != "registration" || !f.registration.empty(),
              "--cost registration needs --registration runs/NAME (a run folder of `vmpc train-registration`)");
@@ -52,7 +53,7 @@ int RunDeploy(const DeployFlags& f) {
   VMPC_CHECK(setup.name == "sim" || !f.task.empty(), "--robot ", setup.name, " needs --task FILE (make one with "
              "`vmpc make-task --robot ", setup.name, " --out task.toml`); --task-seed generates simulated tasks only");
   auto robot = setup.make();
-  task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set);
+  task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set, options.episode.success_px);
   const std::string task_source = f.task.empty() ? "the generated task" : f.task;
   task::CheckTaskMatchesRobot(task, robot->camera_names(), robot->image_height(), robot->image_width(), task_source);
   // d_0 from --point, or (a real robot, whose first frame becomes I_0) clicked on that frame
@@ -63,7 +64,10 @@ int RunDeploy(const DeployFlags& f) {
   task::ValidateTask(task, task_source);
   // a model that does not fit is refused before anything is written
   const deploy::Models models =
-      deploy::LoadModels(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot);
+      LoadModelsFor(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot, sim_workers);
+  if (IsSimPredictor(f.predictor) && f.cost == "propagation")
+    std::printf("deploy: --predictor sim: the propagation cost is then the exact propagation (the simulator carries "
+                "the distribution)\n");
   MakeDirs(f.out);
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
   const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, f.cost, task, options, f.out);
@@ -82,9 +86,10 @@ Runner AddDeploy(CLI::App& app) {
   auto f = std::make_shared<DeployFlags>();
   CLI::App* cmd = app.add_subcommand("deploy", "run one episode of visual MPC with retrying on a robot");
   AddCommonFlags(cmd, f->common, "configs/deploy/sim.toml");
-  cmd->add_option("--predictor", f->predictor, "predictor run folder (vmpc train-predictor --out)")->required();
+  cmd->add_option("--predictor", f->predictor, "predictor run folder (vmpc train-predictor --out), or sim: the "
+                  "simulator as the model (the upper bound; sim only)")->required();
   cmd->add_option("--registration", f->registration, "registration run folder (needed by --cost registration)");
-  cmd->add_option("--cost", f->cost, "registration (ours), propagation, tracker or oracle (sim)")->required();
+  cmd->add_option("--cost", f->cost, "registration (ours), propagation, tracker, oracle (sim) or do-nothing (sim: zero actions, the baseline)")->required();
   cmd->add_option("--task", f->task, "task file (vmpc make-task)");
   cmd->add_option("--task-seed", f->task_seed, "generate a simulated task from this seed instead");
   cmd->add_option("--task-set", f->task_set, "long or short, with --task-seed")->capture_default_str();

@@ -1,4 +1,5 @@
 // vmpc make-task: write a task file (goal images and designated points).
+#include <cmath>
 #include <iostream>
 
 #include "cli.h"
@@ -45,7 +46,7 @@ int RunMakeTask(const MakeTaskFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
   OverrideIf(cfg, "deploy.robot", f.robot);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
-  ReadRunnerOptions(cfg);  // the rest of the deploy config is checked too, so one file serves both commands
+  const double success_px = ReadRunnerOptions(cfg).episode.success_px;  // the rest of the deploy config is checked too, so one file serves both commands
   cfg.Get<std::string>("deploy.device", "cpu");
   cfg.CheckAllUsed();
   if (setup.name != "sim") {
@@ -57,11 +58,15 @@ int RunMakeTask(const MakeTaskFlags& f) {
   VMPC_CHECK(f.points.empty(), "--point is for real robots; a simulated task takes its points from the scene");
   VMPC_CHECK(f.task_seed.has_value(), "make-task --robot sim needs --task-seed S (and --task-set long|short)");
   auto robot = setup.make();
-  const task::Task t = ResolveTask(*robot, "", f.task_seed, f.task_set);
+  const task::Task t = ResolveTask(*robot, "", f.task_seed, f.task_set, success_px);
   task::WriteTask(f.out, t);
   std::cout << "make-task: " << f.out << ": task set " << t.sim.task_set << ", seed " << *f.task_seed << ", object "
-            << t.sim.object << " to move " << t.sim.distance() * 100 << " cm; goal point (front) ["
-            << t.cameras[0].goal_points[0][0] << ", " << t.cameras[0].goal_points[0][1] << "]\n";
+            << t.sim.object << " to move " << t.sim.distance() * 100 << " cm, "
+            << std::hypot(t.cameras[0].goal_points[0][0] - t.cameras[0].start_points[0][0],
+                          t.cameras[0].goal_points[0][1] - t.cameras[0].start_points[0][1])
+            << " px in " << t.cameras[0].name << " (success under " << success_px << " px); goal point ("
+            << t.cameras[0].name << ") [" << t.cameras[0].goal_points[0][0] << ", " << t.cameras[0].goal_points[0][1]
+            << "]\n";
   return 0;
 }
 

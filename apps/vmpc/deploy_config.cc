@@ -1,6 +1,8 @@
 #include "deploy_config.h"
 
 #include "vmpc/core/error.h"
+#include "vmpc/sim/sim_predictor.h"
+#include "vmpc/sim/sim_robot.h"
 
 namespace vmpc::app {
 
@@ -40,13 +42,25 @@ deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg) {
 }
 
 task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const std::optional<std::int64_t>& seed,
-                       const std::string& task_set) {
+                       const std::string& task_set, double success_px) {
   VMPC_CHECK(task_file.empty() != !seed.has_value(),
              "give either --task FILE or --task-seed S (with --task-set long|short), not ",
              task_file.empty() ? "neither" : "both");
   if (!task_file.empty()) return task::ReadTask(task_file);
   VMPC_CHECK(*seed >= 0, "--task-seed must be >= 0, got ", *seed);
-  return task::GenerateSimTask(robot, static_cast<std::uint64_t>(*seed), task::TaskSetByName(task_set));
+  return task::GenerateSimTask(robot, static_cast<std::uint64_t>(*seed), task::TaskSetByName(task_set, success_px));
+}
+
+bool IsSimPredictor(const std::string& predictor) { return predictor == "sim"; }
+
+deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,
+                             const robot::Robot& robot, int sim_workers) {
+  if (!IsSimPredictor(predictor)) return deploy::LoadModels(predictor, registration_dir, device, robot);
+  VMPC_CHECK(sim::AsSimWorld(robot) != nullptr, "--predictor sim runs the simulator as the model; it needs --robot sim, "
+             "not --robot ", robot.name(), " (give a predictor run folder)");
+  deploy::Models m = deploy::LoadModels("", registration_dir, device, robot);
+  m.predictor = std::make_shared<sim::SimPredictor>(robot, sim::SimPredictorOptions{sim_workers});
+  return m;
 }
 
 }  // namespace vmpc::app

@@ -14,9 +14,19 @@ namespace vmpc::app {
 /// [tracker] and [registration].
 deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg);
 
-/// --task FILE, or --task-seed S with --task-set NAME (simulation).
+/// `--predictor DIR` (a learned run folder) or `--predictor sim` (the
+/// simulator as the model, sim::SimPredictor on `sim_workers` threads), and
+/// `registration_dir` unless empty.  @throws vmpc::Error naming the flag: sim
+/// with a robot that is not simulated, or a run folder that does not fit.
+deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,
+                             const robot::Robot& robot, int sim_workers);
+/// True for `--predictor sim`.
+bool IsSimPredictor(const std::string& predictor);
+
+/// --task FILE, or --task-seed S with --task-set NAME (simulation; the task
+/// starts at least task::kStartBeyondSuccess × success_px from its goal).
 /// @throws vmpc::Error when both or neither are given.
 task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const std::optional<std::int64_t>& seed,
-                       const std::string& task_set);
+                       const std::string& task_set, double success_px);
 
 }  // namespace vmpc::app

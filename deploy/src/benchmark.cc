@@ -149,7 +149,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   VMPC_CHECK(!o.task_sets.empty() && !o.costs.empty(), "benchmark: give at least one task set and one cost");
   VMPC_CHECK(o.workers >= 1, "benchmark.workers must be >= 1, got ", o.workers);
   VMPC_CHECK(o.make_robot && o.load_models, "benchmark: make_robot and load_models must be set");
-  for (const auto& s : o.task_sets) task::TaskSetByName(s);
+  for (const auto& s : o.task_sets) task::TaskSetByName(s, o.runner.episode.success_px);
   for (const auto& c : o.costs) CheckCostName(c);
   auto log = Logger("benchmark");
   MakeDirs(o.out_dir + "/episodes");
@@ -208,7 +208,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
           models = o.load_models(*robot);
         }
         const std::uint64_t seed = BenchmarkTaskSeed(o.seed, it.set, it.index);
-        const task::Task task = task::GenerateSimTask(*robot, seed, task::TaskSetByName(it.set));
+        const task::Task task = task::GenerateSimTask(*robot, seed, task::TaskSetByName(it.set, o.runner.episode.success_px));
         for (const auto& cost : todo) {
           if (o.stop && o.stop->load()) return;
           RunnerOptions ro = o.runner;

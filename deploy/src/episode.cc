@@ -149,7 +149,7 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
       est_s = Since(t0);
     }
     est_total += est_s;
-    const bool replan = t == 0 || o.replan_every_step || plan_pos >= R;
+    const bool replan = !o.do_nothing && (t == 0 || o.replan_every_step || plan_pos >= R);
     double plan_s = 0, best_cost = std::nan("");
     CostTimings split;
     if (replan) {
@@ -195,8 +195,11 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
                 "distance {:.1f} px", t + 1, o.steps, plan_s, split.predict, split.cost, best_cost,
                 EstimatedDistance(e, 0));
     }
-    const Eigen::RowVectorXd a_row = plan.row(plan_pos++);
-    const robot::Action action{a_row[0], a_row[1], a_row[2], a_row[3]};
+    robot::Action action{0, 0, 0, 0};
+    if (!o.do_nothing) {
+      const Eigen::RowVectorXd a_row = plan.row(plan_pos++);
+      action = {a_row[0], a_row[1], a_row[2], a_row[3]};
+    }
 
     // the frame the estimate was made at, annotated
     const double est_dist = EstimatedDistance(e, 0);

@@ -19,7 +19,7 @@ std::string Join(const std::vector<std::string>& v) {
 }  // namespace
 
 const std::vector<std::string>& CostNames() {
-  static const std::vector<std::string> names = {"registration", "propagation", "tracker", "oracle"};
+  static const std::vector<std::string> names = {"registration", "propagation", "tracker", "oracle", "do-nothing"};
   return names;
 }
 
@@ -49,15 +49,17 @@ void CheckModelMatchesRobot(const ModelSpec& m, const robot::Robot& robot) {
 Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
                   const robot::Robot& robot) {
   Models m;
-  auto p = predictor::LearnedPredictor::Load(predictor_dir, device);
-  ModelSpec ps{"predictor run " + predictor_dir, p->info().camera_names, p->info().image_height,
-               p->info().image_width, true};
-  for (int k = 0; k < 4; ++k) {
-    ps.action_low[k] = p->info().action_low[k];
-    ps.action_high[k] = p->info().action_high[k];
+  if (!predictor_dir.empty()) {
+    auto p = predictor::LearnedPredictor::Load(predictor_dir, device);
+    ModelSpec ps{"predictor run " + predictor_dir, p->info().camera_names, p->info().image_height,
+                 p->info().image_width, true};
+    for (int k = 0; k < 4; ++k) {
+      ps.action_low[k] = p->info().action_low[k];
+      ps.action_high[k] = p->info().action_high[k];
+    }
+    CheckModelMatchesRobot(ps, robot);
+    m.predictor = std::move(p);
   }
-  CheckModelMatchesRobot(ps, robot);
-  m.predictor = std::move(p);
   if (!registration_dir.empty()) {
     auto r = registration::LearnedRegistration::Load(registration_dir, device);
     CheckModelMatchesRobot({"registration run " + registration_dir, r->info().camera_names, r->info().image_height,
@@ -97,13 +99,19 @@ EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, const st
     est = MakePropagationEstimator(*models.predictor, DeriveSeed(o.episode.seed, {0x9e0}));
   } else if (cost == "tracker") {
     est = MakeTrackerEstimator(o.tracker);
+  } else if (cost == "do-nothing") {
+    VMPC_CHECK(run.truth != nullptr, "--cost do-nothing is the simulated benchmark's baseline (zero actions, scored "
+                                     "by the simulator); it needs a simulated task on --robot sim");
+    est = MakeOracleEstimator(run.truth);  // only for the logged estimates; nothing is planned
   } else {
     VMPC_CHECK(run.truth != nullptr, "--cost oracle needs the simulation's true object positions (a simulated task "
                                      "on --robot sim); use registration, propagation or tracker on a real robot");
     est = MakeOracleEstimator(run.truth);
   }
   run.estimator = est.get();
-  return RunEpisode(run, o.episode);
+  EpisodeOptions episode = o.episode;
+  episode.do_nothing = cost == "do-nothing";
+  return RunEpisode(run, episode);
 }
 
 }  // namespace vmpc::deploy

@@ -91,6 +91,7 @@ TEST(Benchmark, ResumesWithoutRerunningFinishedEpisodes) {
   o.tasks_per_set = 2;
   o.costs = {"oracle", "tracker"};
   o.runner.episode.steps = 2;
+  o.runner.episode.success_px = 5;  // the sim configs' threshold: tasks start at >= 10 px
   o.runner.episode.cem.samples = {20, 20};
   o.runner.episode.cem.elite_fraction = 0.1;
   o.runner.episode.write_frames = false;
@@ -139,7 +140,7 @@ TEST(Benchmark, ResumesWithoutRerunningFinishedEpisodes) {
   }
   o.costs = {"sift"};
   EXPECT_EQ(ErrorOf([&] { RunBenchmark(o); }),
-            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle");
+            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing");
 }
 
 }  // namespace

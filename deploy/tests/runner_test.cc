@@ -48,7 +48,7 @@ TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
             "predictor run runs/p was trained with dx in [-0.07, 0.05] but the robot's action space has [-0.07, "
             "0.07]; use the workspace the data were collected with");
   EXPECT_EQ(ErrorOf([] { CheckCostName("sift"); }),
-            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle");
+            "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing");
 
   TempDir dir;
   testing::SaveTinyModels(dir.path(), {"front"});
@@ -66,9 +66,10 @@ TEST(Runner, RunsEveryCostOnASimulatedTask) {
   testing::SaveTinyModels(dir.path());
   auto robot = Robot();
   const Models models = LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot);
-  const task::Task task = task::GenerateSimTask(*robot, 2, task::TaskSetByName("short"));
+  const task::Task task = task::GenerateSimTask(*robot, 2, task::TaskSetByName("short", 5));
   RunnerOptions o;
   o.episode.steps = 4;
+  o.episode.success_px = 5;  // the task's set was made for it: it starts >= 10 px from the goal
   o.episode.cem.samples = {20, 20};
   o.episode.cem.elite_fraction = 0.1;
   o.episode.plan_previews = 1;
@@ -76,13 +77,20 @@ TEST(Runner, RunsEveryCostOnASimulatedTask) {
     const std::string out = dir.path() + "/" + cost;
     const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, o, out);
     EXPECT_EQ(r.steps, 4) << cost;
-    EXPECT_EQ(r.replans, 2) << cost;
+    EXPECT_EQ(r.replans, cost == "do-nothing" ? 0 : 2) << cost;
     EXPECT_TRUE(r.final_px_true);
     EXPECT_NEAR(r.start_cm, 100 * task.sim.distance(), 1e-9);
     EXPECT_GE(r.final_cm, 0);
     EXPECT_TRUE(std::filesystem::exists(out + "/result.json")) << cost;
     EXPECT_NE(ReadTextFile(out + "/steps.csv").find(cost == "registration" ? "front_goal0_x" : "front_est0_x"),
               std::string::npos);
+    if (cost == "do-nothing") {
+      // zero actions: the object stays where it started, at least twice the threshold away
+      EXPECT_NEAR(r.final_cm, r.start_cm, 0.5);
+      EXPECT_GE(r.final_px[0], 10 - 0.5);
+      EXPECT_FALSE(r.success);
+      EXPECT_NE(ReadTextFile(out + "/steps.csv").find("\n3,0.00000,0.00000,0.00000,0.00000,0,"), std::string::npos);
+    }
   }
   const Models no_reg{models.predictor, nullptr};
   EXPECT_EQ(ErrorOf([&] { RunTaskEpisode(*robot, no_reg, "registration", task, o, dir.path() + "/x"); }),

@@ -12,21 +12,23 @@ source "$(dirname "$0")/lib.sh"
   --log-level warn >/dev/null
 check "tiny models" test -f "$tmp/p/model.pt" -a -f "$tmp/r/model.pt"
 small=(--set 'cem.samples=[20,20]' --set cem.elite_fraction=0.1 --log-level warn)
+# the configs' scene is the front camera of the shipped models; these models are two-camera
+two=(--set 'sim.cameras=["front","side"]')
 
 # make-task: a seeded simulated task as a file, the same for the same seed
-out=$("$vmpc" make-task --task-seed 3 --task-set short --out "$tmp/t/short3.toml" 2>&1)
+out=$("$vmpc" make-task "${two[@]}" --task-seed 3 --task-set short --out "$tmp/t/short3.toml" 2>&1)
 check "make-task exit 0" test $? -eq 0
 check "make-task says distance" contains "$out" "task set short, seed 3"
 for f in short3.toml short3_goal_front.png short3_goal_side.png short3_start_front.png; do
   check "task has $f" test -s "$tmp/t/$f"
 done
-"$vmpc" make-task --task-seed 3 --task-set short --out "$tmp/t2/short3.toml" >/dev/null 2>&1
+"$vmpc" make-task "${two[@]}" --task-seed 3 --task-set short --out "$tmp/t2/short3.toml" >/dev/null 2>&1
 check "make-task deterministic" cmp -s "$tmp/t/short3.toml" "$tmp/t2/short3.toml"
-out=$("$vmpc" make-task --task-seed 3 --task-set medium --out "$tmp/t3.toml" 2>&1)
+out=$("$vmpc" make-task "${two[@]}" --task-seed 3 --task-set medium --out "$tmp/t3.toml" 2>&1)
 check "bad task set" contains "$out" "task set 'medium' does not exist; valid task sets are: long, short"
 
 # deploy: one short episode from the task file, every output in its folder
-out=$("$vmpc" deploy --predictor "$tmp/p" --registration "$tmp/r" --cost registration --task "$tmp/t/short3.toml" \
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --registration "$tmp/r" --cost registration --task "$tmp/t/short3.toml" \
   --out "$tmp/ep" --steps 4 "${small[@]}" 2>&1)
 check "deploy exit 0" test $? -eq 0
 check "deploy summary" contains "$out" "cost registration, 4 steps (steps)"
@@ -36,36 +38,46 @@ for f in steps.csv result.json episode.mp4 strip.png task.toml i0_front.png i0_s
 done
 check "steps.csv rows" test "$(wc -l <"$tmp/ep/steps.csv")" -eq 5
 check "result has cm" grep -q '"final_cm": [0-9]' "$tmp/ep/result.json"
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task-seed 3 --task-set short --out "$tmp/ep2" --steps 2 \
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost oracle --task-seed 3 --task-set short --out "$tmp/ep2" --steps 2 \
   "${small[@]}" 2>&1)
 check "deploy from a seed" test $? -eq 0
 
 # deploy errors: name the flag, file or mismatch; nothing written
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task "$tmp/t/short3.toml" --task-seed 3 --out "$tmp/x" 2>&1)
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost oracle --task "$tmp/t/short3.toml" --task-seed 3 --out "$tmp/x" 2>&1)
 check "task twice" contains "$out" "give either --task FILE or --task-seed S (with --task-set long|short), not both"
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost sift --task-seed 3 --out "$tmp/x" 2>&1)
-check "bad cost" contains "$out" "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle"
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost registration --task-seed 3 --out "$tmp/x" 2>&1)
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost sift --task-seed 3 --out "$tmp/x" 2>&1)
+check "bad cost" contains "$out" "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing"
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost registration --task-seed 3 --out "$tmp/x" 2>&1)
 check "registration needs a model" contains "$out" "--cost registration needs --registration runs/NAME"
 awk '/^\[camera.side\]/{skip=1} /^\[sim\]/{skip=0} !skip' "$tmp/t/short3.toml" \
   | sed -e 's/^cameras = \["front", "side"\]/cameras = ["front"]/' > "$tmp/t/one.toml"
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task "$tmp/t/one.toml" --out "$tmp/x" 2>&1)
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost oracle --task "$tmp/t/one.toml" --out "$tmp/x" 2>&1)
 check "camera mismatch" contains "$out" "the task's cameras [front] are not the robot's [front, side] (1 vs 2)"
 sed -e 's/^goal_image = "short3_goal_side.png"/goal_image = "gone.png"/' "$tmp/t/short3.toml" > "$tmp/t/gone.toml"
-out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task "$tmp/t/gone.toml" --out "$tmp/x" 2>&1)
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost oracle --task "$tmp/t/gone.toml" --out "$tmp/x" 2>&1)
 check "missing goal image" contains "$out" "camera.side.goal_image = \"gone.png\": no such image"
 "$vmpc" synth --out "$tmp/small" --trajectories 2 --cameras 2 --set synth.image_height=24 --set synth.image_width=32 \
   --log-level warn >/dev/null
 "$vmpc" train-predictor --data "$tmp/small" --out "$tmp/p24" --steps 1 --set 'model.encoder_widths=[4,4,4]' \
   --set 'model.decoder_widths=[4,4]' --set train.horizon=3 --set train.batch_size=2 --set train.val_batches=1 \
   --set train.strip_samples=1 --set train.loader_threads=0 --log-level warn >/dev/null
-out=$("$vmpc" deploy --predictor "$tmp/p24" --cost oracle --task-seed 3 --out "$tmp/x" 2>&1); rc=$?
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p24" --cost oracle --task-seed 3 --out "$tmp/x" 2>&1); rc=$?
 check "model mismatch exit 1" test $rc -eq 1
 check "model mismatch" contains "$out" "predictor run $tmp/p24 was trained on 24x32 images but the robot gives 48x64"
 check "nothing written on error" test ! -e "$tmp/x"
 
+# --predictor sim: the simulator as the model, in the configs' front-camera scene
+out=$("$vmpc" deploy --predictor sim --cost propagation --task-seed 3 --task-set short --out "$tmp/sim" --steps 3 \
+  "${small[@]}" 2>&1)
+check "deploy --predictor sim exit 0" test $? -eq 0
+check "sim propagation is exact" contains "$out" "the propagation cost is then the exact propagation"
+check "sim episode" test -s "$tmp/sim/result.json"
+out=$("$vmpc" deploy --predictor sim --registration "$tmp/r" --cost registration --task-seed 3 --out "$tmp/x" 2>&1)
+check "sim with other cameras" contains "$out" "registration run $tmp/r was trained on cameras [front, side] but the robot has [front]"
+check "nothing written on error" test ! -e "$tmp/x"
+
 # benchmark: the table, the plot, and a rerun that re-runs nothing
-out=$("$vmpc" benchmark --predictor "$tmp/p" --out "$tmp/b" --costs oracle,tracker --tasks 1 --steps 2 \
+out=$("$vmpc" benchmark "${two[@]}" --predictor "$tmp/p" --out "$tmp/b" --costs oracle,tracker --tasks 1 --steps 2 \
   --set 'benchmark.task_sets=["short"]' --set deploy.write_frames=false "${small[@]}" 2>&1)
 check "benchmark exit 0" test $? -eq 0
 check "benchmark table" contains "$out" "| oracle |"
@@ -73,10 +85,10 @@ check "benchmark counts" contains "$out" "2 episodes run, 0 reused"
 for f in episodes.csv summary.md curves.png config.toml episodes/short_00/oracle/result.json; do
   check "benchmark has $f" test -s "$tmp/b/$f"
 done
-out=$("$vmpc" benchmark --predictor "$tmp/p" --out "$tmp/b" --costs oracle,tracker --tasks 1 --steps 2 \
+out=$("$vmpc" benchmark "${two[@]}" --predictor "$tmp/p" --out "$tmp/b" --costs oracle,tracker --tasks 1 --steps 2 \
   --set 'benchmark.task_sets=["short"]' --set deploy.write_frames=false "${small[@]}" 2>&1)
 check "benchmark resumes" contains "$out" "0 episodes run, 2 reused"
-out=$("$vmpc" benchmark --predictor "$tmp/p" --out "$tmp/b2" --costs registration 2>&1)
+out=$("$vmpc" benchmark "${two[@]}" --predictor "$tmp/p" --out "$tmp/b2" --costs registration 2>&1)
 check "benchmark needs registration" contains "$out" "the registration cost needs --registration runs/NAME"
 
 # the plot from a tiny hand-made episodes.csv, and a clear error on a wrong file

@@ -19,7 +19,7 @@ using robot::StepResult;
 using robot::StepStatus;
 using robot::Target;
 
-class SimRobot : public robot::Robot, public robot::SimPrivileged {
+class SimRobot : public robot::Robot, public robot::SimPrivileged, public SimWorld {
  public:
   explicit SimRobot(const SimRobotOptions& o) : o_(o), reflex_(o.reflex) {
     ValidateSimRobotOptions(o);
@@ -65,7 +65,7 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
     }
     target_ = start;
     reflex_.Reset();
-    SetFingers(false);
+    SetFingers(d_, false);
     d_->qfrc_applied[gripper_dof_z_] = m_->body_subtreemass[gripper_body_] * -m_->opt.gravity[2];
     mj_forward(m_, d_);
     const int warnings = d_->warning[mjWARN_BADQACC].number;
@@ -76,35 +76,56 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
 
   Observation Observe() override {
     Observation obs;
-    for (int k = 0; k < 4; ++k) obs.state[k] = d_->qpos[gripper_qpos_[k]];
+    obs.state = StateOf(d_, {target_, reflex_});
     obs.gripper_closed = reflex_.closed();
-    obs.state[4] = obs.gripper_closed ? 1.0 : 0.0;
-    obs.grasping = Grasping();
+    obs.grasping = Grasping(d_, reflex_);
     if (o_.render) Render(obs);
     return obs;
   }
 
   StepResult Step(const Action& action) override {
-    const robot::Workspace& ws = o_.scene.workspace;
-    const Target next = ws.Apply(target_, action);
-    const int warnings = d_->warning[mjWARN_BADQACC].number;
-    for (int s = 0; s < o_.substeps; ++s) {
-      const double alpha = static_cast<double>(s + 1) / o_.substeps;
-      for (int k = 0; k < 4; ++k) d_->ctrl[k] = target_[k] + alpha * (next[k] - target_[k]);
-      mj_step(m_, d_);
-    }
-    target_ = next;
-    // the reflex decides the gripper from the wrist height it reached
-    SetFingers(reflex_.Update(ws.NormalizedHeight(d_->qpos[gripper_qpos_[2]]), Grasping()));
-    for (int s = 0; s < o_.settle_steps; ++s) mj_step(m_, d_);
+    Control c{target_, reflex_};
+    const bool stable = StepPhysics(d_, c, action);
+    target_ = c.target;
+    reflex_ = c.reflex;
     StepResult r;
-    if (d_->warning[mjWARN_BADQACC].number != warnings) {
+    if (!stable) {
       r.status = StepStatus::kStopped;
       r.detail = "physics became unstable (MuJoCo reset the state)";
     }
     r.observation = Observe();
     return r;
   }
+
+  // --- SimWorld ------------------------------------------------------------
+  const mjModel* mj_model() const override { return m_; }
+  const mjData* mj_data() const override { return d_; }
+  Control control() const override { return {target_, reflex_}; }
+
+  bool StepPhysics(mjData* d, Control& c, const Action& action) const override {
+    const robot::Workspace& ws = o_.scene.workspace;
+    const Target next = ws.Apply(c.target, action);
+    const int warnings = d->warning[mjWARN_BADQACC].number;
+    for (int s = 0; s < o_.substeps; ++s) {
+      const double alpha = static_cast<double>(s + 1) / o_.substeps;
+      for (int k = 0; k < 4; ++k) d->ctrl[k] = c.target[k] + alpha * (next[k] - c.target[k]);
+      mj_step(m_, d);
+    }
+    c.target = next;
+    // the reflex decides the gripper from the wrist height it reached
+    SetFingers(d, c.reflex.Update(ws.NormalizedHeight(d->qpos[gripper_qpos_[2]]), Grasping(d, c.reflex)));
+    for (int s = 0; s < o_.settle_steps; ++s) mj_step(m_, d);
+    return d->warning[mjWARN_BADQACC].number == warnings;
+  }
+
+  robot::State StateOf(const mjData* d, const Control& c) const override {
+    robot::State state{};
+    for (int k = 0; k < 4; ++k) state[k] = d->qpos[gripper_qpos_[k]];
+    state[4] = c.reflex.closed() ? 1.0 : 0.0;
+    return state;
+  }
+
+  std::vector<int> camera_ids() const override { return cameras_; }
 
   const robot::Workspace& workspace() const override { return o_.scene.workspace; }
   std::vector<std::string> camera_names() const override {
@@ -271,15 +292,15 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged {
     }
   }
 
-  void SetFingers(bool closed) {
+  void SetFingers(mjData* d, bool closed) const {
     const double q = closed ? o_.scene.finger_closed : o_.scene.finger_open;
-    d_->ctrl[finger_act_[0]] = q;
-    d_->ctrl[finger_act_[1]] = q;
+    d->ctrl[finger_act_[0]] = q;
+    d->ctrl[finger_act_[1]] = q;
   }
 
-  bool Grasping() const {
-    return reflex_.closed() && d_->sensordata[touch_adr_[0]] > o_.touch_threshold &&
-           d_->sensordata[touch_adr_[1]] > o_.touch_threshold;
+  bool Grasping(const mjData* d, const robot::GraspReflex& reflex) const {
+    return reflex.closed() && d->sensordata[touch_adr_[0]] > o_.touch_threshold &&
+           d->sensordata[touch_adr_[1]] > o_.touch_threshold;
   }
 
   void Render(Observation& obs) {
@@ -341,6 +362,8 @@ void ValidateSimRobotOptions(const SimRobotOptions& o) {
 }
 
 std::unique_ptr<robot::Robot> MakeSimRobot(const SimRobotOptions& options) { return std::make_unique<SimRobot>(options); }
+
+const SimWorld* AsSimWorld(const robot::Robot& robot) { return dynamic_cast<const SimRobot*>(&robot); }
 
 bool ProjectPoint(const double p[3], const double pos[3], const double xmat[9], double fovy_deg, int H, int W,
                   double out[2]) {

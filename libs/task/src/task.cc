@@ -179,9 +179,10 @@ void CheckTaskMatchesRobot(const Task& t, const std::vector<std::string>& camera
              " but the robot stores ", height, "x", width);
 }
 
-TaskSetOptions TaskSetByName(const std::string& name) {
-  if (name == "long") return {"long", 0.25, 0.35};
-  if (name == "short") return {"short", 0.12, 0.18};
+TaskSetOptions TaskSetByName(const std::string& name, double success_px) {
+  VMPC_CHECK(std::isfinite(success_px) && success_px > 0, "the success threshold must be > 0 px, got ", success_px);
+  if (name == "long") return {"long", 0.25, 0.35, 0.04, kStartBeyondSuccess * success_px};
+  if (name == "short") return {"short", 0.12, 0.18, 0.04, kStartBeyondSuccess * success_px};
   Fail("task set '", name, "' does not exist; valid task sets are: long, short");
 }
 
@@ -227,6 +228,10 @@ Task GenerateSimTask(robot::Robot& robot, std::uint64_t seed, const TaskSetOptio
         for (const auto* px : {&goal_px[c][obj], &start_px[c][obj]})
           visible = visible && (*px)[0] >= 0 && (*px)[0] <= W - 1 && (*px)[1] >= 0 && (*px)[1] <= H - 1;
       if (!visible) continue;
+      // success must mean the push was done: the start well beyond the threshold in the deciding camera
+      if (std::hypot(goal_px[0][obj][0] - start_px[0][obj][0], goal_px[0][obj][1] - start_px[0][obj][1]) <
+          set.min_start_px)
+        continue;
       for (size_t c = 0; c < at_goal.cameras.size(); ++c) {
         CameraTask ct;
         ct.name = at_goal.cameras[c].name;
@@ -240,8 +245,9 @@ Task GenerateSimTask(robot::Robot& robot, std::uint64_t seed, const TaskSetOptio
     }
   }
   Fail("task set '", set.name, "': no goal ", set.distance_min * 100, "-", set.distance_max * 100,
-       " cm from an object fits inside the workspace in 100 scenes (seed ", seed,
-       "); use a larger workspace or shorter distances");
+       " cm from an object fits inside the workspace, in sight and at least ", set.min_start_px,
+       " px from the start in the first camera, in 100 scenes (seed ", seed,
+       "); use a larger workspace, other distances or a smaller success threshold");
 }
 
 robot::Observation ResetToTask(robot::Robot& robot, const Task& t) {

@@ -39,7 +39,8 @@ Task Handmade() {
 TEST(Task, GenerationIsDeterministicAndRespectsTheSetsDistances) {
   auto robot = Robot();
   for (const char* name : {"long", "short"}) {
-    const TaskSetOptions set = TaskSetByName(name);
+    const TaskSetOptions set = TaskSetByName(name, 6);
+    EXPECT_EQ(set.min_start_px, 12);
     for (std::uint64_t seed : {1, 2, 3}) {
       const Task a = GenerateSimTask(*robot, seed, set);
       const Task b = GenerateSimTask(*robot, seed, set);
@@ -52,16 +53,18 @@ TEST(Task, GenerationIsDeterministicAndRespectsTheSetsDistances) {
       EXPECT_NE(a.cameras[0].goal_image.rgb, a.cameras[0].start_image.rgb);
       // the goal point is where the object was placed: far from the start point in the image
       const auto& c = a.cameras[0];
-      EXPECT_GT(std::hypot(c.goal_points[0][0] - c.start_points[0][0], c.goal_points[0][1] - c.start_points[0][1]), 5);
+      // ... at least twice the success threshold in the first camera: doing nothing fails
+      EXPECT_GE(std::hypot(c.goal_points[0][0] - c.start_points[0][0], c.goal_points[0][1] - c.start_points[0][1]), 12)
+          << name << " seed " << seed;
     }
   }
-  EXPECT_NE(GenerateSimTask(*robot, 1, TaskSetByName("long")).cameras[0].goal_points,
-            GenerateSimTask(*robot, 2, TaskSetByName("long")).cameras[0].goal_points);
+  EXPECT_NE(GenerateSimTask(*robot, 1, TaskSetByName("long", 6)).cameras[0].goal_points,
+            GenerateSimTask(*robot, 2, TaskSetByName("long", 6)).cameras[0].goal_points);
 }
 
 TEST(Task, ResetToTaskRebuildsTheStartScene) {
   auto robot = Robot();
-  const Task t = GenerateSimTask(*robot, 4, TaskSetByName("short"));
+  const Task t = GenerateSimTask(*robot, 4, TaskSetByName("short", 6));
   robot->Reset(99);
   const auto obs = ResetToTask(*robot, t);
   EXPECT_EQ(obs.cameras[0].image.rgb, t.cameras[0].start_image.rgb);
@@ -75,7 +78,7 @@ TEST(Task, ResetToTaskRebuildsTheStartScene) {
 TEST(Task, WriteReadRoundTrip) {
   TempDir dir;
   auto robot = Robot();
-  const Task t = GenerateSimTask(*robot, 7, TaskSetByName("long"));
+  const Task t = GenerateSimTask(*robot, 7, TaskSetByName("long", 6));
   const std::string path = dir.path() + "/tasks/t7.toml";
   WriteTask(path, t);
   EXPECT_TRUE(std::filesystem::exists(dir.path() + "/tasks/t7_goal_front.png"));
@@ -123,7 +126,15 @@ TEST(Task, BadFilesGiveClearErrors) {
             "robot");
   EXPECT_EQ(ErrorOf([] { ReadTask("/nonexistent/t.toml"); }),
             "task file /nonexistent/t.toml does not exist; write one with `vmpc make-task`");
-  EXPECT_EQ(ErrorOf([] { TaskSetByName("medium"); }), "task set 'medium' does not exist; valid task sets are: long, short");
+  EXPECT_EQ(ErrorOf([] { TaskSetByName("medium", 6); }), "task set 'medium' does not exist; valid task sets are: long, short");
+  EXPECT_EQ(ErrorOf([] { TaskSetByName("long", 0); }), "the success threshold must be > 0 px, got 0");
+  auto robot = Robot();
+  TaskSetOptions far = TaskSetByName("short", 6);
+  far.min_start_px = 200;  // farther than the image is wide
+  EXPECT_EQ(ErrorOf([&] { GenerateSimTask(*robot, 1, far); }),
+            "task set 'short': no goal 12-18 cm from an object fits inside the workspace, in sight and at least 200 px "
+            "from the start in the first camera, in 100 scenes (seed 1); use a larger workspace, other distances or a "
+            "smaller success threshold");
 }
 
 }  // namespace

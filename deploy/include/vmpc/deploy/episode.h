@@ -43,6 +43,8 @@ struct EpisodeOptions {
   /// Plan once from the first frame, write the plan (plans/000.png, plan.csv)
   /// and end without moving the arm (end = "dry_run").
   bool dry_run = false;
+  /// The benchmark's do-nothing row: zero actions every step, no planning.
+  bool do_nothing = false;
 };
 
 struct EpisodeRun {

@@ -17,7 +17,9 @@
 namespace vmpc::deploy {
 
 /// The costs of SPEC section 6, by name.
-const std::vector<std::string>& CostNames();  // registration, propagation, tracker, oracle
+/// do-nothing (zero actions, sim only) is the baseline row every simulated
+/// benchmark table shows, which must be at 0 %.
+const std::vector<std::string>& CostNames();  // registration, propagation, tracker, oracle, do-nothing
 /// @throws vmpc::Error listing the valid names.
 void CheckCostName(const std::string& name);
 
@@ -38,8 +40,9 @@ struct ModelSpec {
 /// space) between the model and the robot.
 void CheckModelMatchesRobot(const ModelSpec& model, const robot::Robot& robot);
 
-/// Loads `predictor_dir` and, unless empty, `registration_dir`; both checked
-/// against the robot.  @throws vmpc::Error naming the folder and the mismatch.
+/// Loads `predictor_dir` and `registration_dir`, each unless empty (a caller
+/// that brings its own predictor, e.g. the simulator, passes none); both
+/// checked against the robot.  @throws vmpc::Error naming the folder and the mismatch.
 Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
                   const robot::Robot& robot);
 

@@ -8,12 +8,17 @@
 ///   vmpc::sim::SimRobotOptions opts;          // scene, reflex, render settings
 ///   auto robot = vmpc::sim::MakeSimRobot(opts);
 ///   auto obs = robot->Reset(vmpc::DeriveSeed(seed, {i}));
+#include <array>
 #include <memory>
+#include <vector>
 
 #include "vmpc/robot/reflex.h"
 #include "vmpc/robot/robot.h"
 #include "vmpc/sim/gl_context.h"
 #include "vmpc/sim/scene.h"
+
+struct mjModel_;  // MuJoCo's mjModel and mjData, declared here so that users of
+struct mjData_;   // this header need not include MuJoCo
 
 namespace vmpc::sim {
 
@@ -34,6 +39,35 @@ struct SimRobotOptions {
   double start_near_spread = 0.03;  ///< m, around the object
   double touch_threshold = 0.05;    ///< N on both fingers = grasping
 };
+
+/// The live simulation behind a SimRobot, for planning with the simulator as
+/// the model (SimPredictor): the model and the data to copy, and the robot's
+/// own step applied to a copy.  Read-only on the robot; thread-safe for
+/// concurrent readers while the robot does not step.
+class SimWorld {
+ public:
+  /// What a step starts from besides mjData: the commanded target and the reflex.
+  struct Control {
+    robot::Target target{};
+    robot::GraspReflex reflex;
+  };
+  virtual ~SimWorld() = default;
+  virtual const mjModel_* mj_model() const = 0;
+  virtual const mjData_* mj_data() const = 0;
+  virtual Control control() const = 0;
+  /// Exactly SimRobot::Step's physics on `d` (action clipped to the action
+  /// bounds, target to the workspace, interpolated sub-steps, the reflex,
+  /// settle steps), no rendering.  Returns false when MuJoCo found the physics
+  /// unstable (and reset `d`).
+  virtual bool StepPhysics(mjData_* d, Control& control, const robot::Action& action) const = 0;
+  /// The state (x, y, z, yaw, gripper) of `d`, as Observe reports it.
+  virtual robot::State StateOf(const mjData_* d, const Control& control) const = 0;
+  /// MuJoCo camera ids of the robot's cameras, in camera_names() order.
+  virtual std::vector<int> camera_ids() const = 0;
+};
+
+/// The SimWorld of a robot made by MakeSimRobot; nullptr for any other robot.
+const SimWorld* AsSimWorld(const robot::Robot& robot);
 
 /// @throws vmpc::Error naming the option.
 void ValidateSimRobotOptions(const SimRobotOptions& options);

@@ -89,11 +89,20 @@ struct TaskSetOptions {
   double distance_max = 0;
   /// The goal stays this far inside the workspace's x, y box, m.
   double margin = 0.04;
+  /// The object's start at least this far from its goal in the first camera,
+  /// px at the stored size (TaskSetByName: twice the success threshold, so
+  /// that success means the push was done and doing nothing always fails).
+  double min_start_px = 0;
 };
 
+/// How far beyond the success threshold every generated task starts (the
+/// one place the task sets follow the camera framing and the threshold).
+inline constexpr double kStartBeyondSuccess = 2.0;
+
 /// "long" (0.25–0.35 m, around the real benchmark's 30 cm) or "short"
-/// (0.12–0.18 m).  @throws vmpc::Error listing the valid names.
-TaskSetOptions TaskSetByName(const std::string& name);
+/// (0.12–0.18 m), starting at least kStartBeyondSuccess × `success_px` from
+/// the goal in the first camera.  @throws vmpc::Error listing the valid names.
+TaskSetOptions TaskSetByName(const std::string& name, double success_px);
 
 /// Generates a simulated task from a seed: resets the robot's scene with a
 /// seed derived from `seed`, picks an object and a goal pose at a distance
