@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
-# The main job end to end, from an empty machine: install, build (Release),
-# collect experience in the MuJoCo simulation, train the video predictor and
-# the registration network on it, then run the pushing benchmark with all
-# four costs (registration, propagation, tracker, oracle) and print the
-# table.  Each stage is skipped when its output exists (the benchmark resumes
-# episode by episode), so a second run only redoes what is missing.
+# The main job, from an empty machine: install, build (Release), and run the
+# pushing benchmark in simulation with the models shipped in models/sim_push/
+# (all four costs: registration, propagation, tracker, oracle) next to the
+# simulator as the model (the upper bound, oracle cost), then print the tables.
+# With --from-scratch the whole chain instead: collect experience, train the
+# video predictor and the registration network on it, then the benchmark.
+# Each stage is skipped when its output exists (the benchmark resumes episode
+# by episode), so a second run only redoes what is missing.
 #
-#   tools/demo.sh                 # small settings (CPU)
-#   tools/demo.sh --quick         # toy scale, about 4 minutes after the build
-#   tools/demo.sh --profile paper # the paper-size models, for a machine with a GPU
+#   tools/demo.sh                       # shipped models (CPU)
+#   tools/demo.sh --from-scratch        # collect -> train both -> benchmark, small settings
+#   tools/demo.sh --from-scratch --quick  # the same at toy scale, a few minutes after the build
+#   tools/demo.sh --from-scratch --profile paper   # the paper-size models, for a machine with a GPU
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
 set -euo pipefail
@@ -19,20 +22,24 @@ demo_dir=${DEMO_DIR:-demo}
 jobs=${JOBS:-$(nproc)}
 profile=small
 quick=0
+scratch=0
 while (($#)); do
   case "$1" in
     --quick) quick=1 ;;
+    --from-scratch) scratch=1 ;;
     --profile) profile=$2; shift ;;
-    *) echo "demo.sh: unknown argument $1 (use --quick or --profile small|paper)" >&2; exit 2 ;;
+    *) echo "demo.sh: unknown argument $1 (use --from-scratch, --quick or --profile small|paper)" >&2; exit 2 ;;
   esac
   shift
 done
 case "$profile" in small|paper) ;; *) echo "demo.sh: --profile must be small or paper" >&2; exit 2 ;; esac
+if ((!scratch)) && { ((quick)) || [[ $profile != small ]]; }; then
+  echo "demo.sh: --quick and --profile choose the training of --from-scratch; the shipped models need neither" >&2
+  exit 2
+fi
 
-trajectories=1000 pred_steps=2000 reg_steps=3000
 bench_config=configs/benchmark/sim_push_cpu.toml bench_args=()
 if ((quick)); then
-  trajectories=120 pred_steps=150 reg_steps=300
   bench_args=(--tasks 1 --steps 15 --set 'cem.samples=[60,30,30]' --set deploy.plan_previews=1)
 fi
 device=cpu
@@ -46,45 +53,63 @@ step "build (Release)"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$jobs" --target vmpc
 vmpc=build/bin/vmpc
-data="$demo_dir/data/push"
 
-step "collect $trajectories simulated trajectories into $data (resumable)"
-$vmpc collect --config configs/collect/sim.toml --out "$data" --trajectories "$trajectories"
-$vmpc inspect "$data" --sheet "$demo_dir/push_sheet.png"
+if ((scratch)); then
+  trajectories=1000 pred_steps=2000 reg_steps=3000
+  if ((quick)); then trajectories=120 pred_steps=150 reg_steps=300; fi
+  data="$demo_dir/data/push"
+  step "collect $trajectories simulated trajectories into $data (configs/collect/sim_push.toml, resumable)"
+  $vmpc collect --config configs/collect/sim_push.toml --out "$data" --trajectories "$trajectories"
+  $vmpc inspect "$data" --sheet "$demo_dir/push_sheet.png"
 
-pred="$demo_dir/runs/predictor_$profile"
-if [[ -f $pred/model.pt && -f $pred/checkpoint.pt ]]; then
-  step "video predictor: $pred exists, skipped"
+  pred_config=configs/train/predictor_sim_push.toml reg_config=configs/train/registration_sim_push.toml
+  if [[ $profile == paper ]]; then
+    pred_config=configs/train/predictor_paper.toml reg_config=configs/train/registration_paper.toml
+  fi
+  pred="$demo_dir/runs/predictor_$profile"
+  if [[ -f $pred/model.pt && -f $pred/checkpoint.pt ]]; then
+    step "video predictor: $pred exists, skipped"
+  else
+    step "train the video predictor ($pred_config, $pred_steps steps) into $pred"
+    resume=(); [[ -f $pred/checkpoint.pt ]] && resume=(--resume)
+    $vmpc train-predictor --config "$pred_config" --data "$data" --out "$pred" \
+      --steps "$pred_steps" --device "$device" "${resume[@]}"
+  fi
+  /usr/bin/python3 tools/plot_metrics.py "$pred/metrics.csv" -o "$pred/metrics.png"
+
+  reg="$demo_dir/runs/registration_$profile"
+  if [[ -f $reg/model.pt && -f $reg/checkpoint.pt ]]; then
+    step "registration: $reg exists, skipped"
+  else
+    step "train the registration network ($reg_config, $reg_steps steps) into $reg"
+    resume=(); [[ -f $reg/checkpoint.pt ]] && resume=(--resume)
+    $vmpc train-registration --config "$reg_config" --data "$data" --out "$reg" \
+      --steps "$reg_steps" --device "$device" --set curriculum.ramp_steps=$((reg_steps / 3 + 1)) "${resume[@]}"
+  fi
+  /usr/bin/python3 tools/plot_metrics.py "$reg/metrics.csv" -o "$reg/metrics.png"
+  bench="$demo_dir/benchmark_$profile"
 else
-  step "train the video predictor ($profile, $pred_steps steps) into $pred"
-  resume=(); [[ -f $pred/checkpoint.pt ]] && resume=(--resume)
-  $vmpc train-predictor --config "configs/train/predictor_$profile.toml" --data "$data" --out "$pred" \
-    --steps "$pred_steps" --device "$device" "${resume[@]}"
+  pred=models/sim_push/predictor reg=models/sim_push/registration
+  for m in "$pred" "$reg"; do
+    [[ -f $m/model.pt ]] || { echo "demo.sh: $m/model.pt is missing; is this a full clone? (or use --from-scratch)" >&2; exit 1; }
+  done
+  step "shipped models: $pred ($(grep -m1 -o 'steps so far: \*\*[0-9,]*' "$pred/MODEL.md" | tr -d '*' || true)), $reg"
+  bench="$demo_dir/benchmark_shipped"
 fi
-/usr/bin/python3 tools/plot_metrics.py "$pred/metrics.csv" -o "$pred/metrics.png"
 
-reg="$demo_dir/runs/registration_$profile"
-if [[ -f $reg/model.pt && -f $reg/checkpoint.pt ]]; then
-  step "registration: $reg exists, skipped"
-else
-  step "train the registration network ($profile, $reg_steps steps) into $reg"
-  resume=(); [[ -f $reg/checkpoint.pt ]] && resume=(--resume)
-  $vmpc train-registration --config "configs/train/registration_$profile.toml" --data "$data" --out "$reg" \
-    --steps "$reg_steps" --device "$device" --set curriculum.ramp_steps=$((reg_steps / 3 + 1)) "${resume[@]}"
-fi
-/usr/bin/python3 tools/plot_metrics.py "$reg/metrics.csv" -o "$reg/metrics.png"
-
-bench="$demo_dir/benchmark_$profile"
 step "benchmark: every cost on seeded pushing tasks ($bench_config) into $bench (resumable)"
 $vmpc benchmark --config "$bench_config" --predictor "$pred" --registration "$reg" --out "$bench" \
   --device "$device" "${bench_args[@]}"
+upper="$demo_dir/benchmark_upper_bound"
+step "the upper bound: the simulator as the model, oracle cost, the same tasks, into $upper (resumable)"
+$vmpc benchmark --config "$bench_config" --predictor sim --costs oracle --out "$upper" "${bench_args[@]}"
 
 step "results"
-echo "dataset:      $data ($demo_dir/push_sheet.png)"
-echo "predictor:    $pred (strip.png, validation.mp4, metrics.png)"
-echo "registration: $reg (warped.png, metrics.png)"
-grep -E ",val,(psnr|copy_last_psnr)," "$pred/metrics.csv" | tail -2
-grep -E ",val,(zero_flow_)?track_err_h08," "$reg/metrics.csv" | tail -2 || true
+echo "predictor:    $pred (MODEL.md, metrics.csv)"
+echo "registration: $reg (MODEL.md, metrics.csv)"
 echo "benchmark:    $bench (summary.md, curves.png, episodes.csv; one deploy folder per episode in episodes/)"
 echo
 cat "$bench/summary.md"
+echo
+echo "The upper bound (--predictor sim):"
+cat "$upper/summary.md"

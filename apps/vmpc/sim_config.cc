@@ -69,6 +69,8 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   s.yaw_kp = cfg.Get("sim.yaw_kp", s.yaw_kp);
   s.finger_kp = cfg.Get("sim.finger_kp", s.finger_kp);
   s.table_friction = cfg.Get("sim.table_friction", s.table_friction);
+  s.finger_open = cfg.Get("sim.finger_open", s.finger_open);
+  s.finger_closed = cfg.Get("sim.finger_closed", s.finger_closed);
   o.substeps = cfg.Get("sim.substeps", o.substeps);
   o.settle_steps = cfg.Get("sim.settle_steps", o.settle_steps);
   o.start_near_object = cfg.Get("sim.start_near_object", o.start_near_object);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 #include <sstream>
 
 #include "vmpc/core/error.h"
@@ -33,6 +34,8 @@ void ValidateScene(const SceneOptions& o) {
     VMPC_CHECK(c.fovy_deg > 1 && c.fovy_deg < 170, "camera '", c.name, "': fovy must be in (1, 170) degrees, got ",
                c.fovy_deg);
   }
+  for (const auto& [key, q] : {std::pair{"sim.finger_open", o.finger_open}, std::pair{"sim.finger_closed", o.finger_closed}})
+    VMPC_CHECK(q >= 0 && q <= 0.034, key, " must be in [0, 0.034] m (0 = wide open, 0.034 = touching), got ", q);
   const ObjectOptions& b = o.objects;
   VMPC_CHECK(b.count >= 1 && b.count <= 8, "scene.objects.count must be in [1, 8], got ", b.count);
   VMPC_CHECK(b.length_min > 0 && b.length_min <= b.length_max, "scene.objects: need 0 < length_min <= length_max, got ",

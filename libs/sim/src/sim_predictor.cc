@@ -61,6 +61,12 @@ struct SimPredictor::Impl {
     for (mjData* d : data) mj_deleteData(d);
   }
 
+  // The robot's own bodies: neither the world (the table) nor a free object.
+  bool IsRobotBody(int b) const {
+    if (b <= 0) return false;
+    return !(m->body_jntnum[b] == 1 && m->jnt_type[m->body_jntadr[b]] == mjJNT_FREE);
+  }
+
   // The anchors of camera `c`: one ray per pixel in `pixels`, from the live scene.
   std::vector<Anchor> CastRays(int c, const std::vector<int>& pixels) const {
     const mjData* live = world.mj_data();
@@ -78,14 +84,28 @@ struct SimPredictor::Impl {
       const double cam_dir[3] = {(x + 0.5 - 0.5 * W) / f, (0.5 * H - y - 0.5) / f, -1.0};
       mjtNum dir[3];
       for (int i = 0; i < 3; ++i) dir[i] = xmat[3 * i] * cam_dir[0] + xmat[3 * i + 1] * cam_dir[1] + xmat[3 * i + 2] * cam_dir[2];
-      int geom = -1;
-      const mjtNum dist = mj_ray(m, live, pos, dir, nullptr, 1, -1, &geom);
-      if (dist >= 0 && geom >= 0 && m->geom_bodyid[geom] > 0) {
-        a.body = m->geom_bodyid[geom];
-        const mjtNum* bx = &live->xpos[3 * a.body];
-        const mjtNum* br = &live->xmat[9 * a.body];  // world = R · local
+      // the first surface along the ray that is not the robot's: the arm passes in front of objects
+      // but never carries their mass away (the designated points are on objects)
+      mjtNum from[3] = {pos[0], pos[1], pos[2]};
+      int exclude = -1, body = -1;
+      for (int hop = 0; hop < 8; ++hop) {
+        int geom = -1;
+        const mjtNum dist = mj_ray(m, live, from, dir, nullptr, 1, exclude, &geom);
+        if (dist < 0 || geom < 0) break;
+        for (int i = 0; i < 3; ++i) from[i] += dist * dir[i];
+        const int b = m->geom_bodyid[geom];
+        if (!IsRobotBody(b)) {
+          body = b;
+          break;
+        }
+        exclude = b;
+      }
+      if (body > 0) {
+        a.body = body;
+        const mjtNum* bx = &live->xpos[3 * body];
+        const mjtNum* br = &live->xmat[9 * body];  // world = R · local
         double rel[3];
-        for (int i = 0; i < 3; ++i) rel[i] = pos[i] + dist * dir[i] - bx[i];
+        for (int i = 0; i < 3; ++i) rel[i] = from[i] - bx[i];
         for (int j = 0; j < 3; ++j) a.local[j] = br[j] * rel[0] + br[3 + j] * rel[1] + br[6 + j] * rel[2];
       }
       anchors.push_back(a);

@@ -114,21 +114,60 @@ TEST(SimPredictor, DeltaOnAPushedObjectFollowsItAndTheTableStaysPut) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(out.states[0][T - 1][k].item<double>(), s[k], 1e-5);
 }
 
+TEST(SimPredictor, AnArmInFrontOfAnObjectDoesNotCarryItsMass) {
+  SimRobotOptions o = OneObject();
+  o.scene.cameras.resize(1);  // front, at (0, -0.46, 0.46) looking at the origin
+  auto robot = MakeSimRobot(o);
+  auto obs = SetUpPush(*robot);
+  // the palm (tip + 7.5 cm) on the camera's ray to the object's centre (0, 0.02, 0.02)
+  for (const auto& a : Through({obs.state[0], obs.state[1], obs.state[2], obs.state[3]},
+                               {{obs.state[0], obs.state[1], 0.12, 0}, {0, -0.073, 0.12, 0}, {0, -0.073, 0.03, 0}}))
+    obs = robot->Step(a).observation;
+  auto* sim = robot->privileged();
+  const auto px = sim->ObjectPixels()[0][0];
+  // the premise: the camera sees the gripper at the object's pixel
+  const auto* world = AsSimWorld(*robot);
+  const mjModel* m = world->mj_model();
+  const mjData* d = world->mj_data();
+  const int cam = world->camera_ids()[0];
+  const auto body = [&](const char* name) { return mj_name2id(m, mjOBJ_BODY, name); };
+  const double* object = &d->xpos[3 * body("obj0")];
+  mjtNum dir[3];
+  for (int i = 0; i < 3; ++i) dir[i] = object[i] - d->cam_xpos[3 * cam + i];
+  int geom = -1;
+  mj_ray(m, d, &d->cam_xpos[3 * cam], dir, nullptr, 1, -1, &geom);
+  ASSERT_GE(geom, 0);
+  const int seen = m->geom_bodyid[geom];
+  ASSERT_TRUE(seen == body("gripper") || seen == body("finger_l") || seen == body("finger_r"))
+      << "the test needs the gripper in front of the object; the ray hits body " << seen;
+  // the gripper moves away sideways: the object's delta stays with the object
+  const auto actions = Through({obs.state[0], obs.state[1], obs.state[2], obs.state[3]}, {{0.15, -0.073, 0.03, 0}});
+  auto points = torch::tensor({px[0], px[1]}, torch::kFloat32).reshape({1, 1, 2});
+  const auto dist = flow::SplatPoints(points, 48, 64).unsqueeze(0);
+  const auto out = SimPredictor(*robot).Predict(Input(*robot, actions, dist));
+  const auto mean = flow::ExpectedPosition(out.distributions[0][static_cast<int64_t>(actions.size()) - 1][0][0]);
+  EXPECT_NEAR(mean[0].item<double>(), px[0], 0.3);
+  EXPECT_NEAR(mean[1].item<double>(), px[1], 0.3);
+}
+
 TEST(SimPredictor, MassThatLeavesTheImageIsDropped) {
   SimRobotOptions o = OneObject();
-  o.scene.cameras.resize(1);  // front
+  o.scene.cameras = {{"narrow", {0.0, -0.46, 0.46}, {0.0, 0.02, 0.0}, 8.0}};  // sees ~6 cm around the object
   auto robot = MakeSimRobot(o);
-  const auto obs = robot->Reset(7);
-  auto* sim = robot->privileged();
-  // half on the gripper's palm, half on the table; the palm then rises out of the top of the image
-  const auto palm = sim->ProjectToCameras({obs.state[0], obs.state[1], obs.state[2] + 0.075})[0];
-  auto points = torch::tensor({palm[0], palm[1], 4.0, 44.0}, torch::kFloat32).reshape({1, 2, 2});
-  auto dist = (0.5 * flow::SplatPoints(points, 48, 64).sum(1, true)).unsqueeze(0);  // [1, 1, 1, H, W]
-  const auto actions = Through({obs.state[0], obs.state[1], obs.state[2], obs.state[3]}, {{0.0, 0.2, 0.16, obs.state[3]}});
-  SimPredictor model(*robot);
-  const auto out = model.Predict(Input(*robot, actions, dist));
-  const int64_t T = static_cast<int64_t>(actions.size());
-  const auto last = out.distributions[0][T - 1][0][0];
+  const auto obs = SetUpPush(*robot);
+  const auto actions = PushActions(obs);  // pushes the object ~10 cm along +y, out of this view
+  const auto start = robot->privileged()->ObjectPixels()[0][0];
+  // half on the object, half on the table
+  auto points = torch::tensor({start[0], start[1], 4.0, 44.0}, torch::kFloat32).reshape({1, 2, 2});
+  const auto dist = (0.5 * flow::SplatPoints(points, 48, 64).sum(1, true)).unsqueeze(0);  // [1, 1, 1, H, W]
+  const auto out = SimPredictor(*robot).Predict(Input(*robot, actions, dist));
+  auto truth = MakeSimRobot(o);
+  SetUpPush(*truth);
+  for (const auto& a : actions) truth->Step(a);
+  const auto end = truth->privileged()->ObjectPixels()[0][0];
+  ASSERT_TRUE(end[0] < -0.5 || end[0] > 63.5 || end[1] < -0.5 || end[1] > 47.5)
+      << "the test needs the object pushed out of the image; it ends at (" << end[0] << ", " << end[1] << ")";
+  const auto last = out.distributions[0][static_cast<int64_t>(actions.size()) - 1][0][0];
   auto table = torch::zeros({48, 64});
   table[44][4] = 1.0;
   EXPECT_TRUE(torch::allclose(last, table, 1e-6, 1e-6)) << "only the table's mass should be left, renormalised";

@@ -49,7 +49,10 @@ struct SceneOptions {
   double gripper_kp = 1500;   ///< slide position gains, N/m
   double yaw_kp = 5;
   double finger_kp = 300;
-  double finger_open = 0.0;   ///< finger joint targets (0 = open)
+  /// Finger joint targets, m (0 = wide open, 0.034 = touching).  With the
+  /// reflex off the fingers stay at finger_open: set it near finger_closed
+  /// for a solid pusher (sim.finger_open).
+  double finger_open = 0.0;
   double finger_closed = 0.03;
   double table_friction = 0.5;
   /// Render settings that cost a lot at this size (PLATFORM.md).

@@ -20,8 +20,10 @@
 ///   with its body, is projected into the camera and its mass is splatted
 ///   there bilinearly (mass that leaves the image is dropped and each map
 ///   renormalised, as the learned model does).  Pixels on the table or on
-///   nothing stay where they are.  Occlusion is not modelled: a point moved
-///   behind another body keeps its mass;
+///   nothing stay where they are.  Rays pass through the robot's own bodies
+///   (the gripper): the designated points are on objects, and an arm in front
+///   of an object must not carry the object's mass away with it.  Occlusion
+///   is not modelled otherwise: a point moved behind another body keeps its mass;
 /// - frames are NOT rendered: the costs read only distributions, so `frames`
 ///   is the last context frame repeated over the horizon (an expanded view,
 ///   no copy), and `states` are the simulated (x, y, z, yaw, gripper);
