@@ -50,6 +50,10 @@ TEST(Scene, BadConfigsAreClearErrors) {
   o.objects.length_min = 0.2;
   EXPECT_EQ(ErrorOf([&] { ValidateScene(o); }),
             "scene.objects: need 0 < length_min <= length_max, got 0.2 and 0.1");
+  o = SceneOptions();
+  o.finger_open = 0.05;
+  EXPECT_EQ(ErrorOf([&] { ValidateScene(o); }),
+            "sim.finger_open must be in [0, 0.034] m (0 = wide open, 0.034 = touching), got 0.05");
 }
 
 TEST(Scene, SampledObjectsRespectRangesAndSeparation) {
