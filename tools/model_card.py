@@ -72,7 +72,6 @@ def registration_table(val):
 def config_hash(data_dir):
     if not data_dir:
         return None
-    cfg = os.path.join(data_dir, "config.toml")
     files = sorted(f for f in os.listdir(data_dir) if f.startswith("traj_") and f.endswith(".h5")) if os.path.isdir(
         data_dir) else []
     if not files:
@@ -82,7 +81,7 @@ def config_hash(data_dir):
         out = subprocess.run(["h5dump", "-a", "config_hash", os.path.join(data_dir, files[0])], capture_output=True,
                              text=True, check=True).stdout
         m = re.search(r'"([0-9a-f]+)"', out)
-        return (m.group(1) if m else None), len(files), cfg
+        return (m.group(1) if m else None), len(files)
     except (OSError, subprocess.CalledProcessError):
         return None
 

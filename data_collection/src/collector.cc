@@ -116,19 +116,18 @@ CollectSummary Collect(const CollectOptions& o) {
         const size_t k = next.fetch_add(1);
         if (k >= todo.size()) return;
         const std::int64_t i = todo[k];
-        RecordedEpisode ep;
+        // re-drawn while an episode that ran to its end moved no object far enough
+        auto too_still = [&](const RecordedEpisode& e) {
+          return o.min_object_displacement > 0 && e.stats.status == robot::StepStatus::kOk &&
+                 e.stats.max_object_displacement < o.min_object_displacement;
+        };
         int attempt = 0;
-        for (;; ++attempt) {
-          ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash, attempt);
-          if (o.min_object_displacement <= 0 || ep.stats.status != robot::StepStatus::kOk ||
-              ep.stats.max_object_displacement >= o.min_object_displacement || attempt + 1 >= o.max_attempts)
-            break;
-        }
+        RecordedEpisode ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash, attempt);
+        while (too_still(ep) && attempt + 1 < o.max_attempts)
+          ep = RecordEpisode(*robot, o.explore, o.seed, i, o.reflex, o.config_hash, ++attempt);
         std::lock_guard<std::mutex> lock(mutex);
         summary.redrawn += attempt;
-        if (o.min_object_displacement > 0 && ep.stats.status == robot::StepStatus::kOk &&
-            ep.stats.max_object_displacement < o.min_object_displacement)
-          ++summary.below_threshold;
+        summary.below_threshold += too_still(ep);
         if (ep.stats.status != robot::StepStatus::kOk) {
           ++summary.failed;
           log->warn("trajectory {} ended early ({}: {}); not stored", i, robot::StatusName(ep.stats.status),

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   o.scene.objects.width = 0.04;
   o.start_near_object = 0;
   auto robot = sim::MakeSimRobot(o);
-  const auto obs = robot->Reset(3);
+  robot->Reset(3);
   const auto px = robot->privileged()->ObjectPixels()[0][0];
   const int H = robot->image_height(), W = robot->image_width(), T = 15;
 
@@ -89,6 +89,5 @@ int main(int argc, char** argv) {
                   100 * best_parts.rays / sum, 100 * best_parts.splat / sum);
     }
   std::printf("\n(copy, physics and splat are summed over the workers' threads; shares of their sum)\n");
-  (void)obs;
   return 0;
 }
