@@ -9,3 +9,8 @@ if(VMPC_WITH_ROS)
   target_compile_definitions(vmpc PRIVATE VMPC_WITH_ROS=1)
 endif()
 target_compile_definitions(vmpc PRIVATE VMPC_VERSION="${PROJECT_VERSION}" VMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `cmake --install build --prefix /opt/vmpc`: the binary and what it runs
+# (the benchmark's plot script, found by the binary in ../share/vmpc).
+install(TARGETS vmpc RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/tools/plot_benchmark.py DESTINATION share/vmpc)

@@ -1,7 +1,6 @@
 // vmpc benchmark: the seeded pushing benchmark in simulation, every cost side by side (SPEC 9).
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -15,6 +14,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/core/log.h"
+#include "vmpc/core/process.h"
 #include "vmpc/deploy/benchmark.h"
 #include "vmpc/training/train_loop.h"
 
@@ -38,16 +38,27 @@ std::vector<std::string> SplitList(const std::string& s) {
   return out;
 }
 
-/// Runs tools/plot_benchmark.py (matplotlib) if this is a source checkout.
+/// tools/plot_benchmark.py: installed beside the binary (share/vmpc), else
+/// in the source tree this binary was built from; "" if neither exists.
+std::string PlotScript() {
+  const std::string installed = ExecutableDir() + "/../share/vmpc/plot_benchmark.py";
+  if (std::filesystem::exists(installed)) return installed;
+  const std::string source = std::string(VMPC_SOURCE_DIR) + "/tools/plot_benchmark.py";
+  return std::filesystem::exists(source) ? source : std::string();
+}
+
+/// Plots the curves with matplotlib: run without a shell, so that no
+/// character of `out` is interpreted.
 void Plot(const std::string& out) {
-  const std::string script = std::string(VMPC_SOURCE_DIR) + "/tools/plot_benchmark.py";
-  if (!std::filesystem::exists(script) || !std::filesystem::exists("/usr/bin/python3")) {
-    Logger("benchmark")->warn("no plot: {} or /usr/bin/python3 is missing", script);
+  const std::string script = PlotScript(), python = "/usr/bin/python3";
+  if (script.empty() || !std::filesystem::exists(python)) {
+    Logger("benchmark")->warn("no plot: tools/plot_benchmark.py (share/vmpc or {}/tools) or {} is missing",
+                              VMPC_SOURCE_DIR, python);
     return;
   }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "/episodes.csv' -o '" + out + "/curves.png'";
-  if (std::system(cmd.c_str()) != 0)
-    Logger("benchmark")->warn("the plot failed ({}); the table is in {}/summary.md", cmd, out);
+  const std::vector<std::string> argv = {python, script, out + "/episodes.csv", "-o", out + "/curves.png"};
+  if (RunProgram(argv) != 0)
+    Logger("benchmark")->warn("the plot failed ({} {}); the table is in {}/summary.md", python, script, out);
 }
 
 /// Prints the table, plots, and the exit code (130 if interrupted).
@@ -184,7 +195,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
                  setup.name);
     auto robot = o.make_robot();
     const deploy::Models models = o.load_models(*robot);
-    MakeDirs(f.out);
+    const DirLock lock(f.out, "benchmark");
     WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
     return Finish(f.out, RunRealBenchmark(o, task_files, *robot, models));
   }
@@ -193,7 +204,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
     auto robot = o.make_robot();
     o.load_models(*robot);
   }
-  MakeDirs(f.out);
+  const DirLock lock(f.out, "benchmark");
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
   return Finish(f.out, deploy::RunBenchmark(o));
 }

@@ -64,6 +64,10 @@ int RunCollect(const CollectFlags& flags) {
   o.stop = StopFlag();
 
   o.effective_config = cfg.EffectiveToml();
+  VMPC_CHECK(!o.out_dir.empty(), "collect: --out is required");
+  // shards of one collection share the directory; any other run excludes them
+  const DirLock lock(o.out_dir, "collect",
+                     o.shard_count > 1 ? DirLock::Mode::kShared : DirLock::Mode::kExclusive);
   const data_collection::CollectSummary s = data_collection::Collect(o);
   std::cout << "collect: " << flags.out << "\n" << s.Report() << "\n";
   if (s.interrupted) {

@@ -68,7 +68,7 @@ int RunDeploy(const DeployFlags& f) {
   if (IsSimPredictor(f.predictor) && f.cost == "propagation")
     std::printf("deploy: --predictor sim: the propagation cost is then the exact propagation (the simulator carries "
                 "the distribution)\n");
-  MakeDirs(f.out);
+  const DirLock lock(f.out, "deploy");
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
   const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, f.cost, task, options, f.out);
   std::printf("deploy: %s: cost %s, %d steps (%s), final distance %.1f px%s, %s; %.2f s per replan (%d replans)\n",

@@ -65,7 +65,19 @@ int RunInspect(const InspectFlags& flags) {
   ConfigReader cfg = StartCommand(flags.common);
   cfg.CheckAllUsed();
   VMPC_CHECK(flags.rows >= 1 && flags.every >= 1, "--rows and --every must be >= 1");
-  const dataset::DatasetIndex index = dataset::IndexDataset(flags.dir);
+  dataset::DatasetIndex index = dataset::IndexDataset(flags.dir);
+  // every file's actions and states are read (a NaN, a short field): a file that fails is invalid, not summarised
+  dataset::TrajectoryWindow w;
+  std::vector<dataset::TrajectoryInfo> valid;
+  for (auto& info : index.trajectories) {
+    try {
+      dataset::ReadWindow(info, 0, info.dims.T, w, /*with_images=*/false);
+      valid.push_back(std::move(info));
+    } catch (const Error& e) {
+      index.invalid.emplace_back(info.path, e.what());
+    }
+  }
+  index.trajectories = std::move(valid);
   std::cout << "dataset       " << flags.dir << "\n";
   std::cout << "trajectories  " << index.trajectories.size() << " valid, " << index.invalid.size() << " invalid, "
             << index.partial.size() << " partial (interrupted writes)\n";
@@ -78,7 +90,6 @@ int RunInspect(const InspectFlags& flags) {
   int tmin = std::numeric_limits<int>::max(), tmax = 0;
   long frames = 0, closed = 0;
   Range actions[dataset::kActionDim], states[dataset::kStateDim];
-  dataset::TrajectoryWindow w;
   std::vector<std::string> robots;
   for (const auto& info : index.trajectories) {
     const int T = info.dims.T;

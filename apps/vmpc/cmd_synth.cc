@@ -55,7 +55,7 @@ int RunSynth(const SynthFlags& flags) {
   const int n = cfg.Get("synth.trajectories", 16);
   const SynthOptions opts = ReadSynthOptions(cfg);
   cfg.CheckAllUsed();
-  VMPC_CHECK(n >= 1, "--trajectories must be >= 1, got ", n);
+  VMPC_CHECK(n >= 1 && n <= 100000000, "--trajectories must be in [1, 100000000], got ", n);
 
   auto log = Logger("synth");
   MakeDirs(flags.out);

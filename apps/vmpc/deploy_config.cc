@@ -1,5 +1,7 @@
 #include "deploy_config.h"
 
+#include <cmath>
+
 #include "vmpc/core/error.h"
 #include "vmpc/sim/sim_predictor.h"
 #include "vmpc/sim/sim_robot.h"
@@ -12,6 +14,8 @@ deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg) {
   e.steps = cfg.Get("deploy.steps", e.steps);
   e.replan_every_step = cfg.Get("deploy.replan_every_step", e.replan_every_step);
   e.success_px = cfg.Get("deploy.success_px", e.success_px);
+  VMPC_CHECK(std::isfinite(e.success_px) && e.success_px > 0, cfg.source(),
+             ": deploy.success_px must be a positive number of pixels, got ", e.success_px);
   e.early_stop_steps = cfg.Get("deploy.early_stop_steps", e.early_stop_steps);
   e.plan_previews = cfg.Get("deploy.plan_previews", e.plan_previews);
   e.write_frames = cfg.Get("deploy.write_frames", e.write_frames);

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); a bad command line exits 1, as every other error
+    return app.exit(e) == 0 ? 0 : 1;
   }
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub->get_name())();

@@ -75,6 +75,10 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   o.settle_steps = cfg.Get("sim.settle_steps", o.settle_steps);
   o.start_near_object = cfg.Get("sim.start_near_object", o.start_near_object);
   o.start_near_spread = cfg.Get("sim.start_near_spread", o.start_near_spread);
+  const auto height = cfg.Get<std::vector<double>>("sim.start_height", {o.start_height[0], o.start_height[1]});
+  VMPC_CHECK(height.size() == 2, cfg.source(), ": key 'sim.start_height' must have 2 values [low, high], got ",
+             height.size());
+  o.start_height = {height[0], height[1]};
   o.touch_threshold = cfg.Get("sim.touch_threshold", o.touch_threshold);
 
   o.backend = sim::ParseGlBackend(cfg.Get<std::string>("render.backend", "auto"));

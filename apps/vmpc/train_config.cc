@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
@@ -71,8 +72,10 @@ int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, con
     loop.group = group.get();
   }
   const bool writer = group == nullptr || group->rank() == 0;
+  std::optional<DirLock> lock;
   if (writer) {
-    MakeDirs(loop.out_dir);
+    lock.emplace(loop.out_dir, task.name());
+    RemoveStalePartials(loop.out_dir);  // a checkpoint's temporary left by a kill or a full disk
     WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
   }
   const auto r = training::RunTraining(task, loop, StopFlag());

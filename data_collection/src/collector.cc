@@ -48,27 +48,10 @@ std::string CollectSummary::Report() const {
   return out;
 }
 
-namespace {
-
-// Removes temporaries left by processes that are gone (never those of a
-// shard still writing into the same directory).
-void RemoveStalePartials(const std::string& dir) {
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (!IsPartialName(name)) continue;
-    const auto dash = name.rfind('-');
-    const int pid = std::atoi(name.c_str() + dash + 1);
-    if (pid > 0 && (kill(pid, 0) == 0 || errno == EPERM)) continue;
-    std::error_code ec;
-    fs::remove(e.path(), ec);
-  }
-}
-
-}  // namespace
-
 CollectSummary Collect(const CollectOptions& o) {
   VMPC_CHECK(!o.out_dir.empty(), "collect: --out is required");
-  VMPC_CHECK(o.num_trajectories >= 1, "--trajectories must be >= 1, got ", o.num_trajectories);
+  VMPC_CHECK(o.num_trajectories >= 1 && o.num_trajectories <= 100000000,
+             "--trajectories must be in [1, 100000000], got ", o.num_trajectories);
   VMPC_CHECK(o.workers >= 1 && o.workers <= 64, "--workers must be in [1, 64], got ", o.workers);
   VMPC_CHECK(o.shard_count >= 1 && o.shard_index >= 0 && o.shard_index < o.shard_count, "invalid shard");
   VMPC_CHECK(static_cast<bool>(o.make_robot), "collect: no robot factory");
@@ -134,7 +117,12 @@ CollectSummary Collect(const CollectOptions& o) {
                     ep.stats.detail);
         } else {
           // writing under the lock keeps HDF5's own lock uncontended
-          dataset::WriteTrajectory((fs::path(o.out_dir) / dataset::TrajectoryFileName(i)).string(), ep.trajectory);
+          try {
+            dataset::WriteTrajectory((fs::path(o.out_dir) / dataset::TrajectoryFileName(i)).string(), ep.trajectory);
+          } catch (const Error& e) {  // a full disk, a directory gone read-only: say what is safe
+            Fail(e.what(), "; ", summary.kept + summary.written, " of ", summary.requested, " trajectories are complete in ",
+                 o.out_dir, ": free space (or fix the directory) and rerun the same command to collect the rest");
+          }
           ++summary.written;
           summary.moved += ep.stats.max_object_displacement > 0.02;
           summary.grasped += ep.stats.grasp;

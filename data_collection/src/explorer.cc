@@ -7,8 +7,11 @@
 namespace vmpc::data_collection {
 
 void ValidateExploration(const ExplorationOptions& o) {
-  VMPC_CHECK(o.macro_actions >= 1, "explore.macro_actions must be >= 1, got ", o.macro_actions);
-  VMPC_CHECK(o.repeat >= 1, "explore.repeat must be >= 1, got ", o.repeat);
+  VMPC_CHECK(o.macro_actions >= 1 && o.macro_actions <= 10000, "explore.macro_actions must be in [1, 10000], got ",
+             o.macro_actions);
+  VMPC_CHECK(o.repeat >= 1 && o.repeat <= 1000, "explore.repeat must be in [1, 1000], got ", o.repeat);
+  VMPC_CHECK(static_cast<std::int64_t>(o.macro_actions) * o.repeat < 100000, "explore.macro_actions × explore.repeat "
+             "must be < 100000 actions (a trajectory holds at most 100000 frames), got ", o.macro_actions, " × ", o.repeat);
   VMPC_CHECK(o.sigma_xy >= 0, "explore.sigma_xy must be >= 0, got ", o.sigma_xy);
   VMPC_CHECK(o.sigma_z >= 0, "explore.sigma_z must be >= 0, got ", o.sigma_z);
   VMPC_CHECK(o.sigma_yaw >= 0, "explore.sigma_yaw must be >= 0, got ", o.sigma_yaw);

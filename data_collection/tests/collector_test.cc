@@ -1,6 +1,11 @@
 #include "vmpc/data_collection/collector.h"
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -134,6 +139,33 @@ TEST(Collector, ResumesAfterAnInterruptedRun) {
     const std::string name = dataset::TrajectoryFileName(i);
     EXPECT_EQ(ReadTextFile(dir.path() + "/" + name), ReadTextFile(clean.path() + "/" + name)) << name;
   }
+}
+
+// A full disk (a file-size limit here) stops the run with what is safe:
+// the file that failed, how many are complete, and that a rerun resumes.
+TEST(Collector, FullDiskSaysWhatIsComplete) {
+  vmpc::testing::TempDir dir;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
+    rlimit limit{8192, 8192};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      Collect(Options(dir.path(), 2));
+    } catch (const Error& e) {
+      const std::string want = "writing " + dir.path() + "/traj_000000.h5 failed: File too large; 0 of 2 trajectories "
+                               "are complete in " + dir.path() + ": free space (or fix the directory) and rerun the "
+                               "same command to collect the rest";
+      _exit(e.what() == want ? 0 : 4);
+    }
+    _exit(5);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "collect died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_FALSE(fs::exists(dir.path() + "/traj_000000.h5"));
 }
 
 TEST(Collector, RefusesADirectoryOfAnotherConfig) {

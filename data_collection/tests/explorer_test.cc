@@ -51,5 +51,21 @@ TEST(Explorer, NegativeSigmaIsAnError) {
   }
 }
 
+// Counts are bounded before anything is allocated (1e9 macro actions was a bad_alloc).
+TEST(Explorer, HugeCountsAreRefused) {
+  ExplorationOptions o;
+  o.macro_actions = 1000000000;
+  EXPECT_THROW(ValidateExploration(o), Error);
+  o.macro_actions = 1000;
+  o.repeat = 200;
+  try {
+    ValidateExploration(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "explore.macro_actions × explore.repeat must be < 100000 actions (a trajectory holds at most "
+                           "100000 frames), got 1000 × 200");
+  }
+}
+
 }  // namespace
 }  // namespace vmpc::data_collection

@@ -98,6 +98,10 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
   est.Begin(run.first, task);
   planning::CemOptions cem_options = o.cem;
   cem_options.seed = DeriveSeed(o.seed, {0xce});
+  // the planner samples in the robot's action space: one source, robot.workspace()
+  const robot::Workspace& ws = run.robot->workspace();
+  cem_options.action_low.assign(ws.action_low.begin(), ws.action_low.end());
+  cem_options.action_high.assign(ws.action_high.begin(), ws.action_high.end());
   planning::CemPlanner cem(cem_options);
   PredictorCost cost(*run.predictor, cem_options, o.cost);
   const int R = cem_options.repeat, T = cost.horizon(), s = o.picture_scale;

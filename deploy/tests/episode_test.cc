@@ -1,7 +1,9 @@
 #include "vmpc/deploy/episode.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -133,6 +135,43 @@ TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
     EXPECT_NEAR(r.final_px[0], std::hypot(9, offset), 1e-9);
     EXPECT_EQ(r.success, expect) << "final " << r.final_px[0] << " px";
   }
+}
+
+// The planner samples in the robot's action space (robot.workspace(), the one
+// source): with bounds of ±1 cm in x and y no planned action leaves them
+// (the planner once kept its own ±7 cm).
+TEST(Episode, PlansInTheRobotsActionSpace) {
+  sim::SimRobotOptions so;
+  so.start_near_object = 0;
+  so.scene.workspace.action_low[0] = so.scene.workspace.action_low[1] = -0.01;
+  so.scene.workspace.action_high[0] = so.scene.workspace.action_high[1] = 0.01;
+  auto robot = sim::MakeSimRobot(so);
+  const robot::Observation first = robot->Reset(2);
+  task::Task task;
+  for (const auto& c : first.cameras) task.cameras.push_back({c.name, c.image, {{30, 20}}, c.image, {{10, 10}}});
+  testing::KnownDynamicsPredictor model(*robot);
+  auto truth = [](const robot::Observation&) { return std::vector<std::vector<Point>>{{{12, 12}}, {{12, 12}}}; };
+  auto est = MakeOracleEstimator(truth);
+  vmpc::testing::TempDir dir;
+  EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth, {}};
+  EpisodeOptions o;
+  o.steps = 3;
+  o.cem.samples = {20, 20};
+  o.cem.elite_fraction = 0.1;
+  o.write_frames = false;
+  RunEpisode(run, o);
+  std::istringstream csv(ReadTextFile(dir.path() + "/steps.csv"));
+  std::string line;
+  std::getline(csv, line);  // header: step,dx,dy,...
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    double step = 0, dx = 0, dy = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &step, &dx, &dy), 3) << line;
+    EXPECT_LE(std::abs(dx), 0.01 + 1e-9) << line;
+    EXPECT_LE(std::abs(dy), 0.01 + 1e-9) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Costs, ClosedLoop, ::testing::Values("oracle", "registration"),

@@ -9,7 +9,7 @@ done
 
 # a missing required flag names it and exits non-zero
 out=$("$vmpc" deploy --cost oracle --task-seed 1 2>&1); rc=$?
-check "missing flag exits non-zero" test $rc -ne 0
+check "missing flag exits 1" test $rc -eq 1
 check "missing flag named" contains "$out" "--predictor is required"
 
 # synth writes trajectories and its effective config, and resumes
@@ -47,5 +47,23 @@ check "bad value message" contains "$out" "synth.num_cameras must be 1 or 2, got
 out=$("$vmpc" synth --out "$tmp/e" --log-level loud 2>&1)
 check "bad log level" contains "$out" "valid values are: trace, debug, info, warn, error, off"
 check "no output on error" test ! -e "$tmp/e/traj_000000.h5"
+
+# one run per output directory: a second writer is refused while the first holds the lock
+mkdir -p "$tmp/locked"
+exec 9>"$tmp/locked/.vmpc.lock"
+flock 9  # this shell is the other run
+out=$("$vmpc" collect --config configs/collect/sim.toml --out "$tmp/locked" --trajectories 1 2>&1); rc=$?
+exec 9>&-
+check "locked directory exit 1" test $rc -eq 1
+check "locked directory message" contains "$out" "$tmp/locked is in use by another vmpc run; collect needs it to itself"
+check "nothing written into a locked directory" test ! -e "$tmp/locked/traj_000000.h5"
+
+# no shell: quotes and \$(...) in --out are characters of a directory name
+odd="$tmp/b'\$(touch $tmp/injected)'"
+out=$("$vmpc" benchmark --config configs/benchmark/sim_push_cpu.toml --predictor sim --costs do-nothing --tasks 1 \
+  --steps 1 --out "$odd" --log-level warn 2>&1); rc=$?
+check "odd --out exit 0" test $rc -eq 0
+check "odd --out is the directory" test -f "$odd/episodes.csv"
+check "odd --out ran nothing" test ! -e "$tmp/injected"
 
 finish

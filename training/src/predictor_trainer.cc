@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 
@@ -177,10 +178,7 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
     d_loss_value = d_loss.item<double>();
     g_gan_value = g_gan.item<double>();
   }
-  optimizer_->zero_grad();
-  loss.backward();
-  AfterBackward();
-  optimizer_->step();
+  if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
   Metrics m = {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
                {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
                {"teacher_forcing", p.input.teacher_forcing}};

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 
@@ -187,10 +188,7 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
                     ? SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight)
                     : SecondOrderSmoothness(flows);
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
-  optimizer_->zero_grad();
-  loss.backward();
-  AfterBackward();
-  optimizer_->step();
+  if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
   return {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()}, {"smoothness", smooth.item<double>()},
           {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)},
           {"learning_rate", lr}};

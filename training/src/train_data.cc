@@ -10,6 +10,8 @@ namespace vmpc::training {
 
 TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_fraction) {
   VMPC_CHECK(!data.empty(), "--data: name at least one dataset directory");
+  VMPC_CHECK(validation_fraction > 0 && validation_fraction < 1, "train.validation_fraction must be in (0, 1), got ",
+             validation_fraction, ": validation needs trajectories that training never sees");
   TrainData out;
   out.shortest_trajectory = 1 << 30;
   for (const DataSource& d : data) {
@@ -19,7 +21,9 @@ TrainData LoadTrainData(const std::vector<DataSource>& data, double validation_f
     for (const auto& t : index->trajectories) out.shortest_trajectory = std::min(out.shortest_trajectory, t.dims.T);
     const auto split = dataset::SplitByName(*index, validation_fraction);
     out.train.push_back({index.get(), split.train, d.weight});
-    out.validation.push_back({index.get(), split.validation.empty() ? split.train : split.validation, d.weight});
+    VMPC_CHECK(!split.validation.empty() && !split.train.empty(), d.dir, ": no trajectory left for ",
+               split.train.empty() ? "training" : "validation", " at validation_fraction ", validation_fraction);
+    out.validation.push_back({index.get(), split.validation, d.weight});
     out.indexes.push_back(std::move(index));
   }
   return out;

@@ -53,9 +53,12 @@ void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_
     archive.write("extra_optimizer_" + name, a);
   }
   archive.write("steps_done", torch::tensor(steps_done, torch::kLong));
-  AtomicFile file(CheckpointPath(dir));
-  archive.save_to(file.temp_path());
-  file.Commit();
+  // serialised in memory, then written with checked writes: a full disk is a
+  // clear error and the previous checkpoint stays (LibTorch's own file writer
+  // aborted the process from a destructor)
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  WriteTextFile(CheckpointPath(dir), bytes.str());
 }
 
 std::int64_t LoadCheckpoint(TrainTask& task, const std::string& dir) {
@@ -132,6 +135,35 @@ std::string Describe(const Metrics& m) {
 
 }  // namespace
 
+namespace {
+
+// A validation figure that is not a number is said loudly, never averaged in silently.
+void WarnNonFinite(spdlog::logger& log, std::int64_t step, const Metrics& v) {
+  std::string bad;
+  for (const auto& [name, value] : v)
+    if (!std::isfinite(value)) bad += (bad.empty() ? "" : ", ") + name;
+  if (!bad.empty())
+    log.warn("validation at step {}: not finite: {} (no validation sample for them, or the model diverged)", step, bad);
+}
+
+}  // namespace
+
+bool TrainTask::GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer) {
+  optimizer.zero_grad();
+  const bool finite_loss = std::isfinite(loss.item<double>());
+  if (finite_loss) loss.backward();
+  bool finite = finite_loss;
+  for (auto& group : optimizer.param_groups())
+    for (auto& p : group.params()) {
+      if (!finite_loss || !p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+    }
+  AfterBackward();
+  for (auto& group : optimizer.param_groups())
+    for (auto& p : group.params()) finite = finite && torch::isfinite(p.grad()).all().item<bool>();
+  if (finite) optimizer.step();
+  return finite;
+}
+
 TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::atomic<bool>* stop) {
   VMPC_CHECK(o.steps >= 0 && o.log_every >= 1 && o.eval_every >= 1 && o.checkpoint_every >= 1,
              "training: steps must be >= 0 and log_every, eval_every, checkpoint_every >= 1");
@@ -188,8 +220,8 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
     bool bad = !std::isfinite(m.front().second);
     if (group != nullptr) bad = group->AnyTrue(bad);
     if (bad) {
-      log->error("step {}: the loss is {} — stopping; the last good checkpoint ({}) is kept. Lower the learning rate "
-                 "or check the data.",
+      log->error("step {}: the loss or a gradient is not finite (loss {}) — stopping before it is applied; the last "
+                 "good checkpoint ({}) is kept. Lower the learning rate or check the data.",
                  step, m.front().second, CheckpointPath(o.out_dir));
       result.diverged = true;
       return result;
@@ -218,6 +250,7 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       const Metrics v = task.Evaluate(result.last_step, o.out_dir);
       metrics->Write(result.last_step, "val", v);
       log->info("validation at step {}: {}", result.last_step, Describe(v));
+      WarnNonFinite(*log, result.last_step, v);
     }
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -234,6 +267,7 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
     const Metrics v = task.Evaluate(result.last_step, o.out_dir);
     metrics->Write(result.last_step, "val", v);
     log->info("validation at step {}: {}", result.last_step, Describe(v));
+    WarnNonFinite(*log, result.last_step, v);
   }
   task.Export(o.out_dir);
   return result;

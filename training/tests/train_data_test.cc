@@ -27,6 +27,9 @@ TEST(TrainData, SplitsEveryDirectoryAndKeepsWeights) {
   EXPECT_EQ(d.train[0].trajectories.size() + d.validation[0].trajectories.size(), 4u);
   EXPECT_EQ(d.shortest_trajectory, 31);
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { LoadTrainData({}, 0.1); }), "--data: name at least one dataset directory");
+  // validation is on held-out trajectories or not at all: 0 once validated on the training set
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { LoadTrainData({{a.path(), 1.0}}, 0.0); }),
+            "train.validation_fraction must be in (0, 1), got 0: validation needs trajectories that training never sees");
 }
 
 // Data parallel: rank r of W trains batch s·W + r at step s, also when the

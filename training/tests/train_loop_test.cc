@@ -1,8 +1,13 @@
 #include "vmpc/training/train_loop.h"
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <torch/torch.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,16 +38,15 @@ class LineTask : public TrainTask {
     auto x = at::rand({8, 1}, gen);
     auto loss = (net_(x) - (3 * x - 1)).pow(2).mean();
     if (step == nan_at) loss = loss * std::nan("");
-    opt_.zero_grad();
-    loss.backward();
-    opt_.step();
+    if (step == nan_gradient_at) loss = loss + torch::sqrt(net_->bias * 0).sum();  // finite loss, NaN gradient
+    if (!GuardedStep(loss, opt_)) return {{"loss", std::nan("")}};
     return {{"loss", loss.item<double>()}};
   }
   Metrics Evaluate(std::int64_t, const std::string&) override { return {{"w", net_->weight.item<double>()}}; }
   void Export(const std::string& dir) override { WriteTextFile(dir + "/exported.txt", "ok"); }
   torch::nn::Linear net_;
   torch::optim::Adam opt_;
-  std::int64_t nan_at = -1;
+  std::int64_t nan_at = -1, nan_gradient_at = -1;
 };
 
 TrainLoopOptions Options(const std::string& dir, std::int64_t steps) {
@@ -115,6 +119,56 @@ TEST(TrainLoop, NanStopsAndKeepsTheLastGoodCheckpoint) {
   o.resume = true;
   EXPECT_EQ(RunTraining(resumed, o).first_step, 3);
   EXPECT_TRUE(std::isfinite(resumed.net_->weight.item<double>()));
+}
+
+// A non-finite loss is never back-propagated and a non-finite gradient never
+// applied (a NaN once reached grid_sampler's backward and crashed the run):
+// the weights stay those of the last good step and the run stops.
+TEST(TrainLoop, NonFiniteGradientIsNeverApplied) {
+  vmpc::testing::TempDir dir;
+  LineTask t;
+  t.nan_gradient_at = 2;
+  const auto r = RunTraining(t, Options(dir.path(), 10));
+  EXPECT_TRUE(r.diverged);
+  EXPECT_EQ(r.last_step, 2);
+  LineTask reference;  // two good steps
+  RunTraining(reference, Options(dir.path() + "/ref", 2));
+  EXPECT_EQ(t.net_->weight.item<double>(), reference.net_->weight.item<double>());
+  EXPECT_EQ(t.net_->bias.item<double>(), reference.net_->bias.item<double>());
+}
+
+// A full disk while a checkpoint is written (here: a file-size limit, the
+// same failure of write(2)) is an error naming the file, never an abort, and
+// the previous checkpoint survives.
+TEST(TrainLoop, FullDiskWhileCheckpointingIsAClearError) {
+  vmpc::testing::TempDir dir;
+  {
+    LineTask t;
+    RunTraining(t, Options(dir.path(), 3));
+  }
+  const std::string checkpoint = dir.path() + "/checkpoint.pt";
+  const std::string before = ReadTextFile(checkpoint);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
+    rlimit limit{before.size() / 2, before.size() / 2};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    LineTask t;
+    auto o = Options(dir.path(), 6);
+    o.resume = true;
+    try {
+      RunTraining(t, o);
+    } catch (const Error& e) {
+      _exit(std::string(e.what()).rfind("writing " + checkpoint + " failed: File too large", 0) == 0 ? 0 : 4);
+    }
+    _exit(5);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the trainer died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(ReadTextFile(checkpoint), before);
 }
 
 TEST(TrainLoop, StopFlagSavesAndExits) {

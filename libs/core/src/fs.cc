@@ -1,6 +1,8 @@
 #include "vmpc/core/fs.h"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -29,8 +31,9 @@ void AtomicFile::Commit() {
   VMPC_CHECK(!committed_, "AtomicFile::Commit called twice for ", path_);
   const int fd = ::open(temp_path_.c_str(), O_RDONLY);
   VMPC_CHECK(fd >= 0, "cannot open ", temp_path_, " to commit it as ", path_, ": ", std::strerror(errno));
-  ::fsync(fd);
+  const int synced = ::fsync(fd), err = errno;
   ::close(fd);
+  VMPC_CHECK(synced == 0, "writing ", path_, " failed: ", std::strerror(err));
   VMPC_CHECK(std::rename(temp_path_.c_str(), path_.c_str()) == 0, "cannot rename ", temp_path_, " to ",
              path_, ": ", std::strerror(errno));
   committed_ = true;
@@ -64,6 +67,47 @@ void MakeDirs(const std::string& path) {
   std::error_code ec;
   fs::create_directories(path, ec);
   VMPC_CHECK(!ec, "cannot create directory ", path, ": ", ec.message());
+}
+
+DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode) {
+  MakeDirs(dir);
+  const std::string path = (fs::path(dir) / ".vmpc.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  VMPC_CHECK(fd_ >= 0, "cannot open the lock file ", path, ": ", std::strerror(errno));
+  if (::flock(fd_, (mode == Mode::kExclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
+    const int err = errno;
+    char holder[32] = {};
+    const ssize_t n = ::pread(fd_, holder, sizeof(holder) - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    VMPC_CHECK(err == EWOULDBLOCK, "cannot lock ", path, ": ", std::strerror(err));
+    std::string pid(holder, n > 0 ? static_cast<std::size_t>(n) : 0);
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    Fail(dir, " is in use by another vmpc run", pid.empty() ? "" : " (pid " + pid + ")", "; ", what,
+         " needs it to itself: wait for that run to end or choose another output directory");
+  }
+  if (mode == Mode::kExclusive) {
+    const std::string pid = std::to_string(getpid()) + "\n";
+    if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+      // the pid is only for the message of a run that is refused
+    }
+  }
+}
+
+DirLock::~DirLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void RemoveStalePartials(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!IsPartialName(name)) continue;
+    const int pid = std::atoi(name.c_str() + name.rfind('-') + 1);
+    if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
+    std::error_code rm;
+    fs::remove(e.path(), rm);
+  }
 }
 
 }  // namespace vmpc

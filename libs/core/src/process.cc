@@ -2,6 +2,13 @@
 
 #include <malloc.h>
 #include <sched.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 
 #include <thread>
 
@@ -30,6 +37,27 @@ int CoreCount() {
   return n > 0 ? static_cast<int>(n) : 1;
 }
 
+int RunProgram(const std::vector<std::string>& argv) {
+  VMPC_CHECK(!argv.empty(), "RunProgram needs at least the program's path");
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ);
+  VMPC_CHECK(err == 0, "cannot start ", argv[0], ": ", std::strerror(err));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    VMPC_CHECK(errno == EINTR, "waiting for ", argv[0], ": ", std::strerror(errno));
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 1;
+}
+
+std::string ExecutableDir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.parent_path().string();
+}
+
 void InstallMujocoHandlers() {
   mju_user_error = MujocoError;
   mju_user_warning = MujocoWarning;
@@ -37,7 +65,7 @@ void InstallMujocoHandlers() {
 
 int SetUpProcess(const ProcessOptions& options) {
   SetLogLevel(options.log_level);
-  VMPC_CHECK(options.num_threads >= 0, "threads must be >= 0 (0 = one per core), got ",
+  VMPC_CHECK(options.num_threads >= 0 && options.num_threads <= 256, "threads must be in [0, 256] (0 = one per core), got ",
              options.num_threads);
   if (options.tune_allocator) {
     mallopt(M_MMAP_MAX, 0);

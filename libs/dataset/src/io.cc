@@ -3,6 +3,8 @@
 #include <H5Cpp.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "vmpc/core/error.h"
@@ -10,6 +12,63 @@
 
 namespace vmpc::dataset {
 namespace {
+
+// What a trajectory file may declare; beyond it a file is refused before
+// anything is allocated (a few-byte file can declare any shape).
+constexpr std::int64_t kMaxImageSide = 4096;
+constexpr std::size_t kMaxCameras = 16;
+constexpr std::uint64_t kMaxFrames = 100000;
+constexpr std::uint64_t kMaxObjects = 1000;
+
+std::uint64_t DTypeSize(DType t) { return t == DType::kUInt8 ? 1 : 4; }
+
+// Bob Jenkins' lookup3 hashlittle, byte by byte: HDF5's metadata checksum.
+std::uint32_t Lookup3(const std::uint8_t* k, std::size_t length, std::uint32_t initval) {
+  auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
+  std::uint32_t a, b, c;
+  a = b = c = 0xdeadbeef + static_cast<std::uint32_t>(length) + initval;
+  auto word = [&](int i) {
+    return std::uint32_t{k[i]} | std::uint32_t{k[i + 1]} << 8 | std::uint32_t{k[i + 2]} << 16 |
+           std::uint32_t{k[i + 3]} << 24;
+  };
+  while (length > 12) {
+    a += word(0);
+    b += word(4);
+    c += word(8);
+    a -= c; a ^= rot(c, 4);  c += b;
+    b -= a; b ^= rot(a, 6);  a += c;
+    c -= b; c ^= rot(b, 8);  b += a;
+    a -= c; a ^= rot(c, 16); c += b;
+    b -= a; b ^= rot(a, 19); a += c;
+    c -= b; c ^= rot(b, 4);  b += a;
+    length -= 12;
+    k += 12;
+  }
+  if (length == 0) return c;
+  std::uint8_t tail[12] = {};
+  std::copy(k, k + length, tail);
+  a += std::uint32_t{tail[0]} | std::uint32_t{tail[1]} << 8 | std::uint32_t{tail[2]} << 16 | std::uint32_t{tail[3]} << 24;
+  b += std::uint32_t{tail[4]} | std::uint32_t{tail[5]} << 8 | std::uint32_t{tail[6]} << 16 | std::uint32_t{tail[7]} << 24;
+  c += std::uint32_t{tail[8]} | std::uint32_t{tail[9]} << 8 | std::uint32_t{tail[10]} << 16 | std::uint32_t{tail[11]} << 24;
+  c ^= b; c -= rot(b, 14);
+  a ^= c; a -= rot(c, 11);
+  b ^= a; b -= rot(a, 25);
+  c ^= b; c -= rot(b, 16);
+  a ^= c; a -= rot(c, 4);
+  b ^= a; b -= rot(a, 14);
+  c ^= b; c -= rot(b, 24);
+  return c;
+}
+
+// H5Fget_file_image (HDF5 1.10.8) returns a version-2 superblock whose
+// checksum predates the flags and end-of-file address it wrote into the copy;
+// the bytes are re-checksummed here (a no-op once the library gets it right).
+void FixSuperblockChecksum(std::string& image) {
+  auto* b = reinterpret_cast<std::uint8_t*>(image.data());
+  if (image.size() < 48 || b[8] != 2 || b[9] != 8 || b[10] != 8) return;  // v2, 8-byte offsets and lengths: 48 bytes
+  const std::uint32_t sum = Lookup3(b, 44, 0);
+  for (int i = 0; i < 4; ++i) b[44 + i] = static_cast<std::uint8_t>(sum >> (8 * i));
+}
 
 const H5::PredType& FileType(DType t) { return t == DType::kUInt8 ? H5::PredType::STD_U8LE : H5::PredType::IEEE_F32LE; }
 const H5::PredType& MemType(DType t) { return t == DType::kUInt8 ? H5::PredType::NATIVE_UINT8 : H5::PredType::NATIVE_FLOAT; }
@@ -83,6 +142,12 @@ struct AttrReader {
     a.read(H5::PredType::NATIVE_INT64, &v);
     return v;
   }
+  /// An integer attribute that must lie in [lo, hi] (never cast unchecked).
+  int IntIn(const char* name, std::int64_t lo, std::int64_t hi) {
+    const std::int64_t v = Int(name);
+    VMPC_CHECK(v >= lo && v <= hi, path, ": attribute '", name, "' is ", v, ", expected ", lo, "..", hi);
+    return static_cast<int>(v);
+  }
   std::uint64_t UInt(const char* name) {
     auto a = Open(name);
     VMPC_CHECK(a.getTypeClass() == H5T_INTEGER && a.getSpace().getSimpleExtentNdims() == 0, path,
@@ -132,7 +197,12 @@ std::string DescribeType(const H5::DataSet& ds) {
 
 H5::H5File OpenFile(const std::string& path) {
   Quiet();
-  VMPC_CHECK(std::filesystem::exists(path), path, ": no such file");
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  VMPC_CHECK(!ec || ec == std::errc::no_such_file_or_directory, path, ": cannot be opened: ", ec.message());
+  VMPC_CHECK(std::filesystem::exists(status), path, ": no such file");
+  VMPC_CHECK(std::filesystem::is_regular_file(status), path,
+             ": not a regular file (a directory, FIFO or device); only regular files are trajectories");
   try {
     return H5::H5File(path, H5F_ACC_RDONLY);
   } catch (const H5::Exception&) {
@@ -146,32 +216,38 @@ TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
   info.path = path;
   AttrReader attrs{f, path};
   TrajectoryMeta& m = info.meta;
-  m.schema_version = static_cast<int>(attrs.Int("schema_version"));
+  m.schema_version = attrs.IntIn("schema_version", 1, 1000000);
   VMPC_CHECK(m.schema_version == kSchemaVersion, path, ": schema_version is ", m.schema_version,
              ", this build of vmpc reads version ", kSchemaVersion,
              "; convert the dataset or use the vmpc version that wrote it");
   m.robot = attrs.String("robot");
   m.camera_names = attrs.Strings("camera_names");
-  m.image_height = static_cast<int>(attrs.Int("image_height"));
-  m.image_width = static_cast<int>(attrs.Int("image_width"));
+  m.image_height = attrs.IntIn("image_height", 1, kMaxImageSide);
+  m.image_width = attrs.IntIn("image_width", 1, kMaxImageSide);
   attrs.Floats("action_low", m.action_low.data(), kActionDim);
   attrs.Floats("action_high", m.action_high.data(), kActionDim);
-  m.reflex = attrs.Int("reflex") != 0;
+  m.reflex = attrs.IntIn("reflex", 0, 1) != 0;
   m.seed = attrs.UInt("seed");
   m.config_hash = attrs.String("config_hash");
   m.created_by = attrs.String("created_by");
   VMPC_CHECK(!m.camera_names.empty(), path, ": attribute 'camera_names' is empty");
+  VMPC_CHECK(m.camera_names.size() <= kMaxCameras, path, ": attribute 'camera_names' lists ", m.camera_names.size(),
+             " cameras, at most ", kMaxCameras, " are read");
 
   // frames and objects come from the datasets themselves
   VMPC_CHECK(f.nameExists("states"), path, ": field 'states' is missing");
   const auto state_shape = DatasetShape(f.openDataSet("states"));
   VMPC_CHECK(!state_shape.empty(), path, ": field 'states' has no dimensions");
+  VMPC_CHECK(state_shape[0] <= kMaxFrames, path, ": field 'states' declares ", state_shape[0], " frames, at most ",
+             kMaxFrames, " are read");
   Dims d{static_cast<int>(state_shape[0]), static_cast<int>(m.camera_names.size()), m.image_height,
          m.image_width, 0};
   const bool has_pixels = f.nameExists("obj_pixels");
   if (has_pixels) {
     const auto s = DatasetShape(f.openDataSet("obj_pixels"));
     VMPC_CHECK(s.size() == 4, path, ": field 'obj_pixels' must have 4 dimensions (T×C×N×2), got ", ShapeString(s));
+    VMPC_CHECK(s[2] <= kMaxObjects, path, ": field 'obj_pixels' declares ", s[2], " objects, at most ", kMaxObjects,
+               " are read");
     d.N = static_cast<int>(s[2]);
   }
   info.has_objects = has_pixels;
@@ -190,6 +266,19 @@ TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
     VMPC_CHECK(have == want, path, ": field '", field.name, "' has shape ", ShapeString(have), ", expected ",
                ShapeString(want), " (T=", d.T, " frames, C=", d.C, " cameras from camera_names, H×W=", d.H, "×",
                d.W, ", N=", d.N, " objects)");
+    // the data is there: a few-byte file declaring a huge shape is refused here, not by the allocator
+    std::uint64_t elements = 1;
+    for (auto n : want) elements *= n;
+    if (ds.getCreatePlist().getLayout() == H5D_CHUNKED) {
+      hsize_t chunks = 0;
+      const H5::DataSpace space = ds.getSpace();
+      VMPC_CHECK(H5Dget_num_chunks(ds.getId(), space.getId(), &chunks) >= 0 && chunks == want[0], path, ": field '",
+                 field.name, "' stores ", chunks, " of its ", want[0], " frames (truncated file?)");
+    } else {
+      VMPC_CHECK(ds.getStorageSize() == elements * DTypeSize(field.dtype), path, ": field '", field.name,
+                 "' stores ", ds.getStorageSize(), " bytes, its shape needs ", elements * DTypeSize(field.dtype),
+                 " (truncated file?)");
+    }
   }
   VMPC_CHECK(d.T >= 2, path, ": a trajectory needs at least 2 frames, the file has ", d.T);
   info.dims = d;
@@ -265,6 +354,14 @@ bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, cons
   return true;
 }
 
+// Stored actions and states are finite: a NaN or Inf (a corrupt or hand-made
+// file) is refused where it is read, never passed on to training.
+void CheckFinite(const std::string& path, const char* field, const float* v, std::size_t n, int t0, int per_frame) {
+  for (std::size_t i = 0; i < n; ++i)
+    VMPC_CHECK(std::isfinite(v[i]), path, ": field '", field, "' holds ", v[i], " at frame ",
+               t0 + static_cast<int>(i / per_frame), "; every action and state must be finite (corrupt file?)");
+}
+
 const FieldSpec& FieldNamed(const char* name) {
   for (const auto& f : Fields())
     if (std::string(f.name) == name) return f;
@@ -279,11 +376,19 @@ void WriteTrajectory(const std::string& path, const Trajectory& traj, const Writ
   VMPC_CHECK(options.compression_level >= 0 && options.compression_level <= 9,
              "compression_level must be in [0, 9], got ", options.compression_level);
   const Dims d = traj.dims();
-  AtomicFile out(path);
+  // HDF5 writes into memory (the core driver, no backing store) and the bytes
+  // go to disk through checked writes: a full disk is an error naming the
+  // file, not a crash in libhdf5's close, and the file appears only complete
+  std::string bytes;
   try {
     H5::FileCreatPropList fcpl;
     H5Pset_obj_track_times(fcpl.getId(), false);  // no time stamps: equal inputs, equal bytes
-    H5::H5File f(out.temp_path(), H5F_ACC_TRUNC, fcpl);
+    // the 1.8 format: superblock 2 with checksummed metadata, so a corrupt
+    // header or attribute is a read error instead of a crash inside libhdf5
+    H5::FileAccPropList fapl;
+    H5Pset_libver_bounds(fapl.getId(), H5F_LIBVER_V18, H5F_LIBVER_V18);
+    H5Pset_fapl_core(fapl.getId(), 1 << 20, /*backing_store=*/false);
+    H5::H5File f(path, H5F_ACC_TRUNC, fcpl, fapl);
     const TrajectoryMeta& m = traj.meta;
     PutScalar<std::int32_t>(f, "schema_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32, m.schema_version);
     PutString(f, "robot", m.robot);
@@ -315,11 +420,18 @@ void WriteTrajectory(const std::string& path, const Trajectory& traj, const Writ
       ds.write(GetField(const_cast<Trajectory&>(traj), i).data, MemType(field.dtype));
       if (options.on_field_written) options.on_field_written(field.name);
     }
+    f.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
+    VMPC_CHECK(size > 0, path, ": writing failed: HDF5 returned no file image");
+    bytes.resize(static_cast<std::size_t>(size));
+    VMPC_CHECK(H5Fget_file_image(f.getId(), bytes.data(), bytes.size()) == size, path,
+               ": writing failed: HDF5 returned a short file image");
     f.close();
   } catch (const H5::Exception& e) {
     Fail(path, ": writing failed: ", e.getDetailMsg());
   }
-  out.Commit();
+  FixSuperblockChecksum(bytes);
+  WriteTextFile(path, bytes);  // a temporary renamed into place; "writing <path> failed: <errno>" on a full disk
 }
 
 TrajectoryInfo ReadTrajectoryInfo(const std::string& path) {
@@ -356,6 +468,8 @@ Trajectory ReadTrajectory(const std::string& path) {
 #undef VMPC_RESIZE
     ReadRows(f, path, field, info.dims, 0, static_cast<int>(field.shape(info.dims)[0]), GetField(traj, i).data);
   }
+  CheckFinite(path, "actions", traj.actions.data(), traj.actions.size(), 0, kActionDim);
+  CheckFinite(path, "states", traj.states.data(), traj.states.size(), 0, kStateDim);
   return traj;
 }
 
@@ -381,6 +495,8 @@ void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow
   }
   ReadRows(f, info.path, FieldNamed("actions"), d, t0, length - 1, out.actions.data());
   ReadRows(f, info.path, FieldNamed("states"), d, t0, length, out.states.data());
+  CheckFinite(info.path, "actions", out.actions.data(), out.actions.size(), t0, kActionDim);
+  CheckFinite(info.path, "states", out.states.data(), out.states.size(), t0, kStateDim);
   out.gripper_closed.resize(length);
   ReadRows(f, info.path, FieldNamed("gripper_closed"), d, t0, length, out.gripper_closed.data());
   if (info.has_objects) {

@@ -15,7 +15,8 @@ SequenceLoader::SequenceLoader(std::vector<LoaderSource> sources, LoaderOptions 
   const int L = options_.window_length;
   VMPC_CHECK(L >= 2, "loader window_length must be >= 2, got ", L);
   VMPC_CHECK(options_.batch_size >= 1, "loader batch_size must be >= 1, got ", options_.batch_size);
-  VMPC_CHECK(options_.num_threads >= 0, "loader num_threads must be >= 0, got ", options_.num_threads);
+  VMPC_CHECK(options_.num_threads >= 0 && options_.num_threads <= 64,
+             "train.loader_threads must be in [0, 64], got ", options_.num_threads);
   VMPC_CHECK(options_.prefetch >= 1, "loader prefetch must be >= 1, got ", options_.prefetch);
   VMPC_CHECK(options_.shard_count >= 1 && options_.shard_rank >= 0 && options_.shard_rank < options_.shard_count,
              "loader shard ", options_.shard_rank, "/", options_.shard_count, " is not a valid rank/world size");

@@ -71,7 +71,7 @@ std::int64_t TrajectoryIndexFromName(const std::string& name) {
   if (name.size() < 9 || name.compare(0, 5, "traj_") != 0 || name.compare(name.size() - 3, 3, ".h5") != 0)
     return -1;
   const std::string digits = name.substr(5, name.size() - 8);
-  if (digits.size() < 6) return -1;
+  if (digits.size() < 6 || digits.size() > 12) return -1;  // not a name vmpc writes
   for (char c : digits)
     if (c < '0' || c > '9') return -1;
   return std::stoll(digits);

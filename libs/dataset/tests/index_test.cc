@@ -1,5 +1,7 @@
 #include "vmpc/dataset/index.h"
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +36,22 @@ TEST(Index, ListsValidReportsInvalidIgnoresPartial) {
   EXPECT_EQ(fs::path(index.invalid[0].first).filename(), "traj_000003.h5");
   EXPECT_NE(index.invalid[1].second.find("cameras differ"), std::string::npos) << index.invalid[1].second;
   EXPECT_EQ(index.partial.size(), 1u);
+}
+
+// What is not a trajectory file is skipped and named, never a hang or an
+// abort of the whole index: a FIFO, a symlink loop; a name with more digits
+// than an index is not a trajectory name.
+TEST(Index, OddEntriesAreSkipped) {
+  vmpc::testing::TempDir dir;
+  WriteSynth(dir.path(), 2);
+  ASSERT_EQ(mkfifo((dir.path() + "/traj_000002.h5").c_str(), 0600), 0);
+  fs::create_symlink(dir.path() + "/traj_000003.h5", dir.path() + "/traj_000003.h5");
+  { std::ofstream(dir.path() + "/traj_99999999999999999999.h5") << "x"; }
+  const DatasetIndex index = IndexDataset(dir.path());
+  EXPECT_EQ(index.trajectories.size(), 2u);
+  ASSERT_EQ(index.invalid.size(), 2u);
+  EXPECT_NE(index.invalid[0].second.find("not a regular file"), std::string::npos) << index.invalid[0].second;
+  EXPECT_NE(index.invalid[1].second.find("Too many levels of symbolic links"), std::string::npos);
 }
 
 TEST(Index, MissingDirectory) {

@@ -1,9 +1,13 @@
 #include "vmpc/dataset/io.h"
 
 #include <H5Cpp.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -161,6 +165,73 @@ TEST_F(IoTest, WrongSchemaVersion) {
                     "version that wrote it");
 }
 
+// Integer attributes are range-checked, never cast: 2^32 + 48 does not read as 48.
+TEST_F(IoTest, IntegerAttributeOutOfRange) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.removeAttr("image_height");
+    const std::int64_t v = (std::int64_t{1} << 32) + 12;
+    f.createAttribute("image_height", H5::PredType::STD_I64LE, H5::DataSpace()).write(H5::PredType::NATIVE_INT64, &v);
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": attribute 'image_height' is 4294967308, expected 1..4096");
+}
+
+// A field whose shape is declared but whose data is not there (a few-byte
+// file can declare any shape) is refused before anything is allocated.
+TEST_F(IoTest, DeclaredButUnwrittenFieldIsRefused) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.unlink("actions");
+    hsize_t dims[2] = {30, 4};
+    f.createDataSet("actions", H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims));
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": field 'actions' stores 0 bytes, its shape needs 480 (truncated file?)");
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    f.unlink("states");
+    hsize_t dims[2] = {1000000000, 5};
+    f.createDataSet("states", H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims));
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
+            path_ + ": field 'states' declares 1000000000 frames, at most 100000 are read");
+}
+
+// NaN or Inf in stored actions or states is refused where it is read (it
+// once reached training and crashed the backward pass).
+TEST_F(IoTest, NonFiniteActionIsRefused) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    auto ds = f.openDataSet("actions");
+    std::vector<float> a(30 * 4);
+    ds.read(a.data(), H5::PredType::NATIVE_FLOAT);
+    a[4 * 7 + 2] = std::nanf("");
+    ds.write(a.data(), H5::PredType::NATIVE_FLOAT);
+  }
+  const std::string want = path_ + ": field 'actions' holds nan at frame 7; every action and state must be finite "
+                                   "(corrupt file?)";
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectory(path_); }), want);
+  const TrajectoryInfo info = ReadTrajectoryInfo(path_);
+  TrajectoryWindow w;
+  EXPECT_EQ(ErrorOf([&] { ReadWindow(info, 5, 4, w, false); }), want);
+  EXPECT_NO_THROW(ReadWindow(info, 0, 7, w, false));  // frames before it
+}
+
+// Only regular files are trajectories: a FIFO would block the reader forever,
+// a symlink loop once aborted the whole index.
+TEST_F(IoTest, NotARegularFile) {
+  const std::string fifo = dir_.path() + "/traj_000007.h5", loop = dir_.path() + "/traj_000008.h5";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  fs::create_symlink(loop, loop);
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(fifo); }),
+            fifo + ": not a regular file (a directory, FIFO or device); only regular files are trajectories");
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(loop); }),
+            loop + ": cannot be opened: Too many levels of symbolic links");
+  EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(dir_.path()); }),
+            dir_.path() + ": not a regular file (a directory, FIFO or device); only regular files are trajectories");
+}
+
 TEST_F(IoTest, NotAnHdf5File) {
   { std::ofstream(path_, std::ios::trunc) << "hello"; }
   EXPECT_EQ(ErrorOf([&] { ReadTrajectoryInfo(path_); }),
@@ -199,7 +270,7 @@ TEST_F(IoTest, CrashDuringWriteLeavesNoTrajectoryFile) {
   int partial = 0;
   for (const auto& e : fs::directory_iterator(dir_.path()))
     if (IsPartialName(e.path().filename().string())) ++partial;
-  EXPECT_EQ(partial, 1);  // the temporary, under a name no reader takes for a trajectory
+  EXPECT_EQ(partial, 0);  // HDF5 writes into memory: the disk sees only finished bytes, through a temporary
 }
 
 TEST_F(IoTest, InvalidTrajectoryIsRefusedBeforeWriting) {
@@ -209,6 +280,47 @@ TEST_F(IoTest, InvalidTrajectoryIsRefusedBeforeWriting) {
   EXPECT_EQ(ErrorOf([&] { WriteTrajectory(target, t); }),
             target + ": field 'states' has 10 values, expected 155 (31×5)");
   EXPECT_FALSE(fs::exists(target));
+}
+
+// A full disk (here: a file-size limit, the same ENOSPC-like failure of
+// write(2)) is a clear error naming the file, never a crash in HDF5's close,
+// and leaves no file under the final name.
+TEST_F(IoTest, FullDiskIsAClearError) {
+  const std::string target = dir_.path() + "/traj_000010.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
+    rlimit limit{4096, 4096};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      WriteTrajectory(target, traj_);
+    } catch (const Error& e) {
+      _exit(std::string(e.what()) == "writing " + target + " failed: File too large" ? 0 : 4);
+    }
+    _exit(5);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_FALSE(fs::exists(target));
+}
+
+// Files are written with checksummed metadata (the 1.8 format): a flipped
+// byte in the file's header is a named read error caught by the checksum
+// (with the old format such a byte could crash libhdf5).
+TEST_F(IoTest, FlippedAttributeByteIsAnError) {
+  std::string bytes = ReadTextFile(path_);
+  ASSERT_EQ(bytes.compare(0, 8, "\x89HDF\r\n\x1a\n"), 0);
+  EXPECT_EQ(bytes[8], 2) << "superblock version";
+  const auto at = bytes.find("image_width");
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 6] ^= 0x20;  // "image_Width": the header's checksum no longer matches
+  { std::ofstream(path_, std::ios::binary | std::ios::trunc) << bytes; }
+  const std::string msg = ErrorOf([&] { ReadTrajectoryInfo(path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": ", 0), 0u) << msg;
+  EXPECT_EQ(msg.find("is missing"), std::string::npos) << "read past the checksum: " << msg;
 }
 
 }  // namespace

@@ -55,23 +55,44 @@ class SimRobot : public robot::Robot, public robot::SimPrivileged, public SimWor
       // not inside the object: start above it if too close
       if (std::hypot(start[0] - obj.x, start[1] - obj.y) < 0.05) start[2] = std::max(start[2], 0.07);
     } else {
+      const double z_range = ws.high[2] - ws.low[2];
       start = {rng.Uniform(ws.low[0], ws.high[0]), rng.Uniform(ws.low[1], ws.high[1]),
-               rng.Uniform(ws.low[2] + 0.3 * (ws.high[2] - ws.low[2]), ws.high[2]), rng.Uniform(-M_PI / 2, M_PI / 2)};
+               rng.Uniform(ws.low[2] + o_.start_height[0] * z_range, ws.low[2] + o_.start_height[1] * z_range),
+               rng.Uniform(-M_PI / 2, M_PI / 2)};
     }
     start = ws.Clip(start);
-    for (int k = 0; k < 4; ++k) {
-      d_->qpos[gripper_qpos_[k]] = start[k];
-      d_->ctrl[k] = start[k];
-    }
-    target_ = start;
     reflex_.Reset();
     SetFingers(d_, false);
     d_->qfrc_applied[gripper_dof_z_] = m_->body_subtreemass[gripper_body_] * -m_->opt.gravity[2];
-    mj_forward(m_, d_);
+    PlaceGripper(start);
+    // a start at the objects' height (sim.start_height) inside an object: just above it instead
+    if (start[2] < o_.scene.objects.height + 0.02 && GripperTouchesObject()) {
+      start[2] = std::min(o_.scene.objects.height + 0.03, ws.high[2]);
+      PlaceGripper(start);
+    }
+    target_ = start;
     const int warnings = d_->warning[mjWARN_BADQACC].number;
     for (int i = 0; i < 150; ++i) mj_step(m_, d_);  // objects settle on the table
     VMPC_CHECK(d_->warning[mjWARN_BADQACC].number == warnings, "sim: the scene was unstable at reset (seed ", seed, ")");
     return Observe();
+  }
+
+  void PlaceGripper(const Target& start) {
+    for (int k = 0; k < 4; ++k) {
+      d_->qpos[gripper_qpos_[k]] = start[k];
+      d_->ctrl[k] = start[k];
+    }
+    mj_forward(m_, d_);
+  }
+
+  bool GripperTouchesObject() const {
+    const auto is_object = [&](int b) { return m_->body_jntnum[b] == 1 && m_->jnt_type[m_->body_jntadr[b]] == mjJNT_FREE; };
+    for (int i = 0; i < d_->ncon; ++i) {
+      const int b1 = m_->geom_bodyid[d_->contact[i].geom1], b2 = m_->geom_bodyid[d_->contact[i].geom2];
+      const bool g1 = m_->body_rootid[b1] == gripper_body_, g2 = m_->body_rootid[b2] == gripper_body_;
+      if ((g1 && is_object(b2)) || (g2 && is_object(b1))) return true;
+    }
+    return false;
   }
 
   Observation Observe() override {
@@ -359,6 +380,9 @@ void ValidateSimRobotOptions(const SimRobotOptions& o) {
   VMPC_CHECK(o.substeps >= 1 && o.settle_steps >= 0, "sim.substeps must be >= 1 and sim.settle_steps >= 0");
   VMPC_CHECK(o.start_near_object >= 0 && o.start_near_object <= 1, "sim.start_near_object must be a probability, got ",
              o.start_near_object);
+  VMPC_CHECK(o.start_height[0] >= 0 && o.start_height[0] <= o.start_height[1] && o.start_height[1] <= 1,
+             "sim.start_height must be [low, high] with 0 <= low <= high <= 1 (fractions of the workspace's z range), "
+             "got [", o.start_height[0], ", ", o.start_height[1], "]");
 }
 
 std::unique_ptr<robot::Robot> MakeSimRobot(const SimRobotOptions& options) { return std::make_unique<SimRobot>(options); }

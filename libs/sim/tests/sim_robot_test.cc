@@ -87,6 +87,31 @@ TEST(SimRobot, ReflexClosesWhenLowAndReopensWhenEmpty) {
   EXPECT_FALSE(obs.gripper_closed);
 }
 
+// sim.start_height: the starts away from objects are drawn in that band of
+// the workspace's z range, and one that would start inside an object is
+// lifted just above it (objects 4 cm tall: to 7 cm).
+TEST(SimRobot, StartHeightIsABandOfTheWorkspace) {
+  SimRobotOptions o = Small();
+  o.render = false;
+  o.start_near_object = 0;
+  o.start_height = {0.0, 0.25};
+  const robot::Workspace& ws = o.scene.workspace;
+  const double band_top = ws.low[2] + 0.25 * (ws.high[2] - ws.low[2]);
+  auto robot = MakeSimRobot(o);
+  int low = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const double z = robot->Reset(seed).state[2];
+    const bool lifted = std::abs(z - 0.07) < 0.003;
+    EXPECT_TRUE(lifted || (z > ws.low[2] - 0.003 && z < band_top + 0.003)) << "seed " << seed << " z " << z;
+    low += lifted ? 0 : 1;
+  }
+  EXPECT_GE(low, 15);
+  o.start_height = {0.3, 1.0};
+  robot = MakeSimRobot(o);
+  for (std::uint64_t seed = 0; seed < 10; ++seed)
+    EXPECT_GT(robot->Reset(seed).state[2], ws.low[2] + 0.3 * (ws.high[2] - ws.low[2]) - 0.003) << "seed " << seed;
+}
+
 TEST(SimRobot, ProjectPointCentre) {
   // a camera at the origin looking along -z: the optical axis hits the image centre
   const double pos[3] = {0, 0, 0}, xmat[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, -1};
@@ -108,6 +133,15 @@ TEST(SimRobot, BadOptions) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "render native size 100×128 must have the aspect ratio of the stored size 48×64");
+  }
+  o = Small();
+  o.start_height = {0.5, 0.2};
+  try {
+    MakeSimRobot(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "sim.start_height must be [low, high] with 0 <= low <= high <= 1 (fractions of the workspace's "
+                           "z range), got [0.5, 0.2]");
   }
 }
 

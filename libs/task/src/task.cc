@@ -129,11 +129,24 @@ void ValidateTask(const Task& t, const std::string& source) {
     check(c.goal_points, "goal_points");
     check(c.start_points, "start_points");
   }
+  if (t.sim.present) {
+    auto finite = [&](const auto& v, const char* field) {
+      for (const double x : v)
+        VMPC_CHECK(std::isfinite(x), source, ": sim.", field, " holds ", x, "; every value must be finite");
+    };
+    finite(t.sim.start_pose.position, "start_position");
+    finite(t.sim.start_pose.quaternion, "start_quaternion");
+    finite(t.sim.goal_pose.position, "goal_position");
+    finite(t.sim.goal_pose.quaternion, "goal_quaternion");
+  }
 }
 
 void WriteTask(const std::string& path, const Task& t) {
-  ValidateTask(t, path);
   const fs::path p(path);
+  VMPC_CHECK(!path.empty() && p.has_filename() && !fs::is_directory(p), "--out '", path,
+             "': name the task file to write (e.g. tasks/t1.toml; its images go beside it), not ",
+             path.empty() ? "an empty path" : "a directory");
+  ValidateTask(t, path);
   if (!p.parent_path().empty()) MakeDirs(p.parent_path().string());
   const std::string stem = p.stem().string();
   std::ostringstream os;

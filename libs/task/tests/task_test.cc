@@ -95,6 +95,30 @@ TEST(Task, WriteReadRoundTrip) {
   EXPECT_NO_THROW(CheckTaskMatchesRobot(r, robot->camera_names(), 48, 64, path));
 }
 
+// --out names a file: nothing is written for an empty path or a directory.
+TEST(Task, OutMustNameAFile) {
+  TempDir dir;
+  EXPECT_EQ(ErrorOf([&] { WriteTask("", Handmade()); }),
+            "--out '': name the task file to write (e.g. tasks/t1.toml; its images go beside it), not an empty path");
+  EXPECT_EQ(ErrorOf([&] { WriteTask(dir.path(), Handmade()); }),
+            "--out '" + dir.path() +
+                "': name the task file to write (e.g. tasks/t1.toml; its images go beside it), not a directory");
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// A simulated task's poses are finite (a NaN goal was once accepted).
+TEST(Task, NonFiniteSimPoseIsRefused) {
+  TempDir dir;
+  auto robot = Robot();
+  const std::string path = dir.path() + "/t.toml";
+  WriteTask(path, GenerateSimTask(*robot, 3, TaskSetByName("short", 6)));
+  std::string text = ReadTextFile(path);
+  const auto at = text.find("goal_position = [");
+  text.replace(at, text.find('\n', at) - at, "goal_position = [0.1, nan, 0.02]");
+  WriteTextFile(path, text);
+  EXPECT_EQ(ErrorOf([&] { ReadTask(path); }), path + ": sim.goal_position holds nan; every value must be finite");
+}
+
 TEST(Task, BadFilesGiveClearErrors) {
   TempDir dir;
   const std::string path = dir.path() + "/t.toml";

@@ -51,6 +51,13 @@ class TrainTask {
   void AfterBackward() {
     if (after_backward_) after_backward_();
   }
+  /// zero_grad, backward, the all-reduce and the optimiser step, guarded: a
+  /// non-finite loss is never back-propagated (NaN sampling coordinates crash
+  /// grid_sampler's backward) and a non-finite gradient never applied.  Both
+  /// return false; the step then reports its loss as NaN and RunTraining
+  /// stops the run with the last good checkpoint.  The all-reduce runs on
+  /// every rank either way (zero gradients where the loss was not finite).
+  bool GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer);
   int shard_rank_ = 0, shard_count_ = 1;
 
  private:

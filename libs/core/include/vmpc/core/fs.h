@@ -42,4 +42,29 @@ std::string ReadTextFile(const std::string& path);
 /// Creates a directory and its parents.  @throws vmpc::Error naming the path.
 void MakeDirs(const std::string& path);
 
+/// A lock on an output directory, held for the life of the object, so that
+/// two runs never write into one directory at once (flock on
+/// `<dir>/.vmpc.lock`; the kernel releases it when the process ends, kill -9
+/// included).  Shared locks are for writers that may run side by side
+/// (collect's shards); an exclusive one excludes every other holder.
+///
+///   const vmpc::DirLock lock(out_dir, "train-predictor");
+class DirLock {
+ public:
+  enum class Mode { kExclusive, kShared };
+  /// Creates `dir` if needed.  @throws vmpc::Error naming the directory and
+  /// the pid of the run that holds it.
+  DirLock(const std::string& dir, const std::string& what, Mode mode = Mode::kExclusive);
+  ~DirLock();
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Removes `dir`'s AtomicFile temporaries whose process is gone (left by a
+/// kill or a full disk; never those of a live process).
+void RemoveStalePartials(const std::string& dir);
+
 }  // namespace vmpc

@@ -6,6 +6,7 @@
 ///   opts.num_threads = 0;          // 0 = one per core
 ///   vmpc::SetUpProcess(opts);
 #include <string>
+#include <vector>
 
 namespace vmpc {
 
@@ -30,5 +31,14 @@ void InstallMujocoHandlers();
 
 /// The number of cores this process may use.
 int CoreCount();
+
+/// Runs a program with an argument vector, never through a shell (arguments
+/// are passed as they are, quotes and `$(…)` included), and waits for it.
+/// Returns its exit status, or 128 + the signal that ended it.
+/// @throws vmpc::Error naming argv[0] if it cannot be started.
+int RunProgram(const std::vector<std::string>& argv);
+
+/// The directory of the running executable ("" if /proc is unavailable).
+std::string ExecutableDir();
 
 }  // namespace vmpc

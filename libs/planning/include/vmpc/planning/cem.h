@@ -37,6 +37,9 @@ struct CemOptions {
   double ridge = 1e-4;  ///< added to the full covariance's diagonal
   /// Initial standard deviation per action dimension (repeated over macro-actions).
   std::vector<double> initial_std = {0.035, 0.035, 0.08, 0.17453292519943295};
+  /// Bounds of the sampled actions.  A deploy episode sets them from the
+  /// robot's `workspace()` (the one source of the action space); these
+  /// defaults are the simulator's, for the planner on its own.
   std::vector<double> action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
   std::vector<double> action_high = {0.07, 0.07, 0.2, 0.785398163397448};
   bool redraw_out_of_bounds = false;  ///< false: clip; true: re-draw (up to 10 times, then clip)

@@ -37,6 +37,11 @@ struct SimRobotOptions {
   /// object (the authors did this so that random actions touch objects often).
   double start_near_object = 0.6;
   double start_near_spread = 0.03;  ///< m, around the object
+  /// Height of the other starts, as fractions of the workspace's z range
+  /// (0 = workspace.low z, 1 = high): [0.3, 1] starts above the objects;
+  /// [0, 0.25] at their height, as a pusher (lifted over an object it would
+  /// start inside).
+  std::array<double, 2> start_height = {0.3, 1.0};
   double touch_threshold = 0.05;    ///< N on both fingers = grasping
 };
 
