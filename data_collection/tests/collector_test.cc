@@ -1,11 +1,6 @@
 #include "vmpc/data_collection/collector.h"
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -16,6 +11,7 @@
 #include "vmpc/core/fs.h"
 #include "vmpc/dataset/index.h"
 #include "vmpc/dataset/io.h"
+#include "vmpc/testing/file_size_limit.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::data_collection {
@@ -145,26 +141,18 @@ TEST(Collector, ResumesAfterAnInterruptedRun) {
 // the file that failed, how many are complete, and that a rerun resumes.
 TEST(Collector, FullDiskSaysWhatIsComplete) {
   vmpc::testing::TempDir dir;
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
-    rlimit limit{8192, 8192};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    try {
-      Collect(Options(dir.path(), 2));
-    } catch (const Error& e) {
-      const std::string want = "writing " + dir.path() + "/traj_000000.h5 failed: File too large; 0 of 2 trajectories "
-                               "are complete in " + dir.path() + ": free space (or fix the directory) and rerun the "
-                               "same command to collect the rest";
-      _exit(e.what() == want ? 0 : 4);
-    }
-    _exit(5);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "collect died of signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const std::string want = "writing " + dir.path() + "/traj_000000.h5 failed: File too large; 0 of 2 trajectories "
+                           "are complete in " + dir.path() + ": free space (or fix the directory) and rerun the "
+                           "same command to collect the rest";
+  EXPECT_EQ(vmpc::testing::WithFileSizeLimit(8192, [&] {
+              try {
+                Collect(Options(dir.path(), 2));
+              } catch (const Error& e) {
+                return e.what() == want ? 0 : 4;
+              }
+              return 5;
+            }),
+            0);
   EXPECT_FALSE(fs::exists(dir.path() + "/traj_000000.h5"));
 }
 

@@ -1,13 +1,8 @@
 #include "vmpc/training/train_loop.h"
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <torch/torch.h>
 
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +12,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/testing/file_size_limit.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::training {
@@ -148,26 +144,18 @@ TEST(TrainLoop, FullDiskWhileCheckpointingIsAClearError) {
   }
   const std::string checkpoint = dir.path() + "/checkpoint.pt";
   const std::string before = ReadTextFile(checkpoint);
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
-    rlimit limit{before.size() / 2, before.size() / 2};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    LineTask t;
-    auto o = Options(dir.path(), 6);
-    o.resume = true;
-    try {
-      RunTraining(t, o);
-    } catch (const Error& e) {
-      _exit(std::string(e.what()).rfind("writing " + checkpoint + " failed: File too large", 0) == 0 ? 0 : 4);
-    }
-    _exit(5);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "the trainer died of signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(vmpc::testing::WithFileSizeLimit(before.size() / 2, [&] {
+              LineTask t;
+              auto o = Options(dir.path(), 6);
+              o.resume = true;
+              try {
+                RunTraining(t, o);
+              } catch (const Error& e) {
+                return std::string(e.what()) == "writing " + checkpoint + " failed: File too large" ? 0 : 4;
+              }
+              return 5;
+            }),
+            0);  // 134: LibTorch's writer aborted the process
   EXPECT_EQ(ReadTextFile(checkpoint), before);
 }
 

@@ -1,13 +1,11 @@
 #include "vmpc/dataset/io.h"
 
 #include <H5Cpp.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -17,6 +15,7 @@
 #include "fixtures.h"
 #include "vmpc/core/error.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/file_size_limit.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -287,23 +286,15 @@ TEST_F(IoTest, InvalidTrajectoryIsRefusedBeforeWriting) {
 // and leaves no file under the final name.
 TEST_F(IoTest, FullDiskIsAClearError) {
   const std::string target = dir_.path() + "/traj_000010.h5";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of killing the process
-    rlimit limit{4096, 4096};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    try {
-      WriteTrajectory(target, traj_);
-    } catch (const Error& e) {
-      _exit(std::string(e.what()) == "writing " + target + " failed: File too large" ? 0 : 4);
-    }
-    _exit(5);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(vmpc::testing::WithFileSizeLimit(4096, [&] {
+              try {
+                WriteTrajectory(target, traj_);
+              } catch (const Error& e) {
+                return std::string(e.what()) == "writing " + target + " failed: File too large" ? 0 : 4;
+              }
+              return 5;
+            }),
+            0);  // 139: the writer crashed in libhdf5's close
   EXPECT_FALSE(fs::exists(target));
 }
 
