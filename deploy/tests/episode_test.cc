@@ -108,6 +108,23 @@ TEST_P(ClosedLoop, BringsTheGripperToTheGoalPoint) {
   EXPECT_NE(ReadTextFile(run.out_dir + "/result.json").find("\"success\": true"), std::string::npos);
 }
 
+// The small episodes below: a task whose goal and start images are the first
+// frame's (points at (30, 20) and (10, 10)), and a CEM of 20 samples.
+task::Task FirstFrameTask(const robot::Observation& first) {
+  task::Task task;
+  for (const auto& c : first.cameras) task.cameras.push_back({c.name, c.image, {{30, 20}}, c.image, {{10, 10}}});
+  return task;
+}
+
+EpisodeOptions SmallEpisode(int steps) {
+  EpisodeOptions o;
+  o.steps = steps;
+  o.cem.samples = {20, 20};
+  o.cem.elite_fraction = 0.1;
+  o.write_frames = false;
+  return o;
+}
+
 // Success is the first camera's true final distance under 15 px; the other
 // cameras do not count.
 TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
@@ -115,8 +132,7 @@ TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
   so.start_near_object = 0;
   auto robot = sim::MakeSimRobot(so);
   const robot::Observation first = robot->Reset(2);
-  task::Task task;
-  for (const auto& c : first.cameras) task.cameras.push_back({c.name, c.image, {{30, 20}}, c.image, {{10, 10}}});
+  const task::Task task = FirstFrameTask(first);
   testing::KnownDynamicsPredictor model(*robot);
   for (const auto& [dy, expect] : {std::pair{12.0, false}, std::pair{11.9, true}}) {
     const double offset = dy;
@@ -126,12 +142,7 @@ TEST(Episode, SuccessIsUnder15PxInTheFirstCamera) {
     auto est = MakeOracleEstimator(truth);
     vmpc::testing::TempDir dir;
     EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth, {}};
-    EpisodeOptions o;
-    o.steps = 1;
-    o.cem.samples = {20, 20};
-    o.cem.elite_fraction = 0.1;
-    o.write_frames = false;
-    const EpisodeResult r = RunEpisode(run, o);
+    const EpisodeResult r = RunEpisode(run, SmallEpisode(1));
     EXPECT_NEAR(r.final_px[0], std::hypot(9, offset), 1e-9);
     EXPECT_EQ(r.success, expect) << "final " << r.final_px[0] << " px";
   }
@@ -147,19 +158,13 @@ TEST(Episode, PlansInTheRobotsActionSpace) {
   so.scene.workspace.action_high[0] = so.scene.workspace.action_high[1] = 0.01;
   auto robot = sim::MakeSimRobot(so);
   const robot::Observation first = robot->Reset(2);
-  task::Task task;
-  for (const auto& c : first.cameras) task.cameras.push_back({c.name, c.image, {{30, 20}}, c.image, {{10, 10}}});
+  const task::Task task = FirstFrameTask(first);
   testing::KnownDynamicsPredictor model(*robot);
   auto truth = [](const robot::Observation&) { return std::vector<std::vector<Point>>{{{12, 12}}, {{12, 12}}}; };
   auto est = MakeOracleEstimator(truth);
   vmpc::testing::TempDir dir;
   EpisodeRun run{robot.get(), &model, est.get(), &task, first, dir.path(), truth, {}};
-  EpisodeOptions o;
-  o.steps = 3;
-  o.cem.samples = {20, 20};
-  o.cem.elite_fraction = 0.1;
-  o.write_frames = false;
-  RunEpisode(run, o);
+  RunEpisode(run, SmallEpisode(3));
   std::istringstream csv(ReadTextFile(dir.path() + "/steps.csv"));
   std::string line;
   std::getline(csv, line);  // header: step,dx,dy,...
