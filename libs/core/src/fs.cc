@@ -83,6 +83,8 @@ DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode) {
     VMPC_CHECK(err == EWOULDBLOCK, "cannot lock ", path, ": ", std::strerror(err));
     std::string pid(holder, n > 0 ? static_cast<std::size_t>(n) : 0);
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    // the last exclusive holder's pid; a shared holder (a shard) writes none, so a dead one is not named
+    if (!pid.empty() && ::kill(std::atoi(pid.c_str()), 0) != 0 && errno == ESRCH) pid.clear();
     Fail(dir, " is in use by another vmpc run", pid.empty() ? "" : " (pid " + pid + ")", "; ", what,
          " needs it to itself: wait for that run to end or choose another output directory");
   }
