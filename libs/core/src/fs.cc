@@ -89,10 +89,9 @@ DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode) {
          " needs it to itself: wait for that run to end or choose another output directory");
   }
   if (mode == Mode::kExclusive) {
+    // the pid only names this run in the message of one that is refused: a failed write is harmless
     const std::string pid = std::to_string(getpid()) + "\n";
-    if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
-      // the pid is only for the message of a run that is refused
-    }
+    if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, pid.data(), pid.size(), 0);
   }
 }
 

@@ -27,14 +27,13 @@ std::uint32_t Lookup3(const std::uint8_t* k, std::size_t length, std::uint32_t i
   auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
   std::uint32_t a, b, c;
   a = b = c = 0xdeadbeef + static_cast<std::uint32_t>(length) + initval;
-  auto word = [&](int i) {
-    return std::uint32_t{k[i]} | std::uint32_t{k[i + 1]} << 8 | std::uint32_t{k[i + 2]} << 16 |
-           std::uint32_t{k[i + 3]} << 24;
+  auto word = [](const std::uint8_t* p) {
+    return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24;
   };
   while (length > 12) {
-    a += word(0);
-    b += word(4);
-    c += word(8);
+    a += word(k);
+    b += word(k + 4);
+    c += word(k + 8);
     a -= c; a ^= rot(c, 4);  c += b;
     b -= a; b ^= rot(a, 6);  a += c;
     c -= b; c ^= rot(b, 8);  b += a;
@@ -45,11 +44,11 @@ std::uint32_t Lookup3(const std::uint8_t* k, std::size_t length, std::uint32_t i
     k += 12;
   }
   if (length == 0) return c;
-  std::uint8_t tail[12] = {};
+  std::uint8_t tail[12] = {};  // the last 1-12 bytes, zero-padded
   std::copy(k, k + length, tail);
-  a += std::uint32_t{tail[0]} | std::uint32_t{tail[1]} << 8 | std::uint32_t{tail[2]} << 16 | std::uint32_t{tail[3]} << 24;
-  b += std::uint32_t{tail[4]} | std::uint32_t{tail[5]} << 8 | std::uint32_t{tail[6]} << 16 | std::uint32_t{tail[7]} << 24;
-  c += std::uint32_t{tail[8]} | std::uint32_t{tail[9]} << 8 | std::uint32_t{tail[10]} << 16 | std::uint32_t{tail[11]} << 24;
+  a += word(tail);
+  b += word(tail + 4);
+  c += word(tail + 8);
   c ^= b; c -= rot(b, 14);
   a ^= c; a -= rot(c, 11);
   b ^= a; b -= rot(a, 25);
