@@ -1,4 +1,5 @@
 // vmpc benchmark: the seeded pushing benchmark in simulation, every cost side by side (SPEC 9).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,6 +72,12 @@ int Finish(const std::string& out, const deploy::BenchmarkReport& r) {
   }
   Plot(out);
   return 0;
+}
+
+// the tracker's box against the robot's images, before anything is written
+void CheckTracker(const deploy::BenchmarkOptions& o, const robot::Robot& robot) {
+  if (std::find(o.costs.begin(), o.costs.end(), "tracker") != o.costs.end())
+    deploy::CheckTrackerOptions(o.runner.tracker, robot.image_height(), robot.image_width());
 }
 
 /// The real-robot benchmark: every task file with every cost; the operator
@@ -194,6 +201,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
       VMPC_CHECK(c != "oracle", "--costs: oracle needs the simulator's true positions; leave it out on --robot ",
                  setup.name);
     auto robot = o.make_robot();
+    CheckTracker(o, *robot);
     const deploy::Models models = o.load_models(*robot);
     const DirLock lock(f.out, "benchmark");
     WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
@@ -202,6 +210,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   {
     // refuse mismatched models before the first episode, not in a worker
     auto robot = o.make_robot();
+    CheckTracker(o, *robot);
     o.load_models(*robot);
   }
   const DirLock lock(f.out, "benchmark");

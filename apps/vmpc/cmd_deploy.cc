@@ -62,6 +62,7 @@ int RunDeploy(const DeployFlags& f) {
     for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
   }
   task::ValidateTask(task, task_source);
+  if (f.cost == "tracker") deploy::CheckTrackerOptions(options.tracker, robot->image_height(), robot->image_width());
   // a model that does not fit is refused before anything is written
   const deploy::Models models =
       LoadModelsFor(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot, sim_workers);

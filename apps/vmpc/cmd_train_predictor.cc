@@ -27,13 +27,9 @@ int RunTrainPredictor(const TrainFlags& flags) {
   m.num_cdna_kernels(cfg.Get<std::int64_t>("model.num_cdna_kernels", m.num_cdna_kernels()));
   m.cdna_kernel_size(cfg.Get<std::int64_t>("model.cdna_kernel_size", m.cdna_kernel_size()));
   m.mask_init(cfg.Get<std::string>("model.mask_init", m.mask_init()));
-  VMPC_CHECK(m.mask_init() == "previous" || m.mask_init() == "uniform", cfg.source(), ": model.mask_init '",
-             m.mask_init(), "' is not a mask initialisation; valid values are: previous, uniform");
   m.nz(cfg.Get<std::int64_t>("model.nz", m.nz()));
   m.camera_embedding(cfg.Get<std::int64_t>("model.camera_embedding", m.camera_embedding()));
   m.prior(cfg.Get<std::string>("model.prior", m.prior()));
-  VMPC_CHECK(m.prior() == "fixed" || m.prior() == "learned", cfg.source(), ": model.prior '", m.prior(),
-             "' is not a prior; valid values are: fixed, learned");
   m.prior_hidden(cfg.Get<std::int64_t>("model.prior_hidden", m.prior_hidden()));
   m.shared_views(cfg.Get("model.shared_views", m.shared_views()));
   training::PredictorTrainOptions o;
@@ -63,6 +59,7 @@ int RunTrainPredictor(const TrainFlags& flags) {
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
   const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
+  predictor::CheckOptions(m, cfg.source());
   VMPC_CHECK(o.gan_weight == 0 || dist.world_size <= 1, cfg.source(), ": train.gan_weight > 0 is not supported with "
              "data-parallel training yet; train in one process (world size ", dist.world_size, ")");
 

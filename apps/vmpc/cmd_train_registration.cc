@@ -47,6 +47,7 @@ int RunTrainRegistration(const TrainFlags& flags) {
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
   const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
+  registration::CheckOptions(m, cfg.source());
 
   training::RegistrationTask task(m, o, ParseDataFlags(flags.data), device);
   return RunTrainTask(task, loop, cfg, dist);

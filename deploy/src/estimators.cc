@@ -174,14 +174,24 @@ cv::Mat ToBgr(const viz::Image& im, int upscale) {
   return big;
 }
 
+}  // namespace
+
+void CheckTrackerOptions(const TrackerOptions& o, int height, int width) {
+  const int smaller = std::min(height, width);
+  VMPC_CHECK(o.box >= 3 && 2 * o.box <= smaller, "tracker.box must be 3 px to half the image's smaller side (",
+             smaller / 2, " px: the tracker samples patches around the box), got ", o.box);
+  VMPC_CHECK(o.upscale >= 1 && o.upscale <= 16, "tracker.upscale must be 1 to 16, got ", o.upscale);
+}
+
+namespace {
+
 class TrackerEstimator : public PointEstimator {
  public:
   explicit TrackerEstimator(TrackerOptions o) : o_(o) {}
 
   void Begin(const robot::Observation& first, const task::Task& task) override {
     CheckStart(task, first, "tracker");
-    VMPC_CHECK(o_.box >= 3 && o_.upscale >= 1, "tracker: box must be >= 3 px and upscale >= 1, got ", o_.box, ", ",
-               o_.upscale);
+    CheckTrackerOptions(o_, first.cameras.at(0).image.height, first.cameras.at(0).image.width);
     task_ = task;
     // MIL samples patches with OpenCV's (per-thread) RNG: one thread and a
     // fixed seed, so the same episode tracks the same way
@@ -207,7 +217,12 @@ class TrackerEstimator : public PointEstimator {
                      static_cast<int>(std::lround(ToNative(p[1]) - (side - 1) / 2.0)), side, side);
         box &= cv::Rect(0, 0, frame.cols, frame.rows);
         auto t = cv::TrackerMIL::create();
-        t->init(frame, box);
+        try {
+          t->init(frame, box);
+        } catch (const cv::Exception& e) {
+          Fail("tracker: OpenCV's MIL tracker refused the ", box.width, "x", box.height, " px box at (", box.x, ", ",
+               box.y, ") of a ", frame.cols, "x", frame.rows, " frame (", e.what(), "); choose another tracker.box");
+        }
         trackers_.back().push_back(t);
         boxes_.back().push_back(box);
         init_.back().push_back(box);

@@ -206,5 +206,23 @@ TEST(Estimators, NeedStartPoints) {
             "frame");
 }
 
+TEST(TrackerEstimator, ABoxLargerThanTheImageIsAClearError) {
+  task::Task t;
+  task::CameraTask c;
+  c.name = "front";
+  c.goal_image = viz::Image(48, 64);
+  c.start_points = {{20, 20}};
+  c.goal_points = {{50, 20}};
+  t.cameras = {c};
+  robot::Observation first;
+  first.cameras = {{"front", viz::Image(48, 64), {}, 0}};
+  for (int box : {1000, 2}) {
+    auto est = MakeTrackerEstimator({static_cast<double>(box), 2});
+    EXPECT_EQ(ErrorOf([&] { est->Begin(first, t); }),
+              "tracker.box must be 3 px to half the image's smaller side (24 px: the tracker samples patches around "
+              "the box), got " + std::to_string(box));
+  }
+}
+
 }  // namespace
 }  // namespace vmpc::deploy

@@ -6,5 +6,5 @@ vmpc_library(core
 target_include_directories(vmpc_core PRIVATE ${TORCH_INCLUDE_DIRS})
 
 vmpc_test(core
-  SOURCES tests/error_test.cc tests/log_test.cc tests/random_test.cc tests/process_test.cc tests/fs_test.cc tests/hash_test.cc
+  SOURCES tests/error_test.cc tests/log_test.cc tests/random_test.cc tests/process_test.cc tests/fs_test.cc tests/hash_test.cc tests/text_test.cc
   DEPS vmpc::core mujoco::mujoco)

@@ -5,5 +5,5 @@ vmpc_library(dataset
 target_include_directories(vmpc_dataset PUBLIC ${TORCH_INCLUDE_DIRS})
 
 vmpc_test(dataset
-  SOURCES tests/schema_test.cc tests/io_test.cc tests/index_test.cc tests/loader_test.cc tests/synth_test.cc
+  SOURCES tests/schema_test.cc tests/io_test.cc tests/io_fuzz_test.cc tests/index_test.cc tests/loader_test.cc tests/synth_test.cc
   DEPS vmpc::dataset HDF5::HDF5)

@@ -65,6 +65,21 @@ out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p24" --cost oracle --task-see
 check "model mismatch exit 1" test $rc -eq 1
 check "model mismatch" contains "$out" "predictor run $tmp/p24 was trained on 24x32 images but the robot gives 48x64"
 check "nothing written on error" test ! -e "$tmp/x"
+cp -r "$tmp/p" "$tmp/pbad"
+sed -i '0,/^height = 48$/s//height = 24/' "$tmp/pbad/predictor.toml"
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/pbad" --cost oracle --task-seed 3 --out "$tmp/x" 2>&1); rc=$?
+check "inconsistent run folder exit 1" test $rc -eq 1
+check "inconsistent run folder" contains "$out" "$tmp/pbad/predictor.toml: [model] is 24x64 but [data] says the images are 48x64"
+check "nothing written on error" test ! -e "$tmp/x"
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost tracker --set tracker.box=1000 --task-seed 3 --out "$tmp/x" \
+  --steps 1 "${small[@]}" 2>&1); rc=$?
+check "tracker box exit 1" test $rc -eq 1
+check "tracker box" contains "$out" "tracker.box must be 3 px to half the image's smaller side (24 px: the tracker"
+check "nothing written on error" test ! -e "$tmp/x"
+out=$("$vmpc" benchmark "${two[@]}" --predictor "$tmp/p" --out "$tmp/x" --costs tracker --tasks 1 --steps 1 \
+  --set tracker.box=2 "${small[@]}" 2>&1); rc=$?
+check "benchmark tracker box" contains "$out" "tracker.box must be 3 px to half the image's smaller side (24 px: the"
+check "nothing written on error" test $rc -eq 1 -a ! -e "$tmp/x"
 
 # --predictor sim: the simulator as the model, in the configs' front-camera scene
 out=$("$vmpc" deploy --predictor sim --cost propagation --task-seed 3 --task-set short --out "$tmp/sim" --steps 3 \

@@ -10,6 +10,7 @@ check() {  # check NAME COMMAND...: counts a pass when COMMAND succeeds
   if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
 }
 contains() { grep -qF -- "$2" <<<"$1" || { echo "  output was: $1"; false; }; }
+not_contains() { ! grep -qF -- "$2" <<<"$1" || { echo "  output was: $1"; false; }; }
 finish() {
   echo "$pass passed, $fail failed"
   test "$fail" -eq 0

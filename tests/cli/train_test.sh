@@ -24,6 +24,13 @@ out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device cuda "${ti
 check "cuda message" contains "$out" "this LibTorch has no CUDA"
 out=$("$vmpc" train-predictor --data "$tmp/nope" --out "$tmp/q" "${tiny[@]}" 2>&1)
 check "missing data" contains "$out" "dataset directory $tmp/nope does not exist or is not a directory"
+# bad model keys: exit 1 naming the key, no backtrace, nothing written
+for bad in 'model.kernel_size=4' 'model.encoder_widths=[]' 'model.nz=-1' 'model.transform="warp"'; do
+  out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" "${tiny[@]}" --set "$bad" 2>&1); rc=$?
+  check "bad $bad exit 1" test $rc -eq 1 -a ! -e "$tmp/q"
+  check "bad $bad names the key" contains "$out" ": ${bad%%=*} "
+  check "bad $bad no backtrace" not_contains "$out" "frame #"
+done
 # data parallel: two ranks (c10d Gloo, a file store); only rank 0 writes the run folder
 dp=("${tiny[@]}" --set "distributed.file_store=$tmp/store" --set distributed.timeout_s=120)
 RANK=1 WORLD_SIZE=2 "$vmpc" train-predictor --data "$tmp/d" --out "$tmp/dp" --steps 3 "${dp[@]}" >"$tmp/rank1.log" 2>&1 &
@@ -53,5 +60,8 @@ for f in model.pt registration.toml metrics.csv warped.png; do check "registrati
 check "tracking metric" grep -q ",val,zero_flow_photometric_h1," "$tmp/r/metrics.csv"
 out=$("$vmpc" train-registration --data "$tmp/d" --out "$tmp/s" --set curriculum.h_max=0 "${reg[@]}" 2>&1)
 check "bad curriculum" contains "$out" "curriculum: need 1 <= h_start <= h_cap"
+out=$("$vmpc" train-registration --data "$tmp/d" --out "$tmp/s" "${reg[@]}" --set 'model.down_widths=[]' 2>&1); rc=$?
+check "bad registration widths" test $rc -eq 1
+check "bad registration widths message" contains "$out" "model.down_widths must have 3 entries"
 
 finish

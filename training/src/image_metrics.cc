@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+
 namespace vmpc::training {
 
 at::Tensor Psnr(const at::Tensor& a, const at::Tensor& b) {
@@ -11,10 +13,14 @@ at::Tensor Psnr(const at::Tensor& a, const at::Tensor& b) {
 
 at::Tensor Ssim(const at::Tensor& a, const at::Tensor& b) {
   const int64_t N = a.size(0), C = a.size(1), H = a.size(2), W = a.size(3);
-  auto g = torch::arange(11, a.options()) - 5.0;
+  // the usual 11x11 Gaussian window (sigma 1.5), narrowed to an odd size
+  // that fits images smaller than 11 px
+  int64_t k = std::min<int64_t>({11, H, W});
+  k -= 1 - k % 2;
+  auto g = torch::arange(k, a.options()) - (k - 1) / 2.0;
   g = torch::exp(-g.pow(2) / (2 * 1.5 * 1.5));
   g = g / g.sum();
-  auto window = (g.unsqueeze(1) * g.unsqueeze(0)).view({1, 1, 11, 11});
+  auto window = (g.unsqueeze(1) * g.unsqueeze(0)).view({1, 1, k, k});
   auto x = a.reshape({N * C, 1, H, W}), y = b.reshape({N * C, 1, H, W});
   auto blur = [&](const at::Tensor& t) { return torch::conv2d(t, window); };
   auto mx = blur(x), my = blur(y);

@@ -24,5 +24,14 @@ TEST(ImageMetrics, SsimIsOneForEqualImagesAndLowerOtherwise) {
   EXPECT_GT(s, 0.0);
 }
 
+TEST(ImageMetrics, SsimOfImagesSmallerThanItsWindow) {
+  torch::manual_seed(0);
+  for (int64_t side : {8, 5, 1}) {
+    auto a = torch::rand({2, 3, side, side + 1});
+    EXPECT_NEAR(Ssim(a, a).mean().item<double>(), 1.0, 1e-5) << side;
+    EXPECT_LT(Ssim(a, 1 - a).mean().item<double>(), 0.9) << side;
+  }
+}
+
 }  // namespace
 }  // namespace vmpc::training

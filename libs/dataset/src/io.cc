@@ -19,6 +19,7 @@ constexpr std::int64_t kMaxImageSide = 4096;
 constexpr std::size_t kMaxCameras = 16;
 constexpr std::uint64_t kMaxFrames = 100000;
 constexpr std::uint64_t kMaxObjects = 1000;
+constexpr std::size_t kMaxString = 65536;
 
 std::uint64_t DTypeSize(DType t) { return t == DType::kUInt8 ? 1 : 4; }
 
@@ -59,12 +60,39 @@ std::uint32_t Lookup3(const std::uint8_t* k, std::size_t length, std::uint32_t i
   return c;
 }
 
+// HDF5's Fletcher-32 (H5_checksum_fletcher32: big-endian 16-bit words, an
+// odd last byte as the high half of a word), the checksum that its fletcher32
+// filter appends to every chunk, little-endian.
+std::uint32_t Fletcher32(const std::uint8_t* data, std::size_t bytes) {
+  std::uint32_t sum1 = 0, sum2 = 0;
+  std::size_t words = bytes / 2;
+  while (words) {
+    std::size_t block = std::min<std::size_t>(words, 360);  // no overflow before the reduction
+    words -= block;
+    for (; block; --block, data += 2) {
+      sum1 += std::uint32_t{data[0]} << 8 | data[1];
+      sum2 += sum1;
+    }
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  if (bytes % 2) {
+    sum1 += std::uint32_t{*data} << 8;
+    sum2 += sum1;
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+  sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  return sum2 << 16 | sum1;
+}
+
 // H5Fget_file_image (HDF5 1.10.8) returns a version-2 superblock whose
 // checksum predates the flags and end-of-file address it wrote into the copy;
 // the bytes are re-checksummed here (a no-op once the library gets it right).
 void FixSuperblockChecksum(std::string& image) {
   auto* b = reinterpret_cast<std::uint8_t*>(image.data());
-  if (image.size() < 48 || b[8] != 2 || b[9] != 8 || b[10] != 8) return;  // v2, 8-byte offsets and lengths: 48 bytes
+  if (image.size() < 48 || (b[8] != 2 && b[8] != 3) || b[9] != 8 || b[10] != 8) return;  // v2/v3, 8-byte offsets: 48 bytes
   const std::uint32_t sum = Lookup3(b, 44, 0);
   for (int i = 0; i < 4; ++i) b[44 + i] = static_cast<std::uint8_t>(sum >> (8 * i));
 }
@@ -83,16 +111,28 @@ std::vector<hsize_t> ToH(const std::vector<std::uint64_t>& v) { return {v.begin(
 
 H5::StrType VarString() { return H5::StrType(H5::PredType::C_S1, H5T_VARIABLE); }
 
+// Strings are written fixed-length, inside the attribute (and so under the
+// object header's checksum): variable-length strings live in the global
+// heap, which has no checksum, and a corrupt heap can hang libhdf5.  Files of
+// before hold variable-length strings; both are read.
+H5::StrType FixedString(std::size_t bytes) {
+  H5::StrType st(H5::PredType::C_S1, std::max<std::size_t>(bytes, 1));
+  st.setStrpad(H5T_STR_NULLPAD);
+  return st;
+}
+
 void PutString(H5::H5File& f, const char* name, const std::string& value) {
-  auto st = VarString();
-  f.createAttribute(name, st, H5::DataSpace(H5S_SCALAR)).write(st, value);
+  auto st = FixedString(value.size());
+  f.createAttribute(name, st, H5::DataSpace(H5S_SCALAR)).write(st, value.c_str());
 }
 void PutStrings(H5::H5File& f, const char* name, const std::vector<std::string>& values) {
-  auto st = VarString();
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size());
+  auto st = FixedString(width);
+  std::string packed(width * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i) std::copy(values[i].begin(), values[i].end(), &packed[i * width]);
   hsize_t n = values.size();
-  std::vector<const char*> ptrs;
-  for (const auto& v : values) ptrs.push_back(v.c_str());
-  f.createAttribute(name, st, H5::DataSpace(1, &n)).write(st, ptrs.data());
+  f.createAttribute(name, st, H5::DataSpace(1, &n)).write(st, packed.data());
 }
 template <typename T>
 void PutScalar(H5::H5File& f, const char* name, const H5::PredType& file_type, const H5::PredType& mem_type, T v) {
@@ -114,9 +154,17 @@ struct AttrReader {
     auto a = Open(name);
     VMPC_CHECK(a.getTypeClass() == H5T_STRING && a.getSpace().getSimpleExtentNdims() == 0, path,
                ": attribute '", name, "' must be a string");
-    std::string s;
-    a.read(a.getStrType(), s);
-    return s;
+    const H5::StrType st = a.getStrType();
+    if (st.isVariableStr()) {
+      std::string s;
+      a.read(st, s);
+      return s;
+    }
+    VMPC_CHECK(st.getSize() <= kMaxString, path, ": attribute '", name, "' declares a ", st.getSize(),
+               "-byte string, at most ", kMaxString, " are read");
+    std::string s(st.getSize(), '\0');
+    a.read(st, s.data());
+    return s.substr(0, s.find('\0'));
   }
   std::vector<std::string> Strings(const char* name) {
     auto a = Open(name);
@@ -125,6 +173,22 @@ struct AttrReader {
                "' must be a 1-D array of strings");
     hsize_t n = 0;
     space.getSimpleExtentDims(&n);
+    VMPC_CHECK(n <= kMaxCameras, path, ": attribute '", name, "' lists ", n, " strings, at most ", kMaxCameras,
+               " are read");
+    const H5::StrType fixed = a.getStrType();
+    if (!fixed.isVariableStr()) {
+      const std::size_t width = fixed.getSize();
+      VMPC_CHECK(width <= kMaxString, path, ": attribute '", name, "' declares ", width, "-byte strings, at most ",
+                 kMaxString, " are read");
+      std::string packed(width * n, '\0');
+      a.read(fixed, packed.data());
+      std::vector<std::string> out;
+      for (hsize_t i = 0; i < n; ++i) {
+        const std::string s = packed.substr(i * width, width);
+        out.push_back(s.substr(0, s.find('\0')));
+      }
+      return out;
+    }
     auto st = VarString();
     std::vector<char*> ptrs(n, nullptr);
     a.read(st, ptrs.data());
@@ -230,8 +294,6 @@ TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
   m.config_hash = attrs.String("config_hash");
   m.created_by = attrs.String("created_by");
   VMPC_CHECK(!m.camera_names.empty(), path, ": attribute 'camera_names' is empty");
-  VMPC_CHECK(m.camera_names.size() <= kMaxCameras, path, ": attribute 'camera_names' lists ", m.camera_names.size(),
-             " cameras, at most ", kMaxCameras, " are read");
 
   // frames and objects come from the datasets themselves
   VMPC_CHECK(f.nameExists("states"), path, ": field 'states' is missing");
@@ -268,11 +330,20 @@ TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
     // the data is there: a few-byte file declaring a huge shape is refused here, not by the allocator
     std::uint64_t elements = 1;
     for (auto n : want) elements *= n;
-    if (ds.getCreatePlist().getLayout() == H5D_CHUNKED) {
+    const H5::DSetCreatPropList dcpl = ds.getCreatePlist();
+    if (dcpl.getLayout() == H5D_CHUNKED) {
+      std::vector<hsize_t> chunk(want.size(), 0);
+      VMPC_CHECK(dcpl.getChunk(static_cast<int>(chunk.size()), chunk.data()) == static_cast<int>(chunk.size()), path,
+                 ": field '", field.name, "' has an unreadable chunk layout (corrupt file?)");
+      hsize_t expected = 1;
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        VMPC_CHECK(chunk[k] >= 1, path, ": field '", field.name, "' has an empty chunk dimension (corrupt file?)");
+        expected *= (want[k] + chunk[k] - 1) / chunk[k];
+      }
       hsize_t chunks = 0;
       const H5::DataSpace space = ds.getSpace();
-      VMPC_CHECK(H5Dget_num_chunks(ds.getId(), space.getId(), &chunks) >= 0 && chunks == want[0], path, ": field '",
-                 field.name, "' stores ", chunks, " of its ", want[0], " frames (truncated file?)");
+      VMPC_CHECK(H5Dget_num_chunks(ds.getId(), space.getId(), &chunks) >= 0 && chunks == expected, path, ": field '",
+                 field.name, "' stores ", chunks, " of its ", expected, " chunks (truncated file?)");
     } else {
       VMPC_CHECK(ds.getStorageSize() == elements * DTypeSize(field.dtype), path, ": field '", field.name,
                  "' stores ", ds.getStorageSize(), " bytes, its shape needs ", elements * DTypeSize(field.dtype),
@@ -316,17 +387,23 @@ bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, cons
   if (dcpl.getChunk(5, chunk) != 5 || chunk[0] != 1) return false;
   const std::size_t frame = static_cast<std::size_t>(d.C) * d.H * d.W * 3;
   if (chunk[1] * chunk[2] * chunk[3] * chunk[4] != frame) return false;
+  // the pipelines WriteTrajectory writes: [deflate] [fletcher32], in that
+  // order (files of before the checksums have none)
   const int filters = dcpl.getNfilters();
-  bool deflate = false;
-  if (filters == 1) {
+  int deflate = -1, fletcher = -1;  // their places in the pipeline
+  for (int i = 0; i < filters; ++i) {
     unsigned int flags = 0, values[8];
     size_t nvalues = 8;
     char name[32];
     unsigned int config = 0;
-    if (dcpl.getFilter(0, flags, nvalues, values, sizeof(name), name, config) != H5Z_FILTER_DEFLATE) return false;
-    deflate = true;
-  } else if (filters != 0) {
-    return false;
+    const H5Z_filter_t id = dcpl.getFilter(i, flags, nvalues, values, sizeof(name), name, config);
+    if (id == H5Z_FILTER_DEFLATE && deflate < 0 && fletcher < 0) {
+      deflate = i;
+    } else if (id == H5Z_FILTER_FLETCHER32 && fletcher < 0) {
+      fletcher = i;
+    } else {
+      return false;
+    }
   }
   std::vector<std::uint8_t> packed;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -339,8 +416,18 @@ bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, cons
     packed.resize(bytes);
     VMPC_CHECK(H5Dread_chunk(ds.getId(), H5P_DEFAULT, offset, &mask, packed.data()) >= 0, path,
                ": field 'images' frame ", t, " cannot be read (truncated or corrupt file?)");
+    if (fletcher >= 0 && !(mask & (1u << fletcher))) {  // the checksum of the bytes before it, little-endian
+      VMPC_CHECK(bytes > 4, path, ": field 'images' frame ", t, " is too short for its checksum (corrupt file?)");
+      bytes -= 4;
+      const std::uint8_t* c = packed.data() + bytes;
+      const std::uint32_t stored =
+          std::uint32_t{c[0]} | std::uint32_t{c[1]} << 8 | std::uint32_t{c[2]} << 16 | std::uint32_t{c[3]} << 24;
+      VMPC_CHECK(stored == Fletcher32(packed.data(), bytes), path, ": field 'images' frame ", t,
+                 " fails its checksum (corrupt file?)");
+      packed.resize(bytes);
+    }
     std::uint8_t* dst = out + frame * i;
-    if (!deflate || (mask & 1u)) {  // stored raw (bit 0: the deflate filter was skipped)
+    if (deflate < 0 || (mask & (1u << deflate))) {  // stored raw (the deflate filter was skipped)
       VMPC_CHECK(bytes == frame, path, ": field 'images' frame ", t, " has ", bytes, " bytes, expected ", frame);
       std::copy(packed.begin(), packed.end(), dst);
     } else {
@@ -382,10 +469,12 @@ void WriteTrajectory(const std::string& path, const Trajectory& traj, const Writ
   try {
     H5::FileCreatPropList fcpl;
     H5Pset_obj_track_times(fcpl.getId(), false);  // no time stamps: equal inputs, equal bytes
-    // the 1.8 format: superblock 2 with checksummed metadata, so a corrupt
-    // header or attribute is a read error instead of a crash inside libhdf5
+    // the 1.10 format: superblock 3 with checksummed metadata, chunk indexes
+    // included (single-chunk and fixed-array indexes; 1.8's v1 B-trees have
+    // no checksum), so a corrupt header, attribute or chunk address is a read
+    // error instead of a crash inside libhdf5 or a wrong chunk read
     H5::FileAccPropList fapl;
-    H5Pset_libver_bounds(fapl.getId(), H5F_LIBVER_V18, H5F_LIBVER_V18);
+    H5Pset_libver_bounds(fapl.getId(), H5F_LIBVER_V110, H5F_LIBVER_V110);
     H5Pset_fapl_core(fapl.getId(), 1 << 20, /*backing_store=*/false);
     H5::H5File f(path, H5F_ACC_TRUNC, fcpl, fapl);
     const TrajectoryMeta& m = traj.meta;
@@ -407,13 +496,16 @@ void WriteTrajectory(const std::string& path, const Trajectory& traj, const Writ
       const auto shape = ToH(field.shape(d));
       H5::DSetCreatPropList dcpl;
       H5Pset_obj_track_times(dcpl.getId(), false);
-      if (std::string(field.name) == "images") {
-        // one chunk per frame: a window read touches only its frames
-        std::vector<hsize_t> chunk = shape;
-        chunk[0] = 1;
-        dcpl.setChunk(static_cast<int>(chunk.size()), chunk.data());
-        if (options.compression_level > 0) dcpl.setDeflate(options.compression_level);
-      }
+      // every field chunked and each chunk checksummed (Fletcher-32, which
+      // HDF5 verifies on every read): a flipped byte is an error, never a
+      // changed value; images one chunk per frame (a window read touches only
+      // its frames), the small fields one chunk each
+      std::vector<hsize_t> chunk = shape;
+      const bool images = std::string(field.name) == "images";
+      if (images) chunk[0] = 1;
+      dcpl.setChunk(static_cast<int>(chunk.size()), chunk.data());
+      if (images && options.compression_level > 0) dcpl.setDeflate(options.compression_level);
+      dcpl.setFletcher32();
       H5::DataSpace space(static_cast<int>(shape.size()), shape.data());
       auto ds = f.createDataSet(field.name, FileType(field.dtype), space, dcpl);
       ds.write(GetField(const_cast<Trajectory&>(traj), i).data, MemType(field.dtype));

@@ -298,13 +298,13 @@ TEST_F(IoTest, FullDiskIsAClearError) {
   EXPECT_FALSE(fs::exists(target));
 }
 
-// Files are written with checksummed metadata (the 1.8 format): a flipped
+// Files are written with checksummed metadata (the 1.10 format): a flipped
 // byte in the file's header is a named read error caught by the checksum
 // (with the old format such a byte could crash libhdf5).
 TEST_F(IoTest, FlippedAttributeByteIsAnError) {
   std::string bytes = ReadTextFile(path_);
   ASSERT_EQ(bytes.compare(0, 8, "\x89HDF\r\n\x1a\n"), 0);
-  EXPECT_EQ(bytes[8], 2) << "superblock version";
+  EXPECT_EQ(bytes[8], 3) << "superblock version";
   const auto at = bytes.find("image_width");
   ASSERT_NE(at, std::string::npos);
   bytes[at + 6] ^= 0x20;  // "image_Width": the header's checksum no longer matches
@@ -312,6 +312,55 @@ TEST_F(IoTest, FlippedAttributeByteIsAnError) {
   const std::string msg = ErrorOf([&] { ReadTrajectoryInfo(path_); });
   EXPECT_EQ(msg.rfind(path_ + ": ", 0), 0u) << msg;
   EXPECT_EQ(msg.find("is missing"), std::string::npos) << "read past the checksum: " << msg;
+}
+
+// Where chunk `index` of `field` lies in the file: {offset, bytes}.
+std::pair<std::uint64_t, std::uint64_t> ChunkAt(const std::string& path, const char* field, hsize_t index) {
+  H5::H5File f(path, H5F_ACC_RDONLY);
+  H5::DataSet ds = f.openDataSet(field);
+  H5::DataSpace space = ds.getSpace();
+  hsize_t offset[5] = {}, size = 0;
+  haddr_t addr = 0;
+  unsigned mask = 0;
+  EXPECT_GE(H5Dget_chunk_info(ds.getId(), space.getId(), index, offset, &mask, &addr, &size), 0);
+  return {addr, size};
+}
+
+void FlipByte(const std::string& path, std::uint64_t at) {
+  std::string bytes = ReadTextFile(path);
+  ASSERT_LT(at, bytes.size());
+  bytes[at] ^= 0x01;
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+TEST_F(IoTest, FlippedDataByteIsAnError) {
+  // every field's chunks carry a Fletcher-32 checksum: one flipped bit in the
+  // data is a read error naming the file and field, never a changed value
+  for (int level : {4, 0}) {
+    for (const char* field : {"images", "actions", "states", "obj_pixels"}) {
+      SCOPED_TRACE(std::string(field) + " at compression level " + std::to_string(level));
+      WriteOptions options;
+      options.compression_level = level;
+      WriteTrajectory(path_, traj_, options);
+      const auto [addr, size] = ChunkAt(path_, field, std::string(field) == "images" ? 3 : 0);
+      ASSERT_GT(size, 4u);
+      FlipByte(path_, addr + size / 2);
+      const auto info = ReadTrajectoryInfo(path_);  // the header is intact
+      const std::string whole = ErrorOf([&] { ReadTrajectory(path_); });
+      EXPECT_EQ(whole.rfind(path_ + ": field '" + field + "' cannot be read (truncated or corrupt file?)", 0), 0u)
+          << whole;
+      TrajectoryWindow w;
+      const std::string window = ErrorOf([&] { ReadWindow(info, 2, 5, w); });
+      if (std::string(field) == "images")  // the loader's own chunk reader checks the sum itself
+        EXPECT_EQ(window, path_ + ": field 'images' frame 3 fails its checksum (corrupt file?)");
+      else
+        EXPECT_EQ(window.rfind(path_ + ": field '" + field + "' cannot be read", 0), 0u) << window;
+    }
+  }
+  std::vector<std::uint8_t> frames;
+  WriteTrajectory(path_, traj_);
+  ReadFrames(ReadTrajectoryInfo(path_), {3, 1}, frames);  // intact files still read through the same path
+  EXPECT_TRUE(std::equal(frames.begin(), frames.begin() + frames.size() / 2, traj_.images.begin() + 3 * 2 * 12 * 16 * 3));
 }
 
 }  // namespace

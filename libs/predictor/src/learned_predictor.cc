@@ -8,6 +8,7 @@
 #include "vmpc/config/config_reader.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/core/text.h"
 
 namespace vmpc::predictor {
 namespace fs = std::filesystem;
@@ -31,20 +32,6 @@ void ValidatePredictorInput(const PredictorInput& in, int V, int H, int W) {
 
 namespace {
 
-template <typename T, size_t N>
-std::string List(const std::array<T, N>& a) {
-  std::ostringstream os;
-  os.precision(9);
-  os << "[";
-  for (size_t i = 0; i < N; ++i) os << (i ? ", " : "") << a[i];
-  return os.str() + "]";
-}
-std::string List(const std::vector<int64_t>& a) {
-  std::ostringstream os;
-  os << "[";
-  for (size_t i = 0; i < a.size(); ++i) os << (i ? ", " : "") << a[i];
-  return os.str() + "]";
-}
 
 torch::Tensor Vec(const double* v, int n, const torch::Tensor& like) {
   return torch::tensor(std::vector<double>(v, v + n), like.options().dtype(torch::kFloat64)).to(like.options());
@@ -67,8 +54,8 @@ std::string PredictorRunToml(const VideoPredictorOptions& o, const PredictorRunI
   t.precision(17);
   t << "# vmpc video predictor run: what deploy needs besides model.pt\n[model]\n"
     << "num_cameras = " << o.num_cameras() << "\nheight = " << o.height() << "\nwidth = " << o.width()
-    << "\nencoder_widths = " << List(o.encoder_widths()) << "\nencoder_lstm = " << List(o.encoder_lstm())
-    << "\ndecoder_widths = " << List(o.decoder_widths()) << "\nkernel_size = " << o.kernel_size()
+    << "\nencoder_widths = " << ListString(o.encoder_widths()) << "\nencoder_lstm = " << ListString(o.encoder_lstm())
+    << "\ndecoder_widths = " << ListString(o.decoder_widths()) << "\nkernel_size = " << o.kernel_size()
     << "\nlayer_norm = " << (o.layer_norm() ? "true" : "false") << "\ntransform = \"" << o.transform() << "\""
     << "\nnum_flows = " << o.num_flows() << "\nnum_cdna_kernels = " << o.num_cdna_kernels()
     << "\ncdna_kernel_size = " << o.cdna_kernel_size() << "\nnz = " << o.nz() << "\nprior = \"" << o.prior() << "\""
@@ -76,9 +63,9 @@ std::string PredictorRunToml(const VideoPredictorOptions& o, const PredictorRunI
     << "\nshared_views = " << (o.shared_views() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
   for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
   t << "]\nimage_height = " << info.image_height << "\nimage_width = " << info.image_width
-    << "\naction_low = " << List(info.action_low) << "\naction_high = " << List(info.action_high) << "\n\n[normalization]\n"
-    << "action_mean = " << List(info.stats.action_mean) << "\naction_std = " << List(info.stats.action_std)
-    << "\nstate_mean = " << List(info.stats.state_mean) << "\nstate_std = " << List(info.stats.state_std) << "\n";
+    << "\naction_low = " << ListString(info.action_low) << "\naction_high = " << ListString(info.action_high) << "\n\n[normalization]\n"
+    << "action_mean = " << ListString(info.stats.action_mean) << "\naction_std = " << ListString(info.stats.action_std)
+    << "\nstate_mean = " << ListString(info.stats.state_mean) << "\nstate_std = " << ListString(info.stats.state_std) << "\n";
   return t.str();
 }
 
@@ -121,6 +108,13 @@ void ParsePredictorRunToml(const std::string& path, VideoPredictorOptions* o, Pr
   get("normalization.state_mean", info->stats.state_mean.data(), 5);
   get("normalization.state_std", info->stats.state_std.data(), 5);
   cfg.CheckAllUsed();
+  CheckOptions(*o, path);
+  VMPC_CHECK(o->height() == info->image_height && o->width() == info->image_width, path, ": [model] is ", o->height(),
+             "x", o->width(), " but [data] says the images are ", info->image_height, "x", info->image_width,
+             "; the run folder is inconsistent (retrain, or restore its predictor.toml)");
+  VMPC_CHECK(o->num_cameras() == static_cast<int64_t>(info->camera_names.size()), path, ": [model] num_cameras is ",
+             o->num_cameras(), " but [data] camera_names lists ", info->camera_names.size(),
+             "; the run folder is inconsistent (retrain, or restore its predictor.toml)");
 }
 
 LearnedPredictor::LearnedPredictor(VideoPredictor net, PredictorRunInfo info, torch::Device device)

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "vmpc/core/error.h"
+#include "vmpc/core/text.h"
 #include "vmpc/flow/warp.h"
 
 namespace vmpc::predictor {
@@ -26,6 +28,53 @@ torch::Tensor ApplyKernels(const torch::Tensor& x, const torch::Tensor& kernels)
 }
 
 }  // namespace
+
+void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
+  constexpr int64_t kMaxWidth = 4096;
+  const auto& enc = o.encoder_widths();
+  const auto levels = static_cast<int64_t>(enc.size());
+  VMPC_CHECK(levels >= 2 && levels <= 8, where, ": model.encoder_widths must list 2 to 8 levels (each halves the "
+             "image), got ", ListString(enc));
+  for (int64_t w : enc)
+    VMPC_CHECK(w >= 1 && w <= kMaxWidth, where, ": model.encoder_widths entries must be 1 to ", kMaxWidth,
+               " channels, got ", ListString(enc));
+  VMPC_CHECK(static_cast<int64_t>(o.encoder_lstm().size()) == levels, where, ": model.encoder_lstm must have ", levels,
+             " entries (one per level of model.encoder_widths), got ", ListString(o.encoder_lstm()));
+  for (int64_t l : o.encoder_lstm())
+    VMPC_CHECK(l == 0 || l == 1, where, ": model.encoder_lstm entries must be 0 (a convolution) or 1 (a conv-LSTM), "
+               "got ", ListString(o.encoder_lstm()));
+  VMPC_CHECK(static_cast<int64_t>(o.decoder_widths().size()) == levels - 1, where, ": model.decoder_widths must have ",
+             levels - 1, " entries (model.encoder_widths' levels - 1), got ", ListString(o.decoder_widths()));
+  for (int64_t w : o.decoder_widths())
+    VMPC_CHECK(w >= 1 && w <= kMaxWidth, where, ": model.decoder_widths entries must be 1 to ", kMaxWidth,
+               " channels, got ", ListString(o.decoder_widths()));
+  VMPC_CHECK(o.kernel_size() >= 1 && o.kernel_size() <= 15 && o.kernel_size() % 2 == 1, where,
+             ": model.kernel_size must be an odd number from 1 to 15, got ", o.kernel_size());
+  VMPC_CHECK(o.num_cameras() >= 1 && o.num_cameras() <= 16, where, ": the model needs 1 to 16 cameras, got ",
+             o.num_cameras());
+  VMPC_CHECK(o.height() >= 1 && o.width() >= 1 && o.height() % (int64_t{1} << levels) == 0 &&
+                 o.width() % (int64_t{1} << levels) == 0,
+             where, ": images of ", o.height(), "x", o.width(), " cannot be encoded in ", levels,
+             " levels (model.encoder_widths has ", levels, " entries): height and width must be divisible by ",
+             int64_t{1} << levels, "; collect at another size or use fewer levels");
+  VMPC_CHECK(o.transform() == "flow" || o.transform() == "cdna", where, ": model.transform '", o.transform(),
+             "' is not a transform; valid values are: flow, cdna");
+  VMPC_CHECK(o.mask_init() == "previous" || o.mask_init() == "uniform", where, ": model.mask_init '", o.mask_init(),
+             "' is not a mask initialisation; valid values are: previous, uniform");
+  VMPC_CHECK(o.prior() == "fixed" || o.prior() == "learned", where, ": model.prior '", o.prior(),
+             "' is not a prior; valid values are: fixed, learned");
+  VMPC_CHECK(o.num_flows() >= 1 && o.num_flows() <= 64, where, ": model.num_flows must be 1 to 64, got ",
+             o.num_flows());
+  VMPC_CHECK(o.num_cdna_kernels() >= 1 && o.num_cdna_kernels() <= 64, where,
+             ": model.num_cdna_kernels must be 1 to 64, got ", o.num_cdna_kernels());
+  VMPC_CHECK(o.cdna_kernel_size() >= 1 && o.cdna_kernel_size() <= 15 && o.cdna_kernel_size() % 2 == 1, where,
+             ": model.cdna_kernel_size must be an odd number from 1 to 15, got ", o.cdna_kernel_size());
+  VMPC_CHECK(o.nz() >= 0 && o.nz() <= 1024, where, ": model.nz must be 0 (deterministic) to 1024, got ", o.nz());
+  VMPC_CHECK(o.camera_embedding() >= 0 && o.camera_embedding() <= 1024, where,
+             ": model.camera_embedding must be 0 to 1024, got ", o.camera_embedding());
+  VMPC_CHECK(o.prior_hidden() >= 1 && o.prior_hidden() <= kMaxWidth, where, ": model.prior_hidden must be 1 to ",
+             kMaxWidth, ", got ", o.prior_hidden());
+}
 
 VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options(o) {
   TORCH_CHECK(o.prior() == "fixed" || o.prior() == "learned", "VideoPredictor: prior must be \"fixed\" or \"learned\", got \"",

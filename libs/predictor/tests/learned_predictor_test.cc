@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/core/fs.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::predictor {
@@ -85,6 +87,24 @@ TEST(LearnedPredictor, LoadFromAMissingFolder) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/run is not a predictor run folder (needs model.pt and predictor.toml; "
                                      "train one with `vmpc train-predictor`)");
   }
+}
+
+TEST(LearnedPredictor, AnInconsistentRunFolderIsRefusedOnLoad) {
+  vmpc::testing::TempDir dir;
+  VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(0));
+  LearnedPredictor::Save(dir.path(), net, Info());
+  const std::string toml = dir.path() + "/predictor.toml", text = ReadTextFile(toml);
+  auto load_with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    WriteTextFile(toml, t);
+    return vmpc::testing::ErrorOf([&] { LearnedPredictor::Load(dir.path(), torch::kCPU); });
+  };
+  EXPECT_EQ(load_with("image_height = 16", "image_height = 32"),
+            toml + ": [model] is 16x24 but [data] says the images are 32x24; the run folder is inconsistent (retrain, "
+                   "or restore its predictor.toml)");
+  EXPECT_EQ(load_with("kernel_size = 3", "kernel_size = 0"),
+            toml + ": model.kernel_size must be an odd number from 1 to 15, got 0");
 }
 
 }  // namespace

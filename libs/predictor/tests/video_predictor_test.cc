@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/flow/warp.h"
+#include "vmpc/testing/error_of.h"
 
 namespace vmpc::predictor {
 namespace {
@@ -180,6 +181,37 @@ TEST(VideoPredictor, BadOptionsAreClearErrors) {
   } catch (const c10::Error& e) {
     EXPECT_NE(std::string(e.what()).find("transform must be \"flow\" or \"cdna\""), std::string::npos);
   }
+}
+
+TEST(VideoPredictor, CheckOptionsNamesTheConfigKey) {
+  using vmpc::testing::ErrorOf;
+  const VideoPredictorOptions ok(1, 48, 64);
+  EXPECT_EQ(ErrorOf([&] { CheckOptions(ok, "c.toml"); }), "<no error>");
+  auto check = [&](VideoPredictorOptions o) { return ErrorOf([&] { CheckOptions(o, "c.toml"); }); };
+  EXPECT_EQ(check(VideoPredictorOptions(ok).encoder_widths({})),
+            "c.toml: model.encoder_widths must list 2 to 8 levels (each halves the image), got []");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).encoder_widths({0, 16, 32})),
+            "c.toml: model.encoder_widths entries must be 1 to 4096 channels, got [0, 16, 32]");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).encoder_lstm({1})),
+            "c.toml: model.encoder_lstm must have 3 entries (one per level of model.encoder_widths), got [1]");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).encoder_lstm({0, 2, 1})),
+            "c.toml: model.encoder_lstm entries must be 0 (a convolution) or 1 (a conv-LSTM), got [0, 2, 1]");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).decoder_widths({8})),
+            "c.toml: model.decoder_widths must have 2 entries (model.encoder_widths' levels - 1), got [8]");
+  for (int64_t k : {0, 4, 17})
+    EXPECT_EQ(check(VideoPredictorOptions(ok).kernel_size(k)),
+              "c.toml: model.kernel_size must be an odd number from 1 to 15, got " + std::to_string(k));
+  EXPECT_EQ(check(VideoPredictorOptions(1, 3, 5)),
+            "c.toml: images of 3x5 cannot be encoded in 3 levels (model.encoder_widths has 3 entries): height and "
+            "width must be divisible by 8; collect at another size or use fewer levels");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).transform("warp")),
+            "c.toml: model.transform 'warp' is not a transform; valid values are: flow, cdna");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).num_flows(0)), "c.toml: model.num_flows must be 1 to 64, got 0");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).nz(-1)), "c.toml: model.nz must be 0 (deterministic) to 1024, got -1");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).cdna_kernel_size(2)),
+            "c.toml: model.cdna_kernel_size must be an odd number from 1 to 15, got 2");
+  EXPECT_EQ(check(VideoPredictorOptions(ok).prior("lp")),
+            "c.toml: model.prior 'lp' is not a prior; valid values are: fixed, learned");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "vmpc/config/config_reader.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/core/text.h"
 
 namespace vmpc::registration {
 namespace fs = std::filesystem;
@@ -24,14 +25,8 @@ void LearnedRegistration::Save(const std::string& dir, RegistrationNet& net, con
   torch::save(net, model.temp_path());
   model.Commit();
   std::ostringstream t;
-  auto list = [](const std::vector<int64_t>& v) {
-    std::ostringstream os;
-    os << "[";
-    for (size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-    return os.str() + "]";
-  };
   t << "# vmpc registration run: what deploy needs besides model.pt\n[model]\ndown_widths = "
-    << list(net->options.down_widths()) << "\nup_widths = " << list(net->options.up_widths())
+    << ListString(net->options.down_widths()) << "\nup_widths = " << ListString(net->options.up_widths())
     << "\nkernel_size = " << net->options.kernel_size()
     << "\nskip_connections = " << (net->options.skip_connections() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
   for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
@@ -54,6 +49,10 @@ std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string
   info.image_height = cfg.Require<int>("data.image_height");
   info.image_width = cfg.Require<int>("data.image_width");
   cfg.CheckAllUsed();
+  CheckOptions(o, toml);
+  VMPC_CHECK(info.image_height >= 8 && info.image_width >= 8 && info.image_height % 8 == 0 && info.image_width % 8 == 0,
+             toml, ": [data] image_height and image_width must be multiples of 8 (the network halves them 3 times), got ",
+             info.image_height, "x", info.image_width);
   RegistrationNet net(o);
   try {
     torch::load(net, model);

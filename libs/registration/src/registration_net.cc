@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/core/text.h"
 
 namespace vmpc::registration {
 namespace F = torch::nn::functional;
@@ -14,6 +15,17 @@ int64_t ChannelsAfterUp(const RegistrationNetOptions& o, size_t i) {
   return o.up_widths()[i] + (o.skip_connections() ? o.down_widths()[o.down_widths().size() - 1 - i] : 0);
 }
 }  // namespace
+
+void CheckOptions(const RegistrationNetOptions& o, const std::string& where) {
+  for (const auto& [key, widths] : {std::pair{"down_widths", o.down_widths()}, std::pair{"up_widths", o.up_widths()}}) {
+    VMPC_CHECK(widths.size() == 3, where, ": model.", key, " must have 3 entries (the paper's 3 + 3 convolutions), got ",
+               ListString(widths));
+    for (int64_t w : widths)
+      VMPC_CHECK(w >= 1 && w <= 4096, where, ": model.", key, " entries must be 1 to 4096 channels, got ", ListString(widths));
+  }
+  VMPC_CHECK(o.kernel_size() >= 1 && o.kernel_size() <= 15 && o.kernel_size() % 2 == 1, where,
+             ": model.kernel_size must be an odd number from 1 to 15, got ", o.kernel_size());
+}
 
 RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : options(o) {
   TORCH_CHECK(o.down_widths().size() == 3 && o.up_widths().size() == 3,

@@ -69,5 +69,16 @@ TEST(RegistrationNet, BadInputs) {
   EXPECT_THROW(RegistrationNet(RegistrationNetOptions().down_widths({4, 4})), c10::Error);
 }
 
+TEST(RegistrationNet, CheckOptionsNamesTheConfigKey) {
+  using vmpc::testing::ErrorOf;
+  EXPECT_EQ(ErrorOf([] { CheckOptions(RegistrationNetOptions(), "r.toml"); }), "<no error>");
+  EXPECT_EQ(ErrorOf([] { CheckOptions(RegistrationNetOptions().down_widths({}), "r.toml"); }),
+            "r.toml: model.down_widths must have 3 entries (the paper's 3 + 3 convolutions), got []");
+  EXPECT_EQ(ErrorOf([] { CheckOptions(RegistrationNetOptions().up_widths({4, -1, 4}), "r.toml"); }),
+            "r.toml: model.up_widths entries must be 1 to 4096 channels, got [4, -1, 4]");
+  EXPECT_EQ(ErrorOf([] { CheckOptions(RegistrationNetOptions().kernel_size(4), "r.toml"); }),
+            "r.toml: model.kernel_size must be an odd number from 1 to 15, got 4");
+}
+
 }  // namespace
 }  // namespace vmpc::registration

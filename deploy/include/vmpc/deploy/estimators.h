@@ -80,6 +80,9 @@ struct TrackerOptions {
   int upscale = 2;
 };
 std::unique_ptr<PointEstimator> MakeTrackerEstimator(TrackerOptions options = {});
+/// The tracker's options against the robot's image size (H×W, stored px).
+/// @throws vmpc::Error naming tracker.box or tracker.upscale when out of range.
+void CheckTrackerOptions(const TrackerOptions& options, int height, int width);
 
 /// The true pixels: observation -> [camera][point].
 using TruthFunction = std::function<std::vector<std::vector<Point>>(const robot::Observation&)>;

@@ -66,6 +66,13 @@ struct VideoPredictorOptions {
   TORCH_ARG(bool, shared_views) = true;
 };
 
+/// Checks options read from a config or a run folder before a network is
+/// built from them, in the config's words: "<where>: model.kernel_size must be
+/// an odd number from 1 to 15, got 4".  The constructor's own checks are for
+/// programs; this one is for users' files.
+/// @throws vmpc::Error naming `where` and the first key that is out of range.
+void CheckOptions(const VideoPredictorOptions& options, const std::string& where);
+
 struct RolloutInput {
   torch::Tensor context;        ///< [N, 2, 3, H, W]
   torch::Tensor camera;         ///< [N] int64 camera index

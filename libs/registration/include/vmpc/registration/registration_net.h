@@ -19,6 +19,7 @@
 #include <torch/nn/modules/conv.h>
 #include <torch/nn/pimpl.h>
 
+#include <string>
 #include <vector>
 
 namespace vmpc::registration {
@@ -44,6 +45,11 @@ class RegistrationNetImpl : public torch::nn::Module {
   torch::nn::Conv2d head{nullptr};
 };
 TORCH_MODULE(RegistrationNet);
+
+/// Checks options read from a config or a run folder before a network is
+/// built from them: "<where>: model.down_widths must have 3 entries ...".
+/// @throws vmpc::Error naming `where` and the first key that is out of range.
+void CheckOptions(const RegistrationNetOptions& options, const std::string& where);
 
 /// Warm start: copies the weights of `from` into `to`.  Parameters of equal
 /// shape are copied; a convolution of `to` with more input channels than
