@@ -1,12 +1,16 @@
 #include "vmpc/data_collection/collector.h"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -29,6 +33,34 @@ void ParseShard(const std::string& text, int& index, int& count) {
   index = i;
   count = n;
 }
+
+namespace {
+
+// The directory's config hash, claimed by its first run (a file made whole
+// and then linked into place, which fails if another run got there first): a
+// run or a shard of another config is refused even before any trajectory of
+// its own indices exists, so shards started together cannot mix two configs.
+void ClaimConfigHash(const std::string& dir, const std::string& hash) {
+  const std::string marker = (fs::path(dir) / ".vmpc.config_hash").string();
+  if (!fs::exists(marker)) {
+    const std::string temp = marker + ".partial-" + std::to_string(::getpid());
+    {
+      std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+      out << hash;
+      VMPC_CHECK(out.flush().good(), "writing ", temp, " failed: ", std::strerror(errno));
+    }
+    const int rc = ::link(temp.c_str(), marker.c_str());
+    const int link_errno = errno;
+    ::unlink(temp.c_str());
+    VMPC_CHECK(rc == 0 || link_errno == EEXIST, "writing ", marker, " failed: ", std::strerror(link_errno));
+  }
+  const std::string have = ReadTextFile(marker);
+  VMPC_CHECK(have == hash, dir, " is being collected with another config (config_hash ", have, " in ", marker,
+             ", this run ", hash, "); collect into a new --out directory, or rerun with the config saved in ", dir,
+             "/config.toml");
+}
+
+}  // namespace
 
 std::string CollectSummary::Report() const {
   char buf[512];
@@ -81,6 +113,7 @@ CollectSummary Collect(const CollectOptions& o) {
                "); collect into a new --out directory, or rerun with the config saved in ", o.out_dir, "/config.toml");
     ++summary.kept;
   }
+  if (!o.config_hash.empty()) ClaimConfigHash(o.out_dir, o.config_hash);
   if (!o.effective_config.empty()) WriteTextFile((fs::path(o.out_dir) / "config.toml").string(), o.effective_config);
   log->info("{}: {} trajectories to collect, {} already complete, {} worker(s), seed {}", o.out_dir, todo.size(),
             summary.kept, o.workers, o.seed);

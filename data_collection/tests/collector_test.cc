@@ -11,6 +11,7 @@
 #include "vmpc/core/fs.h"
 #include "vmpc/dataset/index.h"
 #include "vmpc/dataset/io.h"
+#include "vmpc/testing/error_of.h"
 #include "vmpc/testing/file_size_limit.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -169,6 +170,25 @@ TEST(Collector, RefusesADirectoryOfAnotherConfig) {
                                                   "this run cfg2); collect into a new --out directory, or rerun with "
                                                   "the config saved in " + dir.path() + "/config.toml");
   }
+}
+
+TEST(Collector, ShardsOfAnotherConfigAreRefused) {
+  // shard 1 of another config owns none of shard 0's files, yet may not mix
+  // its trajectories into the directory
+  vmpc::testing::TempDir dir;
+  auto o = Options(dir.path(), 4);
+  o.explore.macro_actions = 1;
+  o.shard_count = 2;
+  EXPECT_EQ(Collect(o).written, 2);
+  o.shard_index = 1;
+  o.config_hash = "cfg2";
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { Collect(o); }),
+            dir.path() + " is being collected with another config (config_hash cfg1 in " + dir.path() +
+                "/.vmpc.config_hash, this run cfg2); collect into a new --out directory, or rerun with the config "
+                "saved in " + dir.path() + "/config.toml");
+  EXPECT_FALSE(fs::exists(dir.path() + "/traj_000001.h5"));
+  o.config_hash = "cfg1";
+  EXPECT_EQ(Collect(o).written, 2);
 }
 
 TEST(Collector, ShardsPartitionTheIndices) {
