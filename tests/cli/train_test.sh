@@ -51,6 +51,10 @@ check "lonely rank message" contains "$out" "distributed: rank 0 of 2 could not 
 
 check "plot" /usr/bin/python3 tools/plot_metrics.py "$tmp/p/metrics.csv" -o "$tmp/p/metrics.png"
 check "plot png" test -s "$tmp/p/metrics.png"
+check "campaign plot" /usr/bin/python3 tools/plot_campaign.py --predictor "$tmp/p" --registration "$tmp/nope" -o "$tmp/c.png"
+check "campaign png" test -s "$tmp/c.png"
+out=$(/usr/bin/python3 tools/plot_campaign.py --predictor "$tmp/nope" -o "$tmp/c2.png" 2>&1)
+check "campaign plot needs a run" contains "$out" "no metrics.csv in $tmp/nope (a predictor run folder)"
 
 reg=(--set 'model.down_widths=[4,4,4]' --set 'model.up_widths=[4,4,4]' --set train.batch_size=2
      --set train.val_batches=1 --set train.loader_threads=0 --log-level warn)

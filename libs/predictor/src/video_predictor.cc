@@ -77,8 +77,7 @@ void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
 }
 
 VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options(o) {
-  TORCH_CHECK(o.prior() == "fixed" || o.prior() == "learned", "VideoPredictor: prior must be \"fixed\" or \"learned\", got \"",
-              o.prior(), "\"");
+  CheckOptions(o, "VideoPredictor");  // the one place the options are validated
   if (!o.shared_views()) {
     // one network per camera; no camera embedding needed
     views = register_module("views", torch::nn::ModuleList());
@@ -91,19 +90,6 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
   }
   const auto& enc = o.encoder_widths();
   const auto levels = static_cast<int64_t>(enc.size());
-  TORCH_CHECK(levels >= 2, "VideoPredictor: encoder_widths needs at least 2 levels, got ", levels);
-  TORCH_CHECK(static_cast<int64_t>(o.encoder_lstm().size()) == levels, "VideoPredictor: encoder_lstm must have ",
-              levels, " entries (one per encoder level)");
-  TORCH_CHECK(static_cast<int64_t>(o.decoder_widths().size()) == levels - 1, "VideoPredictor: decoder_widths must have ",
-              levels - 1, " entries (encoder levels - 1)");
-  TORCH_CHECK(o.height() % (1 << levels) == 0 && o.width() % (1 << levels) == 0, "VideoPredictor: image size ",
-              o.height(), "x", o.width(), " must be divisible by ", 1 << levels, " for ", levels, " levels");
-  TORCH_CHECK(o.transform() == "flow" || o.transform() == "cdna", "VideoPredictor: transform must be \"flow\" or \"cdna\", got \"",
-              o.transform(), "\"");
-  TORCH_CHECK(o.mask_init() == "previous" || o.mask_init() == "uniform",
-              "VideoPredictor: mask_init must be \"previous\" or \"uniform\", got \"", o.mask_init(), "\"");
-  TORCH_CHECK(o.num_cameras() >= 1 && o.nz() >= 0 && o.num_flows() >= 1 && o.num_cdna_kernels() >= 1,
-              "VideoPredictor: num_cameras, num_flows and num_cdna_kernels must be >= 1 and nz >= 0");
   const int64_t k = o.kernel_size();
   auto conv = [k](int64_t in, int64_t out, int64_t stride) {
     return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).stride(stride).padding(k / 2));

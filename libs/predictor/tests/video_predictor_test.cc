@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "vmpc/core/error.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/testing/error_of.h"
 
@@ -88,7 +89,7 @@ TEST(VideoPredictor, TheLearnedPriorIsTrainedByTheKlAndSampledFrom) {
   const auto before = net->forward(test).frames;
   params["p_head.bias"].narrow(0, 0, 2).fill_(3.0);  // the means
   EXPECT_FALSE(torch::allclose(net->forward(test).frames, before));
-  EXPECT_THROW(VideoPredictor(Small().prior("vamp")), c10::Error);
+  EXPECT_THROW(VideoPredictor(Small().prior("vamp")), Error);
 }
 
 TEST(VideoPredictor, EachCameraHasItsOwnNetwork) {
@@ -159,12 +160,8 @@ TEST(VideoPredictor, MaskInitialisation) {
     EXPECT_NEAR(mean[3].item<double>(), want_previous, 0.05) << init;
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c].item<double>(), (1 - want_previous) / 3, 0.05) << init << " mask " << c;
   }
-  try {
-    VideoPredictor net(Small().mask_init("random"));
-    FAIL();
-  } catch (const c10::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("mask_init must be \"previous\" or \"uniform\", got \"random\""), std::string::npos);
-  }
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { VideoPredictor net(Small().mask_init("random")); }),
+            "VideoPredictor: model.mask_init 'random' is not a mask initialisation; valid values are: previous, uniform");
 }
 
 TEST(VideoPredictor, CountsMacs) {
@@ -173,14 +170,11 @@ TEST(VideoPredictor, CountsMacs) {
 }
 
 TEST(VideoPredictor, BadOptionsAreClearErrors) {
-  EXPECT_THROW(VideoPredictor(Small().decoder_widths({8})), c10::Error);
-  EXPECT_THROW(VideoPredictor(VideoPredictorOptions(1, 20, 24)), c10::Error);  // 20 not divisible by 8
-  try {
-    VideoPredictor net(Small().transform("affine"));
-    FAIL();
-  } catch (const c10::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("transform must be \"flow\" or \"cdna\""), std::string::npos);
-  }
+  // the constructor validates through CheckOptions, the one list of the rules
+  EXPECT_THROW(VideoPredictor(Small().decoder_widths({8})), Error);
+  EXPECT_THROW(VideoPredictor(VideoPredictorOptions(1, 20, 24)), Error);  // 20 not divisible by 8
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { VideoPredictor net(Small().transform("affine")); }),
+            "VideoPredictor: model.transform 'affine' is not a transform; valid values are: flow, cdna");
 }
 
 TEST(VideoPredictor, CheckOptionsNamesTheConfigKey) {

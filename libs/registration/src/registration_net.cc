@@ -28,9 +28,7 @@ void CheckOptions(const RegistrationNetOptions& o, const std::string& where) {
 }
 
 RegistrationNetImpl::RegistrationNetImpl(const RegistrationNetOptions& o) : options(o) {
-  TORCH_CHECK(o.down_widths().size() == 3 && o.up_widths().size() == 3,
-              "RegistrationNet: down_widths and up_widths need 3 entries each (the paper's 3 + 3 convolutions)");
-  TORCH_CHECK(o.kernel_size() % 2 == 1, "RegistrationNet: kernel_size must be odd, got ", o.kernel_size());
+  CheckOptions(o, "RegistrationNet");  // the one place the options are validated
   const int64_t k = o.kernel_size();
   auto conv = [k](int64_t in, int64_t out) { return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).padding(k / 2)); };
   down = register_module("down", torch::nn::ModuleList());

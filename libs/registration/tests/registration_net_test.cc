@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "vmpc/core/error.h"
 #include "vmpc/testing/error_of.h"
 
 namespace vmpc::registration {
@@ -66,7 +67,7 @@ TEST(RegistrationNet, WarmStartAddsSkipConnectionsWithoutChangingTheFlow) {
 TEST(RegistrationNet, BadInputs) {
   RegistrationNet net(RegistrationNetOptions().down_widths({4, 4, 4}).up_widths({4, 4, 4}));
   EXPECT_THROW(net->forward(torch::rand({1, 3, 20, 64}), torch::rand({1, 3, 20, 64})), c10::Error);
-  EXPECT_THROW(RegistrationNet(RegistrationNetOptions().down_widths({4, 4})), c10::Error);
+  EXPECT_THROW(RegistrationNet(RegistrationNetOptions().down_widths({4, 4})), Error);
 }
 
 TEST(RegistrationNet, CheckOptionsNamesTheConfigKey) {
