@@ -47,6 +47,14 @@ def ratio(series, metric, baseline):
     return [(s, v / base[s]) for s, v in series.get(metric, []) if base.get(s, 0) > 0]
 
 
+def plot(ax, series, lines):
+    """lines: (metric, style, label); metrics the series lacks are left out."""
+    for metric, style, label in lines:
+        pts = series.get(metric, [])
+        if pts:
+            ax.plot([s for s, _ in pts], [v for _, v in pts], style, ms=3, label=label)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--predictor", default="models/sim_push/predictor", help="predictor run folder")
@@ -66,19 +74,14 @@ def main():
     fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 3.8))
 
     ax = axes[0]
-    for metric, style, label in (("psnr", "-o", "predictor"), ("copy_last_psnr", "--", "copy last frame")):
-        pts = pred.get(metric, [])
-        if pts:
-            ax.plot([s for s, _ in pts], [v for _, v in pts], style, ms=3, label=label)
+    plot(ax, pred, (("psnr", "-o", "predictor"), ("copy_last_psnr", "--", "copy last frame")))
     ax.set_title("validation PSNR (dB)")
     ax.set_xlabel("predictor step")
     ax.legend(fontsize=8)
 
     ax = axes[1]
-    for h in HORIZONS:
-        pts = ratio(pred, f"obj_dist_t{h:02d}", f"stay_put_obj_dist_t{h:02d}")
-        if pts:
-            ax.plot([s for s, _ in pts], [v for _, v in pts], "-o", ms=3, label=f"step {h}")
+    ratios = {f"step {h}": ratio(pred, f"obj_dist_t{h:02d}", f"stay_put_obj_dist_t{h:02d}") for h in HORIZONS}
+    plot(ax, ratios, [(name, "-o", name) for name in ratios])
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhline(0.75, color="k", lw=0.8, ls=":", label="target at step 8")
     ax.set_title("pushed objects: obj_dist / stay-put")
@@ -91,11 +94,7 @@ def main():
     if "registration" in paths:
         reg = load(paths["registration"])
         ax = axes[2]
-        for metric, style, label in (("track_err_h08", "-o", "registration"),
-                                     ("zero_flow_track_err_h08", "--", "zero flow")):
-            pts = reg.get(metric, [])
-            if pts:
-                ax.plot([s for s, _ in pts], [v for _, v in pts], style, ms=3, label=label)
+        plot(ax, reg, (("track_err_h08", "-o", "registration"), ("zero_flow_track_err_h08", "--", "zero flow")))
         ax.set_title("registration: tracking error at h = 8 (px)")
         ax.set_xlabel("registration step")
         ax.legend(fontsize=8)

@@ -191,15 +191,23 @@ TEST(TrackerEstimator, FollowsAMovingSquare) {
   EXPECT_NEAR(0.5 * (dx[2] + dx[3]), 10, 1.0) << "median displacement";
 }
 
-TEST(Estimators, NeedStartPoints) {
+// A one-camera 48x64 task with a goal point (and the start points given) and
+// a blank first frame.
+std::pair<task::Task, robot::Observation> OneCameraTask(const std::vector<Point>& start_points) {
   task::Task t;
   task::CameraTask c;
   c.name = "front";
   c.goal_image = viz::Image(48, 64);
+  c.start_points = start_points;
   c.goal_points = {{50, 20}};
   t.cameras = {c};
   robot::Observation first;
   first.cameras = {{"front", viz::Image(48, 64), {}, 0}};
+  return {t, first};
+}
+
+TEST(Estimators, NeedStartPoints) {
+  const auto [t, first] = OneCameraTask({});
   auto est = MakeTrackerEstimator();
   EXPECT_EQ(ErrorOf([&] { est->Begin(first, t); }),
             "tracker: the task has no start_points (d_0); give them in the task file or with --point x,y on the first "
@@ -207,15 +215,7 @@ TEST(Estimators, NeedStartPoints) {
 }
 
 TEST(TrackerEstimator, ABoxLargerThanTheImageIsAClearError) {
-  task::Task t;
-  task::CameraTask c;
-  c.name = "front";
-  c.goal_image = viz::Image(48, 64);
-  c.start_points = {{20, 20}};
-  c.goal_points = {{50, 20}};
-  t.cameras = {c};
-  robot::Observation first;
-  first.cameras = {{"front", viz::Image(48, 64), {}, 0}};
+  const auto [t, first] = OneCameraTask({{20, 20}});
   for (int box : {1000, 2}) {
     auto est = MakeTrackerEstimator({static_cast<double>(box), 2});
     EXPECT_EQ(ErrorOf([&] { est->Begin(first, t); }),
