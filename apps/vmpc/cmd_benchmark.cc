@@ -118,11 +118,11 @@ deploy::BenchmarkReport RunRealBenchmark(const deploy::BenchmarkOptions& o, cons
       }
       MakeDirs(dir);
       const deploy::EpisodeResult r = deploy::RunTaskEpisode(robot, models, cost, t, o.runner, dir);
-      if (r.end == "interrupted") {
+      if (r.end == deploy::EpisodeEnd::kInterrupted) {
         report.interrupted = true;
         break;
       }
-      std::printf("episode ended (%s); the final frame is %s/frames/final.png\n", r.end.c_str(), dir.c_str());
+      std::printf("episode ended (%s); the final frame is %s/frames/final.png\n", r.EndName().c_str(), dir.c_str());
       const auto final_pts = AskPoints(robot, robot.Observe(), "where the object is now", std::cin);
       deploy::EpisodeRow row;
       row.task_set = "real";
@@ -135,7 +135,7 @@ deploy::BenchmarkReport RunRealBenchmark(const deploy::BenchmarkOptions& o, cons
       row.success = row.final_px < o.runner.episode.success_px;
       row.steps = r.steps;
       row.plan_s = r.plan_seconds_mean;
-      row.end = r.end;
+      row.end = r.EndName();
       deploy::WriteEpisodesCsv(dir + "/row.csv", {row});
       report.rows.push_back(row);
       ++report.ran;

@@ -73,12 +73,12 @@ int RunDeploy(const DeployFlags& f) {
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
   const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, f.cost, task, options, f.out);
   std::printf("deploy: %s: cost %s, %d steps (%s), final distance %.1f px%s, %s; %.2f s per replan (%d replans)\n",
-              f.out.c_str(), f.cost.c_str(), r.steps, r.end.c_str(), r.final_px[0],
+              f.out.c_str(), f.cost.c_str(), r.steps, r.EndName().c_str(), r.final_px[0],
               r.final_cm >= 0 ? (" / " + std::to_string(r.final_cm).substr(0, 5) + " cm").c_str() : "",
               r.success ? "success" : "not at the goal", r.plan_seconds_mean, r.replans);
   if (f.dry_run) std::printf("dry run: the plan is in %s/plan.csv and %s/plans/000.png; the arm did not move\n",
                              f.out.c_str(), f.out.c_str());
-  return r.end == "interrupted" ? 130 : 0;
+  return r.end == deploy::EpisodeEnd::kInterrupted ? 130 : 0;
 }
 
 }  // namespace

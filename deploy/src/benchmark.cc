@@ -216,7 +216,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
           ro.episode.stop = o.stop;
           const std::string dir = folder(it, cost);
           const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, ro, dir);
-          if (r.end == "interrupted") return;
+          if (r.end == EpisodeEnd::kInterrupted) return;
           EpisodeRow row;
           row.task_set = it.set;
           row.task = it.index;
@@ -231,7 +231,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
           row.success = r.success;
           row.steps = r.steps;
           row.plan_s = r.plan_seconds_mean;
-          row.end = r.end;
+          row.end = r.EndName();
           WriteEpisodesCsv(dir + "/row.csv", {row});
           std::lock_guard<std::mutex> lock(mu);
           done[{it.set, it.index, cost}] = row;

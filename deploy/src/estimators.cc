@@ -32,7 +32,10 @@ Estimates FromPoints(const std::vector<std::vector<Point>>& points, const task::
   e.distributions = flow::SplatPoints(pts, H, W);
   e.goals = goals;
   e.weights = torch::full({V, K}, 1.0 / (V * K));
-  for (int k = 0; k < K; ++k) e.labels.push_back("est" + std::to_string(k));
+  for (int k = 0; k < K; ++k) {
+    e.labels.push_back("est" + std::to_string(k));
+    e.roles.push_back(EstimateRole::kDirect);
+  }
   return e;
 }
 
@@ -96,7 +99,10 @@ class RegistrationEstimator : public PointEstimator {
       }
     e.distributions = flow::SplatPoints(pts, H_, W_);
     e.goals = goals;
-    for (int k = 0; k < K; ++k) e.labels.push_back((k < N ? "start" : "goal") + std::to_string(k % N));
+    for (int k = 0; k < K; ++k) {
+      e.labels.push_back((k < N ? "start" : "goal") + std::to_string(k % N));
+      e.roles.push_back(k < N ? EstimateRole::kStart : EstimateRole::kGoal);
+    }
     return e;
   }
 

@@ -87,7 +87,8 @@ TEST_P(ClosedLoop, BringsTheGripperToTheGoalPoint) {
   o.plan_previews = 1;
   o.seed = 5;
   const EpisodeResult r = RunEpisode(run, o);
-  EXPECT_EQ(r.end, "steps");
+  EXPECT_EQ(r.end, EpisodeEnd::kSteps);
+  EXPECT_EQ(r.EndName(), "steps");
   EXPECT_EQ(r.steps, 24);
   EXPECT_EQ(r.replans, 8);
   ASSERT_EQ(r.final_px.size(), 2u);

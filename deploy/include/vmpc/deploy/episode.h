@@ -2,7 +2,8 @@
 /// One closed-loop episode of visual MPC with retrying (SPEC sections 6–7):
 /// at every real step the estimator finds the designated points again, and
 /// at every macro-action (or every step) CEM replans with the predictor, from
-/// a warm start.  Writes the episode folder:
+/// a warm start.  RunEpisode is the loop; EpisodeRecorder (episode_recorder.h)
+/// writes the episode folder:
 ///
 ///   steps.csv       per step: action, estimated points, λ, best cost,
 ///                   planning time and its split, (sim) true pixel distance
@@ -41,7 +42,7 @@ struct EpisodeOptions {
   std::uint64_t seed = 0;  ///< CEM and latent samples
   std::atomic<bool>* stop = nullptr;  ///< set (e.g. by Ctrl-C) to end after the current step
   /// Plan once from the first frame, write the plan (plans/000.png, plan.csv)
-  /// and end without moving the arm (end = "dry_run").
+  /// and end without moving the arm (EpisodeEnd::kDryRun).
   bool dry_run = false;
   /// The benchmark's do-nothing row: zero actions every step, no planning.
   bool do_nothing = false;
@@ -63,9 +64,22 @@ struct EpisodeRun {
   std::array<double, 3> goal_position{};
 };
 
+/// How an episode ended.
+enum class EpisodeEnd {
+  kSteps,         ///< every step of deploy.steps was taken
+  kEarlyStop,     ///< the estimate stayed under success_px for early_stop_steps
+  kInterrupted,   ///< the stop flag (Ctrl-C)
+  kDryRun,        ///< planned once, the arm did not move
+  kRobotStopped,  ///< the robot ended a step with a status other than ok (robot_status)
+};
+
 struct EpisodeResult {
   int steps = 0;
-  std::string end;  ///< "steps", "early_stop", "interrupted", or a StepStatus name
+  EpisodeEnd end = EpisodeEnd::kSteps;
+  robot::StepStatus robot_status = robot::StepStatus::kOk;  ///< with kRobotStopped
+  /// "steps", "early_stop", "interrupted", "dry_run" or the robot's status
+  /// name ("ik_failed", "stale_camera", ...): result.json's and episodes.csv's `end`.
+  std::string EndName() const;
   std::vector<double> final_px;  ///< per camera: distance of the object to the goal point, px at 48×64
   bool final_px_true = false;    ///< from the simulator (true) or from the estimates
   bool success = false;          ///< final_px[0] < success_px

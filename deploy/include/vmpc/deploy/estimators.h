@@ -33,6 +33,10 @@ namespace vmpc::deploy {
 using task::Point;
 
 /// The estimates at one real step, per camera v and estimate k.
+/// Registration's estimates come in two kinds (start-registered: I_0 → I_t,
+/// d_0; goal-registered: I_g → I_t, d_g); the other estimators' are direct.
+enum class EstimateRole { kStart, kGoal, kDirect };
+
 struct Estimates {
   at::Tensor distributions;  ///< [V, K, H, W], each map summing to 1
   at::Tensor goals;          ///< [V, K, 2]  the goal point d_g each estimate is scored against
@@ -40,6 +44,7 @@ struct Estimates {
   std::vector<std::vector<Point>> points;  ///< [V][K] the estimated (expected) positions
   std::vector<std::vector<double>> errors;  ///< [V][K] photometric error e (registration), else empty
   std::vector<std::string> labels;          ///< [K] "start0", "goal0", ... or "est0"
+  std::vector<EstimateRole> roles;          ///< [K] what each estimate is registered to
 };
 
 class PointEstimator {
