@@ -8,10 +8,12 @@
 # Each stage is skipped when its output exists (the benchmark resumes episode
 # by episode), so a second run only redoes what is missing.
 #
-#   tools/demo.sh                       # shipped models (CPU)
-#   tools/demo.sh --from-scratch        # collect -> train both -> benchmark, small settings
-#   tools/demo.sh --from-scratch --quick  # the same at toy scale, a few minutes after the build
-#   tools/demo.sh --from-scratch --profile paper   # the paper-size models, for a machine with a GPU
+#   tools/demo.sh                       # shipped models (CPU): 2 long + 2 short tasks, 45 steps, CEM 200/100/100
+#   tools/demo.sh --from-scratch        # collect -> train both -> benchmark: 1,000 trajectories, 2,000 + 3,000 steps
+#   tools/demo.sh --from-scratch --quick  # toy scale (120 trajectories, 150 + 300 steps, 1 task per set of 15
+#                                       # steps), a few minutes after the build
+#   tools/demo.sh --from-scratch --profile paper   # paper-size models and sim_push.toml (25 + 25 tasks, 120
+#                                       # steps, CEM 400/200/200), for a machine with a GPU
 #   DEMO_DIR=/tmp/demo tools/demo.sh
 #
 set -euo pipefail
