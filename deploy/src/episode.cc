@@ -11,6 +11,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "vmpc/core/text.h"
 #include "vmpc/deploy/episode_recorder.h"
 
 namespace vmpc::deploy {
@@ -18,12 +19,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-std::string Fixed(double x, int digits = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, x);
-  return buf;
-}
 
 }  // namespace
 

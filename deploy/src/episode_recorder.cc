@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "vmpc/core/fs.h"
+#include "vmpc/core/text.h"
 #include "vmpc/flow/warp.h"
 
 namespace vmpc::deploy {
@@ -34,12 +35,6 @@ void Mark(viz::Image& im, const Point& p, int s, std::array<std::uint8_t, 3> rgb
 // goal-registered estimates blue, start-registered (and direct) ones red
 std::array<std::uint8_t, 3> RoleColour(const Estimates& e, size_t k) {
   return k < e.roles.size() && e.roles[k] == EstimateRole::kGoal ? kBlue : kRed;
-}
-
-std::string Fixed(double x, int digits = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, x);
-  return buf;
 }
 
 std::string Numbered(const char* pattern, int t) {

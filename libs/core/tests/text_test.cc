@@ -16,5 +16,11 @@ TEST(ListString, IsAConfigList) {
   EXPECT_EQ(ListString(std::array<double, 1>{1.0 / 3}, 3), "[0.333]");
 }
 
+TEST(Fixed, HasTheDigitsAsked) {
+  EXPECT_EQ(Fixed(1.23456), "1.235");
+  EXPECT_EQ(Fixed(-0.5, 5), "-0.50000");
+  EXPECT_EQ(Fixed(2, 0), "2");
+}
+
 }  // namespace
 }  // namespace vmpc

@@ -1,5 +1,6 @@
 #pragma once
 /// Small text helpers shared by error messages and the TOML files we write.
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -18,6 +19,14 @@ std::string ListString(const Range& values, int precision = 9) {
     first = false;
   }
   return os.str() + "]";
+}
+
+/// `x` with `digits` digits after the point ("%.*f"): the CSV and JSON
+/// columns of the episode files.
+inline std::string Fixed(double x, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, x);
+  return buf;
 }
 
 }  // namespace vmpc
