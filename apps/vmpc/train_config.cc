@@ -1,5 +1,7 @@
 #include "train_config.h"
 
+#include "vmpc/config/fields.h"
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -47,10 +49,7 @@ training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& 
   training::TrainLoopOptions o;
   o.out_dir = flags.out;
   o.resume = flags.resume;
-  o.steps = cfg.Get<std::int64_t>("train.steps", o.steps);
-  o.log_every = cfg.Get<std::int64_t>("train.log_every", o.log_every);
-  o.eval_every = cfg.Get<std::int64_t>("train.eval_every", o.eval_every);
-  o.checkpoint_every = cfg.Get<std::int64_t>("train.checkpoint_every", o.checkpoint_every);
+  ReadFields(cfg, o);
   if (flags.max_minutes) o.max_minutes = *flags.max_minutes;
   return o;
 }

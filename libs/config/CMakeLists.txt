@@ -4,5 +4,5 @@ vmpc_library(config
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 
 vmpc_test(config
-  SOURCES tests/config_reader_test.cc
+  SOURCES tests/config_reader_test.cc tests/fields_test.cc
   DEPS vmpc::config)

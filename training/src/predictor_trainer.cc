@@ -69,12 +69,16 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
              o.window_sampling, "' is not a window sampling; valid values are: uniform, object_motion");
   VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
              o.object_motion_share);
+  VMPC_CHECK(o.object_weight >= 0, "train.object_weight must be >= 0, got ", o.object_weight);
   data_ = LoadTrainData(data, o.validation_fraction);
   // cameras, image size and action bounds from the first dataset
   const auto& first = data_.first();
   VMPC_CHECK(o.window_sampling != "object_motion" || first.dims.N > 0,
              "train.window_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); ",
              "these trajectories have none: use window_sampling = \"uniform\"");
+  VMPC_CHECK(o.object_weight == 0 || first.dims.N > 0,
+             "train.object_weight > 0 needs obj_pixels in the data (simulated datasets record them); these trajectories ",
+             "have none: set train.object_weight = 0");
   info_.camera_names = first.meta.camera_names;
   info_.image_height = first.dims.H;
   info_.image_width = first.dims.W;
@@ -139,6 +143,16 @@ PredictorTask::Prepared PredictorTask::Prepare(const dataset::Batch& batch) cons
   return p;
 }
 
+PredictorTask::ObjectTracks PredictorTask::Tracks(const dataset::Batch& batch) const {
+  ObjectTracks o;
+  if (!batch.obj_pixels.defined()) return o;
+  const int64_t B = batch.obj_pixels.size(0), V = batch.obj_pixels.size(2), K = batch.obj_pixels.size(3);
+  auto per_sequence = batch.obj_pixels.to(device_).permute({0, 2, 1, 3, 4}).reshape({B * V, -1, K, 2});
+  o.start = per_sequence.select(1, options_.context - 1);
+  o.truth = per_sequence.narrow(1, options_.context, options_.horizon);
+  return o;
+}
+
 Metrics PredictorTask::TrainStep(std::int64_t step) {
   const bool by_motion = options_.window_sampling == "object_motion";
   if (!train_loader_)  // object_motion: twice the windows to choose from
@@ -153,6 +167,9 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
     for (at::Tensor* t : {&batch.images, &batch.actions, &batch.states, &batch.obj_pixels}) *t = t->index_select(0, picked);
   }
   Prepared p = Prepare(batch);
+  const ObjectTracks tracks = options_.object_weight > 0 ? Tracks(batch) : ObjectTracks{};
+  if (tracks.start.defined())
+    p.input.distributions = flow::SplatPoints(tracks.start, info_.image_height, info_.image_width);
   p.input.targets = p.targets;
   p.input.teacher_forcing = TeacherForcingProbability(step, options_.schedule_k);
   p.input.seed = shard_count_ == 1 ? DeriveSeed(options_.seed, {static_cast<std::uint64_t>(step), 1})
@@ -162,6 +179,11 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
   auto l1 = (out.frames - p.targets).abs().mean();
   auto state = (out.states - p.input.target_states).pow(2).mean();
   auto loss = l1 + options_.tv_weight * out.flow_tv + options_.kl_weight * out.kl + options_.state_weight * state;
+  torch::Tensor object;
+  if (tracks.start.defined()) {
+    object = ObjectTrackingLoss(out.distributions, tracks.start, tracks.truth);
+    loss = loss + options_.object_weight * object;
+  }
   double d_loss_value = 0, g_gan_value = 0;
   if (disc_) {
     VMPC_CHECK(shard_count_ == 1, "train.gan_weight > 0 is not supported with data-parallel training yet (the "
@@ -182,6 +204,7 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
   Metrics m = {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
                {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
                {"teacher_forcing", p.input.teacher_forcing}};
+  if (object.defined()) m.emplace_back("obj_dist", object.item<double>());
   if (disc_) {
     m.emplace_back("gan_g", g_gan_value);
     m.emplace_back("gan_d", d_loss_value);
@@ -217,14 +240,9 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     p.input.seed = 0;
     // simulated data: a delta at each object's centre in the last context
     // frame, moved with the frames (the planner's designated pixels)
-    torch::Tensor obj_start, obj_truth;  // [N, K, 2], [N, T, K, 2]
-    if (batch.obj_pixels.defined()) {
-      const int64_t B = batch.obj_pixels.size(0), V = batch.obj_pixels.size(2), K = batch.obj_pixels.size(3);
-      auto per_sequence = batch.obj_pixels.to(device_).permute({0, 2, 1, 3, 4}).reshape({B * V, -1, K, 2});
-      obj_start = per_sequence.select(1, 1);
-      obj_truth = per_sequence.narrow(1, 2, T);
-      p.input.distributions = flow::SplatPoints(obj_start, info_.image_height, info_.image_width);
-    }
+    const ObjectTracks tracks = Tracks(batch);
+    const torch::Tensor &obj_start = tracks.start, &obj_truth = tracks.truth;  // [N, K, 2], [N, T, K, 2]
+    if (obj_start.defined()) p.input.distributions = flow::SplatPoints(obj_start, info_.image_height, info_.image_width);
     auto out = net_->forward(p.input);
     if (obj_start.defined()) AddPixelTracking(out.distributions, obj_start, obj_truth, tracking);
     auto pred = out.frames.clamp(0, 1);
@@ -327,6 +345,8 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     char name[40];
     std::snprintf(name, sizeof(name), "obj_dist_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, tracking.model[t] / tracking.count[t]);
+    std::snprintf(name, sizeof(name), "obj_mean_dist_t%02lld", static_cast<long long>(t + 1));
+    m.emplace_back(name, tracking.mean[t] / tracking.count[t]);
     std::snprintf(name, sizeof(name), "stay_put_obj_dist_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, tracking.stay_put[t] / tracking.count[t]);
     std::snprintf(name, sizeof(name), "moved_objects_t%02lld", static_cast<long long>(t + 1));

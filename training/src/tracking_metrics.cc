@@ -7,28 +7,50 @@
 
 namespace vmpc::training {
 
-void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
-                      double min_motion) {
+namespace {
+
+void CheckShapes(const char* what, const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth) {
   VMPC_CHECK(moved.dim() == 5 && start.dim() == 3 && truth.dim() == 4 && start.size(2) == 2 && truth.size(3) == 2 &&
                  moved.size(0) == start.size(0) && truth.size(0) == start.size(0) && moved.size(1) == truth.size(1) &&
                  moved.size(2) == start.size(1) && truth.size(2) == start.size(1),
-             "AddPixelTracking: expected moved [N, T, K, H, W], start [N, K, 2], truth [N, T, K, 2]; got ", moved.sizes(),
-             ", ", start.sizes(), ", ", truth.sizes());
+             what, ": expected moved [N, T, K, H, W], start [N, K, 2], truth [N, T, K, 2]; got ", moved.sizes(), ", ",
+             start.sizes(), ", ", truth.sizes());
+}
+
+// points [..., 2] (x, y) inside an H×W image
+at::Tensor Inside(const at::Tensor& p, int64_t H, int64_t W) {
+  auto x = p.select(-1, 0), y = p.select(-1, 1);
+  return (x >= 0).logical_and(x <= W - 1).logical_and(y >= 0).logical_and(y <= H - 1);
+}
+
+}  // namespace
+
+at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth) {
+  CheckShapes("ObjectTrackingLoss", moved, start, truth);
+  const int64_t N = moved.size(0), T = moved.size(1), K = moved.size(2), H = moved.size(3), W = moved.size(4);
+  // [N, T, K]: counted pairs
+  const auto counted = Inside(start, H, W).unsqueeze(1).logical_and(Inside(truth, H, W)).to(moved.scalar_type());
+  const auto dist = flow::ExpectedDistance(moved.reshape({N * T, K, H, W}), truth.reshape({N * T, K, 2})).view({N, T, K});
+  return (dist * counted).sum() / counted.sum().clamp_min(1);
+}
+
+void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
+                      double min_motion) {
+  CheckShapes("AddPixelTracking", moved, start, truth);
   const int64_t T = moved.size(1), H = moved.size(3), W = moved.size(4);
-  if (sums.model.empty()) sums.model.assign(T, 0), sums.stay_put.assign(T, 0), sums.count.assign(T, 0);
+  if (sums.model.empty()) sums.model.assign(T, 0), sums.mean.assign(T, 0), sums.stay_put.assign(T, 0), sums.count.assign(T, 0);
   VMPC_CHECK(static_cast<int64_t>(sums.model.size()) == T, "AddPixelTracking: the sums are for ", sums.model.size(),
              " steps, the rollout has ", T);
-  auto inside = [&](const at::Tensor& p) {
-    auto x = p.select(-1, 0), y = p.select(-1, 1);
-    return (x >= 0).logical_and(x <= W - 1).logical_and(y >= 0).logical_and(y <= H - 1);
-  };
+  auto inside = [&](const at::Tensor& p) { return Inside(p, H, W); };
   const auto still = flow::SplatPoints(start, H, W);  // [N, K, H, W]
   const auto start_inside = inside(start);
   for (int64_t t = 0; t < T; ++t) {
     const auto d = truth.select(1, t);
     const auto counted = start_inside.logical_and(inside(d)).logical_and((d - start).norm(2, -1) > min_motion)
                              .to(torch::kFloat64);
-    sums.model[t] += (flow::ExpectedDistance(moved.select(1, t), d).to(torch::kFloat64) * counted).sum().item<double>();
+    const auto maps = moved.select(1, t);
+    sums.model[t] += (flow::ExpectedDistance(maps, d).to(torch::kFloat64) * counted).sum().item<double>();
+    sums.mean[t] += ((flow::ExpectedPosition(maps) - d).norm(2, -1).to(torch::kFloat64) * counted).sum().item<double>();
     sums.stay_put[t] += (flow::ExpectedDistance(still, d).to(torch::kFloat64) * counted).sum().item<double>();
     sums.count[t] += counted.sum().item<double>();
   }

@@ -31,6 +31,16 @@ void WriteSquares(const std::string& dir, int n) {
     dataset::WriteTrajectory(dir + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
 }
 
+// The same squares with no objects recorded (obj_pixels absent).
+void WriteSquaresWithoutObjects(const std::string& dir, int n) {
+  dataset::SynthOptions s;
+  s.image_height = 24;
+  s.image_width = 32;
+  s.num_objects = 0;
+  for (int i = 0; i < n; ++i)
+    dataset::WriteTrajectory(dir + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+}
+
 predictor::VideoPredictorOptions TinyModel() {
   return predictor::VideoPredictorOptions(1, 24, 32).encoder_widths({8, 16, 16}).decoder_widths({16, 8}).num_flows(1).nz(0);
 }
@@ -201,12 +211,7 @@ TEST(PredictorTrainer, PicksTheWindowsWhereObjectsMove) {
 TEST(PredictorTrainer, ObjectMotionWindowsNeedObjects) {
   vmpc::testing::TempDir data, plain;
   WriteSquares(data.path(), 12);
-  dataset::SynthOptions s;
-  s.image_height = 24;
-  s.image_width = 32;
-  s.num_objects = 0;
-  for (int i = 0; i < 12; ++i)
-    dataset::WriteTrajectory(plain.path() + "/" + dataset::TrajectoryFileName(i), dataset::SynthTrajectory(s, i));
+  WriteSquaresWithoutObjects(plain.path(), 12);
   PredictorTrainOptions o = TinyRun();
   o.window_sampling = "object_motion";
   PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
@@ -223,6 +228,82 @@ TEST(PredictorTrainer, ObjectMotionWindowsNeedObjects) {
   o.object_motion_share = -0.5;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
             "train.object_motion_share must be in [0, 1], got -0.5");
+}
+
+// train.object_weight: the term's gradient reaches the weights (one step from
+// the same initial weights and batch ends elsewhere than without it), training
+// on it brings the designated pixels closer to the objects, and it needs
+// objects in the data.
+TEST(PredictorTrainer, TheObjectTermTrainsTheDesignatedPixelsToFollowTheObjects) {
+  vmpc::testing::TempDir data, plain;
+  WriteSquares(data.path(), 16);
+  auto task_with = [&](double weight) {
+    PredictorTrainOptions o = TinyRun();
+    o.batch_size = 8;
+    o.learning_rate = 3e-3;
+    o.schedule_k = 0;
+    o.object_weight = weight;
+    return std::make_unique<PredictorTask>(TinyModel(), o, std::vector<DataSource>{{data.path(), 1.0}}, torch::kCPU);
+  };
+  auto flat = [](PredictorTask& t) {
+    std::vector<torch::Tensor> p;
+    for (const auto& q : t.net()->parameters()) p.push_back(q.detach().flatten());
+    return torch::cat(p);
+  };
+  auto plain_task = task_with(0), with = task_with(1.0);
+  ASSERT_TRUE(flat(*plain_task).equal(flat(*with)));  // the same initial weights
+  std::map<std::string, double> m0, m1;
+  for (const auto& [k, v] : plain_task->TrainStep(0)) m0[k] = v;
+  for (const auto& [k, v] : with->TrainStep(0)) m1[k] = v;
+  EXPECT_EQ(m0.count("obj_dist"), 0u);
+  ASSERT_EQ(m1.count("obj_dist"), 1u);
+  EXPECT_NEAR(m1["l1"], m0["l1"], 1e-6);                     // the same batch
+  EXPECT_NEAR(m1["loss"], m0["loss"] + m1["obj_dist"], 1e-4);  // weight 1
+  EXPECT_GT((flat(*plain_task) - flat(*with)).abs().max().item<double>(), 1e-6);
+  // 40 steps on the term: the designated pixels end closer to the objects
+  double first = m1["obj_dist"], last = 0, sum_first = 0, sum_last = 0;
+  for (int step = 1; step <= 40; ++step) {
+    std::map<std::string, double> m;
+    for (const auto& [k, v] : with->TrainStep(step)) m[k] = v;
+    last = m["obj_dist"];
+    if (step <= 10) sum_first += last;
+    if (step > 30) sum_last += last;
+  }
+  EXPECT_LT(sum_last, sum_first) << "obj_dist at step 0: " << first << ", at 40: " << last;
+
+  WriteSquaresWithoutObjects(plain.path(), 12);
+  PredictorTrainOptions o = TinyRun();
+  o.object_weight = 0.1;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{plain.path(), 1.0}}, torch::kCPU); }),
+            "train.object_weight > 0 needs obj_pixels in the data (simulated datasets record them); these trajectories "
+            "have none: set train.object_weight = 0");
+  o.object_weight = -1;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.object_weight must be >= 0, got -1");
+}
+
+// The config's keys, once: every field written and read back equal, an
+// unknown key named.
+TEST(PredictorTrainer, TheOptionsRoundTripThroughTheirFieldList) {
+  PredictorTrainOptions o;
+  o.horizon = 9;
+  o.learning_rate = 1.0 / 3.0;
+  o.seed = 7;
+  o.window_sampling = "object_motion";
+  o.object_weight = 0.005;
+  o.discriminator_widths = {4, 8};
+  const std::string toml = FieldsToml(o);
+  auto cfg = ConfigReader::FromString(toml, "train.toml");
+  PredictorTrainOptions back;
+  ReadFields(cfg, back);
+  EXPECT_NO_THROW(cfg.CheckAllUsed());
+  EXPECT_EQ(FieldsToml(back), toml);
+  EXPECT_EQ(back.learning_rate, o.learning_rate);
+  EXPECT_NE(FieldsToml(PredictorTrainOptions()), toml);
+  auto unknown = ConfigReader::FromString("[train]\nhorizon = 4\nhorizn = 5\n", "train.toml");
+  ReadFields(unknown, back);
+  EXPECT_NE(vmpc::testing::ErrorOf([&] { unknown.CheckAllUsed(); }).find("train.toml: unknown key 'train.horizn'"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -354,5 +354,28 @@ TEST(RegistrationTrainer, WarmStartsFromARunFolder) {
                 "train-registration`)");
 }
 
+// The config's keys, once: every field written and read back equal (the
+// curriculum in its own table), a value of the wrong type named.
+TEST(RegistrationTrainer, TheOptionsRoundTripThroughTheirFieldList) {
+  RegistrationTrainOptions o;
+  o.lr_decay_steps = {100, 200};
+  o.photometric = "census";
+  o.forward_backward = true;
+  o.curriculum.h_cap = 12;
+  o.curriculum.ramp_steps = 5000;
+  o.init_from = "runs/r";
+  o.seed = 3;
+  const std::string toml = FieldsToml(o);
+  EXPECT_NE(toml.find("[curriculum]\nh_start = 1\nh_max = 12\nramp_steps = 5000\n"), std::string::npos) << toml;
+  auto cfg = ConfigReader::FromString(toml, "reg.toml");
+  RegistrationTrainOptions back;
+  ReadFields(cfg, back);
+  EXPECT_NO_THROW(cfg.CheckAllUsed());
+  EXPECT_EQ(FieldsToml(back), toml);
+  auto bad = ConfigReader::FromString("[train]\nforward_backward = 1\n", "reg.toml");
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { ReadFields(bad, back); }),
+            "reg.toml: key 'train.forward_backward' must be a boolean, got an integer 1");
+}
+
 }  // namespace
 }  // namespace vmpc::training

@@ -33,6 +33,7 @@ TEST(PixelTracking, ADistributionThatFollowsTheObjectCostsNothingAndStandingStil
   EXPECT_NEAR(sums.model[1], 0, 1e-5);
   EXPECT_NEAR(sums.stay_put[0], 3, 1e-5);
   EXPECT_NEAR(sums.stay_put[1], 6, 1e-5);
+  EXPECT_NEAR(sums.mean[1], 0, 1e-5);
   // a model that leaves the distributions where they are scores as standing still
   PixelTrackingSums still;
   AddPixelTracking(s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2})), s.start, s.truth, still);
@@ -41,6 +42,39 @@ TEST(PixelTracking, ADistributionThatFollowsTheObjectCostsNothingAndStandingStil
   AddPixelTracking(s.Moved(s.truth), s.start, s.truth, sums);
   EXPECT_EQ(sums.count[1], 2);
   EXPECT_NEAR(sums.stay_put[1], 12, 1e-5);
+}
+
+TEST(PixelTracking, TheMeanAloneIgnoresHowFarTheDistributionHasSpread) {
+  Scene s;
+  // object 0's mass split between 1 px left and 1 px right of its true centre
+  // (x = 8) at step 2: the mean is on it, the expected distance is 1 px
+  auto left = s.truth.clone(), right = s.truth.clone();
+  left[0][1][0][0] = 7.0f;
+  right[0][1][0][0] = 9.0f;
+  auto moved = 0.5 * s.Moved(left) + 0.5 * s.Moved(right);
+  PixelTrackingSums sums;
+  AddPixelTracking(moved, s.start, s.truth, sums);
+  EXPECT_NEAR(sums.model[1], 1, 1e-4);
+  EXPECT_NEAR(sums.mean[1], 0, 1e-4);
+  EXPECT_LE(sums.mean[0], sums.model[0] + 1e-6);
+}
+
+TEST(PixelTracking, TheLossIsTheMeanExpectedDistanceOfEveryObjectInsideAndHasGradients) {
+  Scene s;
+  // standing still: object 0 is 3 and 6 px off, object 1 (at rest) 0 px
+  auto moved = s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2}).contiguous()).requires_grad_(true);
+  auto loss = ObjectTrackingLoss(moved, s.start, s.truth);
+  EXPECT_NEAR(loss.item<double>(), (3 + 6 + 0 + 0) / 4.0, 1e-5);
+  loss.backward();
+  ASSERT_TRUE(moved.grad().defined());
+  EXPECT_GT(moved.grad().abs().sum().item<double>(), 0);
+  // following the objects costs nothing; an object outside the image is left out
+  EXPECT_NEAR(ObjectTrackingLoss(s.Moved(s.truth), s.start, s.truth).item<double>(), 0, 1e-5);
+  auto outside = s.truth.clone();
+  outside[0][1][0][0] = 12.0f;
+  EXPECT_NEAR(ObjectTrackingLoss(s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2}).contiguous()), s.start, outside)
+                  .item<double>(),
+              3.0 / 3.0, 1e-5);
 }
 
 TEST(PixelTracking, ObjectsOutsideTheImageAreNotCounted) {

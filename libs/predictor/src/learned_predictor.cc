@@ -3,12 +3,10 @@
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <sstream>
 
-#include "vmpc/config/config_reader.h"
+#include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
-#include "vmpc/core/text.h"
 
 namespace vmpc::predictor {
 namespace fs = std::filesystem;
@@ -50,63 +48,15 @@ torch::Tensor DenormalizeStates(const torch::Tensor& x, const dataset::NormStats
 }
 
 std::string PredictorRunToml(const VideoPredictorOptions& o, const PredictorRunInfo& info) {
-  std::ostringstream t;
-  t.precision(17);
-  t << "# vmpc video predictor run: what deploy needs besides model.pt\n[model]\n"
-    << "num_cameras = " << o.num_cameras() << "\nheight = " << o.height() << "\nwidth = " << o.width()
-    << "\nencoder_widths = " << ListString(o.encoder_widths()) << "\nencoder_lstm = " << ListString(o.encoder_lstm())
-    << "\ndecoder_widths = " << ListString(o.decoder_widths()) << "\nkernel_size = " << o.kernel_size()
-    << "\nlayer_norm = " << (o.layer_norm() ? "true" : "false") << "\ntransform = \"" << o.transform() << "\""
-    << "\nnum_flows = " << o.num_flows() << "\nnum_cdna_kernels = " << o.num_cdna_kernels()
-    << "\ncdna_kernel_size = " << o.cdna_kernel_size() << "\nnz = " << o.nz() << "\nprior = \"" << o.prior() << "\""
-    << "\nprior_hidden = " << o.prior_hidden() << "\ncamera_embedding = " << o.camera_embedding()
-    << "\nshared_views = " << (o.shared_views() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
-  for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
-  t << "]\nimage_height = " << info.image_height << "\nimage_width = " << info.image_width
-    << "\naction_low = " << ListString(info.action_low) << "\naction_high = " << ListString(info.action_high) << "\n\n[normalization]\n"
-    << "action_mean = " << ListString(info.stats.action_mean) << "\naction_std = " << ListString(info.stats.action_std)
-    << "\nstate_mean = " << ListString(info.stats.state_mean) << "\nstate_std = " << ListString(info.stats.state_std) << "\n";
-  return t.str();
+  return "# vmpc video predictor run: what deploy needs besides model.pt\n" + FieldsToml(o) + "\n" + FieldsToml(info);
 }
 
 void ParsePredictorRunToml(const std::string& path, VideoPredictorOptions* o, PredictorRunInfo* info) {
   auto cfg = ConfigReader::FromFile(path);
-  *o = VideoPredictorOptions(cfg.Require<std::int64_t>("model.num_cameras"), cfg.Require<std::int64_t>("model.height"),
-                             cfg.Require<std::int64_t>("model.width"));
-  o->encoder_widths(cfg.Require<std::vector<std::int64_t>>("model.encoder_widths"));
-  o->encoder_lstm(cfg.Require<std::vector<std::int64_t>>("model.encoder_lstm"));
-  o->decoder_widths(cfg.Require<std::vector<std::int64_t>>("model.decoder_widths"));
-  o->kernel_size(cfg.Require<std::int64_t>("model.kernel_size"));
-  o->layer_norm(cfg.Require<bool>("model.layer_norm"));
-  o->transform(cfg.Require<std::string>("model.transform"));
-  o->num_flows(cfg.Require<std::int64_t>("model.num_flows"));
-  o->num_cdna_kernels(cfg.Require<std::int64_t>("model.num_cdna_kernels"));
-  o->cdna_kernel_size(cfg.Require<std::int64_t>("model.cdna_kernel_size"));
-  o->nz(cfg.Require<std::int64_t>("model.nz"));
-  o->camera_embedding(cfg.Require<std::int64_t>("model.camera_embedding"));
-  // added later: run folders written before have the fixed prior and one shared network
-  o->prior(cfg.Get<std::string>("model.prior", "fixed"));
-  o->prior_hidden(cfg.Get<std::int64_t>("model.prior_hidden", o->prior_hidden()));
-  o->shared_views(cfg.Get("model.shared_views", true));
-  info->camera_names = cfg.Require<std::vector<std::string>>("data.camera_names");
-  info->image_height = cfg.Require<int>("data.image_height");
-  info->image_width = cfg.Require<int>("data.image_width");
-  auto get = [&](const std::string& key, double* out, size_t n) {
-    const auto v = cfg.Require<std::vector<double>>(key);
-    VMPC_CHECK(v.size() == n, path, ": key '", key, "' must have ", n, " values, got ", v.size());
-    std::copy(v.begin(), v.end(), out);
-  };
-  double lo[4], hi[4];
-  get("data.action_low", lo, 4);
-  get("data.action_high", hi, 4);
-  for (int k = 0; k < 4; ++k) {
-    info->action_low[k] = static_cast<float>(lo[k]);
-    info->action_high[k] = static_cast<float>(hi[k]);
-  }
-  get("normalization.action_mean", info->stats.action_mean.data(), 4);
-  get("normalization.action_std", info->stats.action_std.data(), 4);
-  get("normalization.state_mean", info->stats.state_mean.data(), 5);
-  get("normalization.state_std", info->stats.state_std.data(), 5);
+  *o = VideoPredictorOptions(1, 8, 8);  // the defaults of the keys added later
+  *info = PredictorRunInfo();
+  ReadFields(cfg, *o, FieldUse::kRunFolder);
+  ReadFields(cfg, *info, FieldUse::kRunFolder);
   cfg.CheckAllUsed();
   CheckOptions(*o, path);
   VMPC_CHECK(o->height() == info->image_height && o->width() == info->image_width, path, ": [model] is ", o->height(),

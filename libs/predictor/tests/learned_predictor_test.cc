@@ -107,5 +107,41 @@ TEST(LearnedPredictor, AnInconsistentRunFolderIsRefusedOnLoad) {
             toml + ": model.kernel_size must be an odd number from 1 to 15, got 0");
 }
 
+TEST(LearnedPredictor, TheRunTomlReadsBackEveryFieldEqualAndOlderFoldersReadTheirDefaults) {
+  vmpc::testing::TempDir dir;
+  VideoPredictorOptions o(2, 16, 24);  // every saved field off its default
+  o.encoder_widths({4, 8, 12}).encoder_lstm({1, 0, 1}).decoder_widths({8, 6}).kernel_size(5).layer_norm(false);
+  o.transform("cdna").num_flows(3).num_cdna_kernels(6).cdna_kernel_size(7).nz(2).prior("learned").prior_hidden(9);
+  o.camera_embedding(3).shared_views(false);
+  PredictorRunInfo info = Info();
+  info.stats.action_mean = {1.0 / 3.0, -2.0 / 3.0, 1e-7, 0.1};
+  const std::string toml = dir.path() + "/predictor.toml", text = PredictorRunToml(o, info);
+  WriteTextFile(toml, text);
+  VideoPredictorOptions back(1, 8, 8);
+  PredictorRunInfo back_info;
+  ParsePredictorRunToml(toml, &back, &back_info);
+  EXPECT_EQ(PredictorRunToml(back, back_info), text);
+  EXPECT_EQ(back_info.stats.action_mean, info.stats.action_mean);  // every digit
+  EXPECT_EQ(back.encoder_lstm(), o.encoder_lstm());
+  EXPECT_EQ(back.prior_hidden(), 9);
+  // a folder of before the learned prior and per-camera networks
+  std::string old = text;
+  for (const char* key : {"prior = ", "prior_hidden = ", "shared_views = "}) {
+    const auto at = old.find(std::string("\n") + key) + 1;
+    old.erase(at, old.find('\n', at) + 1 - at);
+  }
+  WriteTextFile(toml, old);
+  ParsePredictorRunToml(toml, &back, &back_info);
+  EXPECT_EQ(back.prior(), "fixed");
+  EXPECT_EQ(back.prior_hidden(), 32);
+  EXPECT_TRUE(back.shared_views());
+  // any other key is required
+  std::string no_nz = text;
+  no_nz.erase(no_nz.find("nz = 2\n"), 7);
+  WriteTextFile(toml, no_nz);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { ParsePredictorRunToml(toml, &back, &back_info); }),
+            toml + ": required key 'model.nz' is missing (an integer)");
+}
+
 }  // namespace
 }  // namespace vmpc::predictor

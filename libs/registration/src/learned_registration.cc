@@ -3,12 +3,10 @@
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <sstream>
 
-#include "vmpc/config/config_reader.h"
+#include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
-#include "vmpc/core/text.h"
 
 namespace vmpc::registration {
 namespace fs = std::filesystem;
@@ -24,14 +22,9 @@ void LearnedRegistration::Save(const std::string& dir, RegistrationNet& net, con
   AtomicFile model((fs::path(dir) / "model.pt").string());
   torch::save(net, model.temp_path());
   model.Commit();
-  std::ostringstream t;
-  t << "# vmpc registration run: what deploy needs besides model.pt\n[model]\ndown_widths = "
-    << ListString(net->options.down_widths()) << "\nup_widths = " << ListString(net->options.up_widths())
-    << "\nkernel_size = " << net->options.kernel_size()
-    << "\nskip_connections = " << (net->options.skip_connections() ? "true" : "false") << "\n\n[data]\ncamera_names = [";
-  for (size_t i = 0; i < info.camera_names.size(); ++i) t << (i ? ", " : "") << '"' << info.camera_names[i] << '"';
-  t << "]\nimage_height = " << info.image_height << "\nimage_width = " << info.image_width << "\n";
-  WriteTextFile((fs::path(dir) / "registration.toml").string(), t.str());
+  const std::string toml =
+      "# vmpc registration run: what deploy needs besides model.pt\n" + FieldsToml(net->options) + "\n" + FieldsToml(info);
+  WriteTextFile((fs::path(dir) / "registration.toml").string(), toml);
 }
 
 std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string& dir, torch::Device device) {
@@ -40,14 +33,9 @@ std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string
                                                          "registration.toml; train one with `vmpc train-registration`)");
   auto cfg = ConfigReader::FromFile(toml);
   RegistrationNetOptions o;
-  o.down_widths(cfg.Require<std::vector<std::int64_t>>("model.down_widths"));
-  o.up_widths(cfg.Require<std::vector<std::int64_t>>("model.up_widths"));
-  o.kernel_size(cfg.Require<std::int64_t>("model.kernel_size"));
-  o.skip_connections(cfg.Get<bool>("model.skip_connections", false));  // older run folders: the paper's net
   RegistrationRunInfo info;
-  info.camera_names = cfg.Require<std::vector<std::string>>("data.camera_names");
-  info.image_height = cfg.Require<int>("data.image_height");
-  info.image_width = cfg.Require<int>("data.image_width");
+  ReadFields(cfg, o, FieldUse::kRunFolder);
+  ReadFields(cfg, info, FieldUse::kRunFolder);
   cfg.CheckAllUsed();
   CheckOptions(o, toml);
   VMPC_CHECK(info.image_height >= 8 && info.image_width >= 8 && info.image_height % 8 == 0 && info.image_width % 8 == 0,

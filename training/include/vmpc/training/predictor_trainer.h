@@ -49,7 +49,40 @@ struct PredictorTrainOptions {
   /// the order read.  Validation is unchanged.
   std::string window_sampling = "uniform";
   double object_motion_share = 0.5;
+  /// Ours, simulated data only: > 0 adds object_weight × the mean expected
+  /// distance (px) of each recorded object's designated pixel from the object
+  /// — a delta at its centre in the last context frame, moved by the model
+  /// over the horizon (SPEC section 6, the planner's cost; validation's
+  /// obj_dist) — from its true centre at every predicted step, for every
+  /// object inside the image.  Supervision the simulator records and a real
+  /// robot does not (the Sawyer recipes leave it at 0).  0 = off.
+  double object_weight = 0;
 };
+
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, PredictorTrainOptions& o) {
+  v("train.context", o.context);
+  v("train.horizon", o.horizon);
+  v("train.batch_size", o.batch_size);
+  v("train.learning_rate", o.learning_rate);
+  v("train.kl_weight", o.kl_weight);
+  v("train.tv_weight", o.tv_weight);
+  v("train.state_weight", o.state_weight);
+  v("train.schedule_k", o.schedule_k);
+  v("train.seed", o.seed);
+  v("train.loader_threads", o.loader_threads);
+  v("train.validation_fraction", o.validation_fraction);
+  v("train.val_batches", o.val_batches);
+  v("train.strip_samples", o.strip_samples);
+  v("train.strip_sequences", o.strip_sequences);
+  v("train.window_sampling", o.window_sampling);
+  v("train.object_motion_share", o.object_motion_share);
+  v("train.object_weight", o.object_weight);
+  v("train.gan_weight", o.gan_weight);
+  v("train.gan_learning_rate", o.gan_learning_rate);
+  v("train.discriminator_widths", o.discriminator_widths);
+}
 
 /// The `keep` windows of a batch of candidates (obj_pixels [B, L, V, N, 2],
 /// B >= keep) that a step trains on: first the round(motion_share · keep)
@@ -85,6 +118,12 @@ class PredictorTask : public TrainTask {
  private:
   struct Prepared;
   Prepared Prepare(const dataset::Batch& batch) const;
+  /// each sequence's objects: centres in the last context frame [N, K, 2] and
+  /// over the horizon [N, T, K, 2]; undefined without obj_pixels
+  struct ObjectTracks {
+    at::Tensor start, truth;
+  };
+  ObjectTracks Tracks(const dataset::Batch& batch) const;
 
   predictor::VideoPredictorOptions model_options_;
   PredictorTrainOptions options_;

@@ -61,6 +61,33 @@ struct RegistrationTrainOptions {
   std::vector<int> track_horizons = {1, 2, 4, 8, 16};
 };
 
+/// The config's keys, once (vmpc/config/fields.h); track_horizons is not one.
+template <class V>
+void VisitFields(V& v, RegistrationTrainOptions& o) {
+  v("train.batch_size", o.batch_size);
+  v("train.learning_rate", o.learning_rate);
+  v("train.lr_decay_steps", o.lr_decay_steps);
+  v("train.lr_decay_factor", o.lr_decay_factor);
+  v("train.smoothness_weight", o.smoothness_weight);
+  v("train.smoothness_edge_weight", o.smoothness_edge_weight);
+  v("train.photometric", o.photometric);
+  v("train.census_radius", o.census_radius);
+  v("train.photometric_levels", o.photometric_levels);
+  v("train.forward_backward", o.forward_backward);
+  v("train.forward_backward_weight", o.forward_backward_weight);
+  v("curriculum.h_start", o.curriculum.h_start);
+  v("curriculum.h_max", o.curriculum.h_cap);
+  v("curriculum.ramp_steps", o.curriculum.ramp_steps);
+  v("train.pair_sampling", o.pair_sampling);
+  v("train.object_motion_share", o.object_motion_share);
+  v("train.init_from", o.init_from);
+  v("train.window", o.window);
+  v("train.seed", o.seed);
+  v("train.loader_threads", o.loader_threads);
+  v("train.validation_fraction", o.validation_fraction);
+  v("train.val_batches", o.val_batches);
+}
+
 /// One example's frames: t and t + h of its window.
 struct FramePair {
   int t = 0, h = 1;

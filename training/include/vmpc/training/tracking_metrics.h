@@ -14,13 +14,21 @@ namespace vmpc::training {
 /// Per predicted step t: sums over the counted objects, and their number.
 /// Counted: inside the image at the start and at t, and moved more than
 /// `min_motion` px since the start (the others cost nothing to stand still).
+/// `mean`: the distance ‖E[p] − d_t‖ of the distribution's mean alone — at most
+/// `model`; the gap between the two is how far the distribution has spread.
 struct PixelTrackingSums {
-  std::vector<double> model, stay_put, count;
+  std::vector<double> model, mean, stay_put, count;
 };
 
 /// moved [N, T, K, H, W] (the model's distributions), start [N, K, 2] and
 /// truth [N, T, K, 2] (x, y) pixels.  Adds into `sums` (sized T on first use).
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
                       double min_motion = 1.0);
+
+/// The same expected distance as a training loss: its mean over every step and
+/// every object inside the image at the start and at that step, moved or not
+/// (an object at rest should stay put too); differentiable in `moved`.
+/// 0 when no object is inside.  Shapes as AddPixelTracking.
+at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth);
 
 }  // namespace vmpc::training

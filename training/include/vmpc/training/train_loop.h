@@ -89,6 +89,15 @@ struct TrainLoopOptions {
   distributed::ProcessGroup* group = nullptr;
 };
 
+/// The config's keys, once (vmpc/config/fields.h); the rest come from flags.
+template <class V>
+void VisitFields(V& v, TrainLoopOptions& o) {
+  v("train.steps", o.steps);
+  v("train.log_every", o.log_every);
+  v("train.eval_every", o.eval_every);
+  v("train.checkpoint_every", o.checkpoint_every);
+}
+
 struct TrainResult {
   std::int64_t first_step = 0;  ///< where this run started (after a resume)
   std::int64_t last_step = 0;   ///< steps completed in all

@@ -27,6 +27,20 @@ struct PredictorRunInfo {
   dataset::NormStats stats;
 };
 
+/// The run folder's [data] and [normalization] tables (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, PredictorRunInfo& i) {
+  v("data.camera_names", i.camera_names);
+  v("data.image_height", i.image_height);
+  v("data.image_width", i.image_width);
+  v("data.action_low", i.action_low);
+  v("data.action_high", i.action_high);
+  v("normalization.action_mean", i.stats.action_mean);
+  v("normalization.action_std", i.stats.action_std);
+  v("normalization.state_mean", i.stats.state_mean);
+  v("normalization.state_std", i.stats.state_std);
+}
+
 /// options + info as TOML, and back.  @throws vmpc::Error naming the file.
 std::string PredictorRunToml(const VideoPredictorOptions& options, const PredictorRunInfo& info);
 void ParsePredictorRunToml(const std::string& path, VideoPredictorOptions* options, PredictorRunInfo* info);

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "vmpc/config/fields.h"
 #include "vmpc/predictor/conv_lstm.h"
 
 namespace vmpc::predictor {
@@ -65,6 +66,30 @@ struct VideoPredictorOptions {
   /// false: one network per camera (each with num_cameras = 1).
   TORCH_ARG(bool, shared_views) = true;
 };
+
+/// The fields, once (vmpc/config/fields.h): the training config's [model]
+/// table and the run folder's predictor.toml.
+template <class V>
+void VisitFields(V& v, VideoPredictorOptions& o) {
+  v("model.num_cameras", o.num_cameras(), kFromData);
+  v("model.height", o.height(), kFromData);
+  v("model.width", o.width(), kFromData);
+  v("model.encoder_widths", o.encoder_widths());
+  v("model.encoder_lstm", o.encoder_lstm());
+  v("model.decoder_widths", o.decoder_widths());
+  v("model.kernel_size", o.kernel_size());
+  v("model.layer_norm", o.layer_norm());
+  v("model.transform", o.transform());
+  v("model.num_flows", o.num_flows());
+  v("model.num_cdna_kernels", o.num_cdna_kernels());
+  v("model.cdna_kernel_size", o.cdna_kernel_size());
+  v("model.mask_init", o.mask_init(), kNotSaved);
+  v("model.nz", o.nz());
+  v("model.prior", o.prior(), kAddedLater);
+  v("model.prior_hidden", o.prior_hidden(), kAddedLater);
+  v("model.camera_embedding", o.camera_embedding());
+  v("model.shared_views", o.shared_views(), kAddedLater);
+}
 
 /// Checks options read from a config or a run folder before a network is
 /// built from them, in the config's words: "<where>: model.kernel_size must be

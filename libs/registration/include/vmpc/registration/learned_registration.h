@@ -19,6 +19,14 @@ struct RegistrationRunInfo {
   int image_width = 64;
 };
 
+/// The run folder's [data] table (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, RegistrationRunInfo& i) {
+  v("data.camera_names", i.camera_names);
+  v("data.image_height", i.image_height);
+  v("data.image_width", i.image_width);
+}
+
 class LearnedRegistration : public Registration {
  public:
   LearnedRegistration(RegistrationNet net, RegistrationRunInfo info, torch::Device device);

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/config/fields.h"
+
 namespace vmpc::registration {
 
 struct RegistrationNetOptions {
@@ -30,6 +32,16 @@ struct RegistrationNetOptions {
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, skip_connections) = false;
 };
+
+/// The fields, once (vmpc/config/fields.h): the training config's [model]
+/// table and the run folder's registration.toml.
+template <class V>
+void VisitFields(V& v, RegistrationNetOptions& o) {
+  v("model.down_widths", o.down_widths());
+  v("model.up_widths", o.up_widths());
+  v("model.kernel_size", o.kernel_size());
+  v("model.skip_connections", o.skip_connections(), kAddedLater);  // older run folders: the paper's net
+}
 
 class RegistrationNetImpl : public torch::nn::Module {
  public:
