@@ -148,6 +148,8 @@ std::string FieldsToml(const Options& o) {
     if (it == sections.end()) it = sections.insert(sections.end(), {name, ""});
     it->second += k.substr(dot + 1) + " = " + fields_detail::Value(field) + "\n";
   };
+  // VisitFields takes the struct mutable (LibTorch's options give references
+  // only through their non-const accessors); this visitor only reads
   VisitFields(visit, const_cast<Options&>(o));
   std::string out;
   for (const auto& [name, lines] : sections) out += (out.empty() ? "" : "\n") + ("[" + name + "]\n") + lines;
