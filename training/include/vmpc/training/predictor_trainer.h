@@ -45,7 +45,7 @@ struct PredictorTrainOptions {
   /// equally likely) or "object_motion" (ours, simulated data only): each
   /// step reads 2 × batch_size windows and keeps, for object_motion_share of
   /// the batch, those in which a recorded object moves the most (the dataset's
-  /// obj_pixels choose the windows; the loss never sees them), the rest in
+  /// obj_pixels choose the windows; only object_weight puts them in the loss), the rest in
   /// the order read.  Validation is unchanged.
   std::string window_sampling = "uniform";
   double object_motion_share = 0.5;
