@@ -1,4 +1,5 @@
 # End-to-end tests of the `vmpc` binary (flags, configs, exit codes, files).
+# One intra-op thread each (VMPC_THREADS): ctest runs one test per core.
 add_test(NAME cli.synth_inspect_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vmpc>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.collect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/collect_test.sh $<TARGET_FILE:vmpc>
@@ -11,3 +12,5 @@ if(VMPC_WITH_ROS)
   add_test(NAME cli.sawyer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sawyer_test.sh $<TARGET_FILE:vmpc> $<TARGET_FILE:fake_sawyer>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+get_property(cli_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${cli_tests} PROPERTIES ENVIRONMENT "VMPC_THREADS=1")

@@ -31,7 +31,9 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& defaul
       ->capture_default_str();
   cmd->add_option("--set", flags.sets, "override any config key: --set section.key=value (repeatable)");
   cmd->add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-  cmd->add_option("--threads", flags.threads, "intra-op threads (0 = one per core)")->capture_default_str();
+  cmd->add_option("--threads", flags.threads, "intra-op threads (0 = one per core)")
+      ->envname("VMPC_THREADS")
+      ->capture_default_str();
 }
 
 ConfigReader StartCommand(const CommonFlags& flags) {
