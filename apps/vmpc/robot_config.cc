@@ -71,11 +71,14 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
 
   sawyer::GripperOptions& g = o.gripper;
   g.type = cfg.Get<std::string>("sawyer.gripper.type", g.type);
+  g.driver = cfg.Get<std::string>("sawyer.gripper.driver", g.driver);
   g.command_topic = cfg.Get<std::string>("sawyer.gripper.command_topic", g.command_topic);
   g.status_topic = cfg.Get<std::string>("sawyer.gripper.status_topic", g.status_topic);
   g.open_width = cfg.Get("sawyer.gripper.open_width", g.open_width);
   g.closed_width = cfg.Get("sawyer.gripper.closed_width", g.closed_width);
   g.speed = cfg.Get("sawyer.gripper.speed", g.speed);
+  g.width_tolerance = cfg.Get("sawyer.gripper.width_tolerance", g.width_tolerance);
+  g.wait_timeout = cfg.Get("sawyer.gripper.wait_timeout", g.wait_timeout);
   g.grasp_min_width = cfg.Get("sawyer.gripper.grasp_min_width", g.grasp_min_width);
   g.grasp_min_force = cfg.Get("sawyer.gripper.grasp_min_force", g.grasp_min_force);
 

@@ -109,6 +109,11 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
              "' is not a gripper; valid values are: wsg50, none");
   VMPC_CHECK(!(o.gripper.type == "none" && o.reflex.enabled),
              "reflex.enabled = true needs a gripper: set sawyer.gripper.type = \"wsg50\" or turn the reflex off");
+  VMPC_CHECK(o.gripper.driver == "legacy" || o.gripper.driver == "current", "sawyer.gripper.driver '", o.gripper.driver,
+             "' is not a wsg_50_driver version; valid values are: legacy (Status with float32 width in mm), current "
+             "(float64 width in m); `rosmsg md5 wsg_50_common/Status` on the robot tells which");
+  VMPC_CHECK(o.gripper.width_tolerance > 0 && o.gripper.wait_timeout > 0,
+             "sawyer.gripper.width_tolerance and sawyer.gripper.wait_timeout must be > 0");
   VMPC_CHECK(o.image_height > 0 && o.image_width > 0, "image size must be > 0");
 }
 

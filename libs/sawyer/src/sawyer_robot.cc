@@ -11,7 +11,6 @@
 #include <mutex>
 #include <thread>
 
-#include <intera_core_msgs/AssemblyState.h>
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
@@ -20,8 +19,6 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
-#include <wsg_50_common/Cmd.h>
-#include <wsg_50_common/Status.h>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -29,6 +26,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "ros_msgs.h"
 
 namespace vmpc::sawyer {
 namespace {
@@ -39,6 +37,8 @@ using robot::StepStatus;
 using robot::Target;
 
 double WallNow() { return ros::WallTime::now().toSec(); }
+
+constexpr const char* kVersionParameter = "/manifest/robot_software/version/HLR_VERSION_STRING";
 
 std::string MasterUri() {
   const char* uri = std::getenv("ROS_MASTER_URI");
@@ -105,7 +105,18 @@ class SawyerRobot : public robot::Robot {
     enable_pub_ = nh_->advertise<std_msgs::Bool>(o_.enable_topic, 1, /*latch=*/true);
     if (o_.gripper.type == "wsg50") {
       gripper_pub_ = nh_->advertise<wsg_50_common::Cmd>(o_.gripper.command_topic, 1, /*latch=*/true);
-      gripper_sub_ = nh_->subscribe(o_.gripper.status_topic, 1, &SawyerRobot::OnGripper, this);
+      // the two driver versions' Status differ in fields and units (m or mm)
+      if (o_.gripper.driver == "legacy")
+        gripper_sub_ = nh_->subscribe<wsg_50_common_legacy::Status>(
+            o_.gripper.status_topic, 1, [this](const wsg_50_common_legacy::StatusConstPtr& m) {
+              OnGripper(m->width, m->force, false);
+            });
+      else
+        gripper_sub_ = nh_->subscribe<wsg_50_common_current::Status>(
+            o_.gripper.status_topic, 1, [this](const wsg_50_common_current::StatusConstPtr& m) {
+              OnGripper(1000.0 * m->width, m->current_force,
+                        m->grasping_state_id == wsg_50_common_current::Status::HOLDING);
+            });
     }
     for (size_t i = 0; i < o_.cameras.size(); ++i) {
       const CameraSource& c = o_.cameras[i];
@@ -119,7 +130,12 @@ class SawyerRobot : public robot::Robot {
     ik_ = nh_->serviceClient<intera_core_msgs::SolvePositionIK>(o_.ik_service);
     spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
     spinner_->start();
-    WaitForStartup();
+    try {
+      WaitForStartup();
+    } catch (...) {  // no destructor runs: stop the callbacks before the members go
+      Shutdown();
+      throw;
+    }
     if (o_.auto_enable) Enable();
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -134,7 +150,10 @@ class SawyerRobot : public robot::Robot {
                o_.workspace.low[1], o_.workspace.high[1], o_.workspace.low[2], o_.workspace.high[2]);
   }
 
-  ~SawyerRobot() override {
+  ~SawyerRobot() override { Shutdown(); }
+
+  /// Stops the threads and callbacks that use the members (idempotent).
+  void Shutdown() {
     quit_ = true;
     if (streamer_.joinable()) streamer_.join();
     for (auto& t : v4l2_)
@@ -157,6 +176,7 @@ class SawyerRobot : public robot::Robot {
     // drop what is held, move to neutral, then to a random start pose
     reflex_.Reset();
     SetGripper(false);
+    if (Problem p = WaitForGripper()) fail("opening the gripper", p);
     if (Problem p = MoveJoints(o_.neutral_joints, o_.neutral_duration)) fail("moving to neutral", p);
     Rng rng(seed);
     const robot::Workspace& ws = o_.workspace;
@@ -204,7 +224,10 @@ class SawyerRobot : public robot::Robot {
     if (Problem p = Settle(target)) return fail(p);
     if (o_.gripper.type != "none") {
       const bool close = reflex_.Update(o_.workspace.NormalizedHeight(MeasuredTarget()[2]), Grasping());
-      if (close != gripper_closed_) SetGripper(close);
+      if (close != gripper_closed_) {
+        SetGripper(close);
+        if (Problem p = WaitForGripper()) return fail(p);
+      }
     }
     if (Problem p = FreshObservation(ros::Time::now().toSec(), r.observation)) return fail(p);
     return r;
@@ -234,17 +257,18 @@ class SawyerRobot : public robot::Robot {
     for (size_t i = 0; i < m.name.size() && i < m.position.size(); ++i) joints_[m.name[i]] = m.position[i];
     joints_received_ = WallNow();
   }
-  void OnState(const intera_core_msgs::AssemblyState& m) {
+  void OnState(const RobotStateMsg& m) {
     std::lock_guard<std::mutex> lock(mu_);
     have_state_ = true;
     enabled_ = m.enabled;
     estop_ = m.stopped;
   }
-  void OnGripper(const wsg_50_common::Status& m) {
+  /// width in mm, force in N
+  void OnGripper(double width, double force, bool holding) {
     std::lock_guard<std::mutex> lock(mu_);
-    gripper_width_ = m.width;
-    gripper_force_ = m.grasping_force;
-    gripper_holding_ = m.grasping_state_id == wsg_50_common::Status::HOLDING;
+    gripper_width_ = width;
+    gripper_force_ = force;
+    gripper_holding_ = holding;
     gripper_received_ = WallNow();
   }
   void OnImage(size_t i, const sensor_msgs::Image& m) {
@@ -452,6 +476,39 @@ class SawyerRobot : public robot::Robot {
     cmd.pos = static_cast<float>(closed ? o_.gripper.closed_width : o_.gripper.open_width);
     cmd.speed = static_cast<float>(o_.gripper.speed);
     gripper_pub_.publish(cmd);
+    gripper_commanded_ = WallNow();
+  }
+
+  /// Waits until the fingers reach the commanded width, or (closing) report
+  /// gripper.grasp_min_force on something, or gripper.wait_timeout passes (as
+  /// the authors' wsg50_gripper.py does: the next move starts with the gripper
+  /// where it was told to be).  Statuses older than the command do not count.
+  /// No status at all in that time is a lost connection; fingers still short
+  /// of the width (blocked, slow) are a warning and the step goes on.
+  Problem WaitForGripper() {
+    if (o_.gripper.type == "none") return {};
+    const GripperOptions& g = o_.gripper;
+    const double target = gripper_closed_ ? g.closed_width : g.open_width;
+    const double end = gripper_commanded_ + g.wait_timeout;
+    double width = 0, force = 0, received = -1;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        width = gripper_width_, force = gripper_force_, received = gripper_received_;
+      }
+      if (received > gripper_commanded_ &&
+          (std::abs(width - target) <= g.width_tolerance || (gripper_closed_ && force >= g.grasp_min_force)))
+        return {};
+      if (WallNow() >= end) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (received <= gripper_commanded_)
+      return {StepStatus::kConnectionLost, StrCat("no gripper status on ", g.status_topic, " for ", g.wait_timeout,
+                                                  " s after a command (is the wsg_50_driver running, and is "
+                                                  "sawyer.gripper.driver = \"", g.driver, "\" its version?)")};
+    log_->warn("gripper at {:.1f} mm ({:.1f} N) {} s after the command to {} mm; going on", width, force,
+               g.wait_timeout, target);
+    return {};
   }
 
   bool Grasping() const {
@@ -528,7 +585,9 @@ class SawyerRobot : public robot::Robot {
         if (frames_[i].stamp < 0) return StrCat("no frame from camera '", o_.cameras[i].name, "' (", CameraWhere(i), ")");
       }
       if (o_.gripper.type == "wsg50" && gripper_received_ < 0)
-        return StrCat("no gripper status on ", o_.gripper.status_topic, " (is the wsg_50_driver running?)");
+        return StrCat("no gripper status on ", o_.gripper.status_topic, " (is the wsg_50_driver running, and does ",
+                      "`rosmsg md5 wsg_50_common/Status` on the robot give the MD5 of sawyer.gripper.driver = \"",
+                      o_.gripper.driver, "\"? see libs/sawyer/msg/wsg_50_common/README.md)");
       return "";
     };
     std::string why;
@@ -537,6 +596,26 @@ class SawyerRobot : public robot::Robot {
       why = StrCat("IK service ", o_.ik_service, " not advertised (Intera ", VMPC_INTERA_VERSION, " expected)");
     VMPC_CHECK(why.empty(), "sawyer: ", why, " after ", o_.startup_timeout, " s; ROS_MASTER_URI=", MasterUri(),
                ". Check `rostopic list` on this machine and that the robot is on (sawyer.startup_timeout)");
+    CheckSoftwareVersion();
+  }
+
+  /// The robot's Intera version (the parameter intera_sdk's robot_enable.py
+  /// checks) must be the one this build's messages are for: another one's
+  /// /robot/state or IK service would never answer.  A robot without the
+  /// parameter is let through with a warning.
+  void CheckSoftwareVersion() {
+    std::string version;
+    if (!ros::param::get(kVersionParameter, version)) {
+      log_->warn("{} is not set on the master; cannot check that the robot runs Intera {}", kVersionParameter,
+                 VMPC_INTERA_VERSION);
+      return;
+    }
+    const std::string built = VMPC_INTERA_VERSION;
+    const bool same = version.compare(0, built.size(), built) == 0 &&
+                      (version.size() == built.size() || version[built.size()] == '.');
+    VMPC_CHECK(same, "sawyer: the robot runs Intera ", version, " (", kVersionParameter, ") but vmpc was built for Intera ",
+               built, ": rebuild with -DVMPC_INTERA_VERSION=5.2, 5.3 or 5.5, whichever the robot runs (its "
+               "/robot/state message and IK service differ)");
   }
 
   SawyerOptions o_;
@@ -561,6 +640,7 @@ class SawyerRobot : public robot::Robot {
   bool have_state_ = false, enabled_ = false, estop_ = false;
   double gripper_width_ = 0, gripper_force_ = 0, gripper_received_ = -1;
   bool gripper_holding_ = false;
+  double gripper_commanded_ = -1;  ///< wall time of the last gripper command
   std::vector<Frame> frames_;
   // the streamed segment
   std::vector<double> from_, to_;

@@ -73,6 +73,12 @@ TEST(Options, BadOptionsNameTheKey) {
   no_gripper.reflex.enabled = true;
   EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(no_gripper); }),
             "reflex.enabled = true needs a gripper: set sawyer.gripper.type = \"wsg50\" or turn the reflex off");
+  SawyerOptions driver = o;
+  driver.gripper.driver = "2019";
+  EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(driver); }),
+            "sawyer.gripper.driver '2019' is not a wsg_50_driver version; valid values are: legacy (Status with "
+            "float32 width in mm), current (float64 width in m); `rosmsg md5 wsg_50_common/Status` on the robot tells "
+            "which");
   SawyerOptions joints = o;
   joints.neutral_joints.pop_back();
   EXPECT_EQ(ErrorOf([&] { ValidateSawyerOptions(joints); }), "sawyer.neutral_joints has 6 values for 7 joint names");

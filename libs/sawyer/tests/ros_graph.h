@@ -27,10 +27,15 @@ class RosGraph {
     static RosGraph graph;
     return graph;
   }
-  /// Starts (or restarts) the fake robot; returns once it is running.
-  void EnsureFake() {
-    if (fake_ > 0 && waitpid(fake_, nullptr, WNOHANG) == 0) return;
-    fake_ = Spawn({VMPC_FAKE_SAWYER});
+  /// Starts (or restarts) the fake robot with these private parameters
+  /// ("_name:=value"); one running with other parameters is replaced.
+  void EnsureFake(const std::vector<std::string>& params = {}) {
+    if (fake_ > 0 && params == params_ && waitpid(fake_, nullptr, WNOHANG) == 0) return;
+    KillFake();
+    std::vector<std::string> args = {VMPC_FAKE_SAWYER};
+    args.insert(args.end(), params.begin(), params.end());
+    fake_ = Spawn(args);
+    params_ = params;
   }
   void KillFake() {
     if (fake_ <= 0) return;
@@ -90,6 +95,7 @@ class RosGraph {
   vmpc::testing::TempDir home_;
   int port_ = 0;
   pid_t master_ = -1, fake_ = -1;
+  std::vector<std::string> params_;
 };
 
 }  // namespace vmpc::sawyer::testing

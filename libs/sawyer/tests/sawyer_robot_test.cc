@@ -7,10 +7,13 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_msgs/Bool.h>
 
 #include "ros_graph.h"
+#include "ros_msgs.h"
+#include "vmpc/core/error.h"
 #include "vmpc/robot/testing/conformance.h"
 #include "vmpc/testing/error_of.h"
 
@@ -33,8 +36,9 @@ SawyerOptions FakeOptions() {
   return o;
 }
 
-std::unique_ptr<robot::Robot> MakeFaked(const SawyerOptions& o = FakeOptions()) {
-  RosGraph::Get().EnsureFake();
+std::unique_ptr<robot::Robot> MakeFaked(const SawyerOptions& o = FakeOptions(),
+                                        const std::vector<std::string>& fake_params = {}) {
+  RosGraph::Get().EnsureFake(fake_params);
   return MakeSawyerRobot(o);
 }
 
@@ -128,6 +132,17 @@ TEST(SawyerStartup, NamesWhatDidNotAnswer) {
             std::string::npos) << e;
 }
 
+// A robot of another Intera version is refused at start-up, both versions named.
+TEST(SawyerStartup, AnotherInteraVersionIsRefused) {
+  RosGraph::Get().EnsureFake({"_software_version:=9.9.0"});
+  SawyerOptions o = FakeOptions();
+  const std::string e = vmpc::testing::ErrorOf([&] { MakeSawyerRobot(o); });
+  RosGraph::Get().EnsureFake();
+  EXPECT_NE(e.find(StrCat("sawyer: the robot runs Intera 9.9.0 (/manifest/robot_software/version/HLR_VERSION_STRING) "
+                          "but vmpc was built for Intera ", VMPC_INTERA_VERSION, ": rebuild with -DVMPC_INTERA_VERSION=")),
+            std::string::npos) << e;
+}
+
 TEST(SawyerGripper, TheReflexClosesLowAndReopensHigh) {
   SawyerOptions o = FakeOptions();
   o.reflex.enabled = true;
@@ -142,6 +157,79 @@ TEST(SawyerGripper, TheReflexClosesLowAndReopensHigh) {
   EXPECT_EQ(r.observation.state[4], 1.0);
   for (int i = 0; i < 2; ++i) r = robot->Step({0, 0, 0.2, 0});  // up, holding nothing: reopen
   EXPECT_FALSE(r.observation.gripper_closed);
+}
+
+/// The latest finger width (mm) the fake's legacy driver published, received
+/// on a queue of its own (nothing spins the test's global queue).
+class WidthProbe {
+ public:
+  WidthProbe() {
+    nh_.setCallbackQueue(&queue_);
+    sub_ = nh_.subscribe<wsg_50_common_legacy::Status>(
+        "/wsg_50_driver/status", 10, [this](const wsg_50_common_legacy::StatusConstPtr& m) { width_ = m->width; });
+    spinner_.start();
+  }
+  ~WidthProbe() { spinner_.stop(); }
+  double width() const { return width_; }
+
+ private:
+  ros::NodeHandle nh_;
+  ros::CallbackQueue queue_;
+  ros::Subscriber sub_;
+  ros::AsyncSpinner spinner_{1, &queue_};
+  std::atomic<double> width_{-1};
+};
+
+// The step that closes the gripper ends with the fingers closed: the next
+// move does not start while they are still travelling (the fake's fingers
+// take ~0.9 s at 100 mm/s; the step used to return at once).
+TEST(SawyerGripper, TheStepWaitsForTheFingers) {
+  SawyerOptions o = FakeOptions();
+  o.reflex.enabled = true;
+  auto robot = MakeFaked(o, {"_gripper_max_speed:=100"});
+  WidthProbe probe;
+  robot->Reset(11);
+  robot::StepResult r;
+  for (int i = 0; i < 3 && !r.observation.gripper_closed; ++i) r = robot->Step({0, 0, -0.2, 0});
+  ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+  ASSERT_TRUE(r.observation.gripper_closed);
+  const double width = probe.width();
+  EXPECT_GE(width, 0) << "no status from the fake's gripper";
+  EXPECT_LE(width, o.gripper.closed_width + o.gripper.width_tolerance + 0.5);
+  RosGraph::Get().EnsureFake();
+}
+
+// The current driver's Status (float64, metres) is read and converted: the
+// closing step ends when the fingers are at 6 mm, long before the timeout it
+// would wait out if metres were taken for millimetres.
+TEST(SawyerGripper, ReadsTheCurrentDriversStatusInMetres) {
+  SawyerOptions o = FakeOptions();
+  o.reflex.enabled = true;
+  o.gripper.driver = "current";
+  o.gripper.wait_timeout = 20;
+  auto robot = MakeFaked(o, {"_wsg_driver:=current"});
+  robot->Reset(12);
+  const auto t0 = std::chrono::steady_clock::now();
+  robot::StepResult r;
+  for (int i = 0; i < 3 && !r.observation.gripper_closed; ++i) r = robot->Step({0, 0, -0.2, 0});
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+  EXPECT_TRUE(r.observation.gripper_closed);
+  EXPECT_LT(secs, 10.0);
+  RosGraph::Get().EnsureFake();
+}
+
+// A client of the other Status version never gets a status (roscpp drops
+// the connection on the MD5): start-up says which setting to check.
+TEST(SawyerGripper, AnotherDriverVersionIsAClearStartupError) {
+  SawyerOptions o = FakeOptions();
+  o.gripper.driver = "current";
+  o.startup_timeout = 6;  // the rest of the fake (restarted by the tests before) is up by then
+  RosGraph::Get().EnsureFake();
+  const std::string e = vmpc::testing::ErrorOf([&] { MakeSawyerRobot(o); });
+  EXPECT_NE(e.find("no gripper status on /wsg_50_driver/status (is the wsg_50_driver running, and does "
+                   "`rosmsg md5 wsg_50_common/Status` on the robot give the MD5 of sawyer.gripper.driver = \"current\"?"),
+            std::string::npos) << e;
 }
 
 TEST(SawyerCameras, FramesFollowTheArm) {

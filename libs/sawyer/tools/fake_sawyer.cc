@@ -3,13 +3,18 @@
 // sawyer`) can run without a robot.  Tests start it against a real rosmaster.
 //
 //   fake_sawyer [_down_w:=0 _down_x:=0 _down_y:=1 _down_z:=0] [_joint_speed:=1.0]
+//               [_wsg_driver:=legacy|current] [_gripper_max_speed:=420] [_software_version:=<build's>.0]
 //
 // Kinematics are made up: joints right_j0..right_j3 *are* x, y, z, yaw of
 // the end effector (j4..j6 stay 0), so IK and FK are exact and trivial.  What
 // is real is the ROS side: the topic names and message types (generated from
-// vmpc's .msg files), the IK service with its checksum, position-mode joint
-// commands that the arm follows at a limited speed, /robot/state, the
-// set_super_enable handshake and sensor_msgs/Image cameras.
+// vmpc's .msg files, whose MD5s tools/check_msgs.py holds to the robot's: the
+// fake talks only to a client with the real definitions), the IK service with
+// its checksum, position-mode joint commands that the arm follows at a
+// limited speed, /robot/state of the build's Intera version, the
+// set_super_enable handshake, sensor_msgs/Image cameras, and a WSG-50 driver
+// of either Status version (_wsg_driver) whose fingers move at the commanded
+// speed, at most the WSG-50's 420 mm/s (_gripper_max_speed).
 //
 // Faults for the safety tests (std_msgs/Bool, latched or not):
 //   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
@@ -22,7 +27,6 @@
 #include <string>
 #include <vector>
 
-#include <intera_core_msgs/AssemblyState.h>
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
@@ -30,9 +34,8 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
-#include <wsg_50_common/Cmd.h>
-#include <wsg_50_common/Status.h>
 
+#include "ros_msgs.h"
 #include "vmpc/sawyer/sawyer_robot.h"
 
 namespace {
@@ -46,7 +49,7 @@ struct Fake {
   std::vector<double> target = joints;
   bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false;
   double joint_speed = 1.0;  // units/s for every joint
-  float width = 100, width_target = 100, width_speed = 100;
+  float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
   int commands = 0;
 };
 
@@ -91,6 +94,21 @@ int main(int argc, char** argv) {
   pnh.param("down_y", f.down[2], 1.0);
   pnh.param("down_z", f.down[3], 0.0);
   pnh.param("joint_speed", f.joint_speed, 1.0);
+  std::string wsg_driver;
+  pnh.param<std::string>("wsg_driver", wsg_driver, "legacy");
+  pnh.param("gripper_max_speed", f.width_max_speed, 420.f);
+  std::string software_version;  // what the robot announces, as Intera does
+  pnh.param<std::string>("software_version", software_version, VMPC_INTERA_VERSION ".0");
+  nh.setParam("/manifest/robot_software/version/HLR_VERSION_STRING", software_version);
+  // private parameters (_name:=value) live on the master after this node: a
+  // fake restarted without them must start from the defaults, not from these
+  for (const char* name : {"down_w", "down_x", "down_y", "down_z", "joint_speed", "wsg_driver", "gripper_max_speed",
+                           "software_version"})
+    pnh.deleteParam(name);
+  if (wsg_driver != "legacy" && wsg_driver != "current") {
+    ROS_FATAL("fake_sawyer: _wsg_driver must be legacy or current, not '%s'", wsg_driver.c_str());
+    return 2;
+  }
 
   auto ik = nh.advertiseService<intera_core_msgs::SolvePositionIK::Request, intera_core_msgs::SolvePositionIK::Response>(
       "/ExternalTools/right/PositionKinematicsNode/IKService",
@@ -134,13 +152,14 @@ int main(int argc, char** argv) {
   auto grip_sub = nh.subscribe<wsg_50_common::Cmd>("/wsg_50_driver/goal_position", 1, [&](const wsg_50_common::CmdConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.width_target = std::clamp(m->pos, 0.f, 110.f);
-    f.width_speed = std::max(1.f, m->speed);
+    f.width_speed = std::clamp(m->speed, 1.f, f.width_max_speed);
   });
 
   auto joint_pub = nh.advertise<sensor_msgs::JointState>("/robot/joint_states", 1);
   auto endpoint_pub = nh.advertise<intera_core_msgs::EndpointState>("/robot/limb/right/endpoint_state", 1);
-  auto state_pub = nh.advertise<intera_core_msgs::AssemblyState>("/robot/state", 1);
-  auto grip_pub = nh.advertise<wsg_50_common::Status>("/wsg_50_driver/status", 1);
+  auto state_pub = nh.advertise<vmpc::sawyer::RobotStateMsg>("/robot/state", 1);
+  auto grip_pub = wsg_driver == "legacy" ? nh.advertise<wsg_50_common_legacy::Status>("/wsg_50_driver/status", 1)
+                                         : nh.advertise<wsg_50_common_current::Status>("/wsg_50_driver/status", 1);
   auto front_pub = nh.advertise<sensor_msgs::Image>("/front_camera/image_raw", 1);
   auto side_pub = nh.advertise<sensor_msgs::Image>("/side_camera/image_raw", 1);
 
@@ -151,8 +170,9 @@ int main(int argc, char** argv) {
   for (long tick = 0; ros::ok(); ++tick) {
     sensor_msgs::JointState js;
     intera_core_msgs::EndpointState ep;
-    intera_core_msgs::AssemblyState st;
-    wsg_50_common::Status gs;
+    vmpc::sawyer::RobotStateMsg st;
+    wsg_50_common_legacy::Status legacy;
+    wsg_50_common_current::Status current;
     bool cameras = false;
     Fake snapshot;
     {
@@ -175,9 +195,12 @@ int main(int argc, char** argv) {
       st.enabled = f.enabled;
       st.ready = f.enabled;
       st.stopped = false;
-      gs.width = f.width;
-      gs.connection_state = wsg_50_common::Status::CONNECTED;
-      gs.grasping_state_id = wsg_50_common::Status::IDLE;
+      legacy.width = f.width;  // mm
+      legacy.status = "idle";
+      current.width = f.width / 1000.0;  // m
+      current.connection_state = wsg_50_common_current::Status::CONNECTED;
+      current.grasping_state_id = wsg_50_common_current::Status::IDLE;
+      current.grasping_state = "IDLE";
       cameras = !f.freeze && tick % 7 == 0;  // ~29 Hz
       if (cameras) snapshot.joints = f.joints;
     }
@@ -189,7 +212,10 @@ int main(int argc, char** argv) {
     }
     if (tick % 10 == 0) {
       state_pub.publish(st);
-      grip_pub.publish(gs);
+      if (wsg_driver == "legacy")
+        grip_pub.publish(legacy);
+      else
+        grip_pub.publish(current);
     }
     if (cameras) {
       front_pub.publish(Render(snapshot, 0, now));

@@ -42,18 +42,27 @@ struct CameraSource {
   std::array<int, 4> crop{0, 0, 0, 0};
 };
 
-/// The WSG-50 through its ROS driver (wsg_50_common Cmd / Status topics), or
-/// none (pushing only: the reflex must be off).
+/// The WSG-50 through its ROS driver (nalt/wsg50-ros-pkg: wsg_50_common Cmd
+/// on goal_position, which the driver reads in script and auto_update mode
+/// only, and Status), or none (pushing only: the reflex must be off).
+/// Widths and speed are the authors' (wsg50_gripper.py: 6 / 96 mm, 300 mm/s).
 struct GripperOptions {
   std::string type = "wsg50";  ///< wsg50 or none
+  /// The driver's Status version: legacy (float32 width in mm; the release the
+  /// authors ran) or current (float64 width in m); see msg/wsg_50_common/README.md.
+  std::string driver = "legacy";
   std::string command_topic = "/wsg_50_driver/goal_position";
   std::string status_topic = "/wsg_50_driver/status";
-  double open_width = 100;    ///< mm
-  double closed_width = 0;    ///< mm
-  double speed = 100;         ///< mm/s
-  /// Closed on something: the fingers stopped wider than this (mm) ...
+  double open_width = 96;     ///< mm
+  double closed_width = 6;    ///< mm
+  double speed = 300;         ///< mm/s
+  /// A command is done when the width is this close to it (mm) ...
+  double width_tolerance = 1.0;
+  /// ... or (closing) the fingers report grasp_min_force, or after this (s).
+  double wait_timeout = 3.0;
+  /// Closed on something: the fingers stopped wider than this (mm) and
+  /// report at least grasp_min_force (N); or the driver says HOLDING (current).
   double grasp_min_width = 5;
-  /// ... or report at least this force (N).
   double grasp_min_force = 5;
 };
 

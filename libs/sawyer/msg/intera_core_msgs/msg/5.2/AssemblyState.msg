@@ -1,4 +1,6 @@
-# Intera 5.x robot state on /robot/state: vmpc reads `enabled` and `stopped`.
+# Intera 5.2 robot state on /robot/state (intera_core_msgs/AssemblyState;
+# from Intera 5.3 the topic carries RobotAssemblyState, see ../5.3/).
+# vmpc reads `enabled`, `stopped` and `estop_source`.
 bool ready
 bool enabled
 bool stopped
