@@ -21,6 +21,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   str("joint_states_topic", o.joint_states_topic);
   str("robot_state_topic", o.robot_state_topic);
   str("enable_topic", o.enable_topic);
+  str("reset_topic", o.reset_topic);
   str("ik_service", o.ik_service);
   str("tip_name", o.tip_name);
   str("base_frame", o.base_frame);
@@ -39,6 +40,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   num("connection_timeout", o.connection_timeout);
   num("startup_timeout", o.startup_timeout);
   o.auto_enable = cfg.Get("sawyer.auto_enable", o.auto_enable);
+  o.reset_when_stopped = cfg.Get("sawyer.reset_when_stopped", o.reset_when_stopped);
 
   robot::Workspace& ws = o.workspace;
   ws.low = Get4(cfg, "sawyer.workspace.low", ws.low);

@@ -19,6 +19,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Empty.h>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -102,7 +103,10 @@ class SawyerRobot : public robot::Robot {
     joints_sub_ = nh_->subscribe(o_.joint_states_topic, 1, &SawyerRobot::OnJoints, this, ros::TransportHints().tcpNoDelay());
     state_sub_ = nh_->subscribe(o_.robot_state_topic, 1, &SawyerRobot::OnState, this);
     command_pub_ = nh_->advertise<intera_core_msgs::JointCommand>(o_.joint_command_topic, 1);
-    enable_pub_ = nh_->advertise<std_msgs::Bool>(o_.enable_topic, 1, /*latch=*/true);
+    // not latched: a latched "enable" would re-enable a restarted or
+    // operator-disabled arm whenever it (re)connects
+    enable_pub_ = nh_->advertise<std_msgs::Bool>(o_.enable_topic, 1);
+    reset_pub_ = nh_->advertise<std_msgs::Empty>(o_.reset_topic, 1);
     if (o_.gripper.type == "wsg50") {
       gripper_pub_ = nh_->advertise<wsg_50_common::Cmd>(o_.gripper.command_topic, 1, /*latch=*/true);
       // the two driver versions' Status differ in fields and units (m or mm)
@@ -171,7 +175,6 @@ class SawyerRobot : public robot::Robot {
       Hold();
       Fail("sawyer reset: ", what, ": ", robot::StatusName(p.status), ": ", p.detail);
     };
-    if (o_.auto_enable) Enable();
     if (Problem p = Health()) fail("before moving", p);
     // drop what is held, move to neutral, then to a random start pose
     reflex_.Reset();
@@ -435,20 +438,41 @@ class SawyerRobot : public robot::Robot {
     return {position_[0], position_[1], position_[2], QuaternionToYaw(orientation_, o_.down_quaternion)};
   }
 
-  /// Asks Intera to enable the arm and waits (up to 2 s) for /robot/state
-  /// to say so; if it does not, the next health check reports kDisabled.
+  /// Asks Intera to enable the arm (at start-up only), as intera_sdk's
+  /// robot_enable.py does: a stopped robot is reset first when
+  /// sawyer.reset_when_stopped says so, then set_super_enable is published at
+  /// 10 Hz until /robot/state says enabled (up to 2 s each).  If it does not,
+  /// the next health check reports kDisabled.
   void Enable() {
+    auto wait_for = [&](auto done, auto publish) {
+      const double end = WallNow() + 2.0;
+      for (double next = 0; WallNow() < end;) {
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          if (have_state_ && done()) return true;
+        }
+        if (WallNow() >= next) publish(), next = WallNow() + 0.1;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      return false;
+    };
+    bool stopped = false;
+    wait_for([&] { return true; }, [] {});  // the first /robot/state
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stopped = estop_;
+    }
+    if (stopped && !o_.reset_when_stopped) {
+      log_->warn("the robot is stopped (e-stop); not resetting it (sawyer.reset_when_stopped = false)");
+      return;
+    }
+    if (stopped) {
+      log_->info("the robot is stopped: resetting it ({})", o_.reset_topic);
+      wait_for([&] { return !estop_; }, [&] { reset_pub_.publish(std_msgs::Empty()); });
+    }
     std_msgs::Bool b;
     b.data = true;
-    enable_pub_.publish(b);
-    const double end = WallNow() + 2.0;
-    while (WallNow() < end) {
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        if (have_state_ && enabled_) return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    wait_for([&] { return enabled_; }, [&] { enable_pub_.publish(b); });
   }
 
   /// Expected outcomes that end an episode, in the order they are checked.
@@ -462,8 +486,11 @@ class SawyerRobot : public robot::Robot {
                                                   std::round((now - endpoint_received_) * 100) / 100, " s (master ",
                                                   MasterUri(), ")")};
     if (have_state_ && !enabled_)
-      return {StepStatus::kDisabled, StrCat("the robot is disabled (", o_.robot_state_topic, ": enabled = false",
-                                            estop_ ? ", e-stop asserted" : "", "); enable it and rerun")};
+      return {StepStatus::kDisabled,
+              StrCat("the robot is disabled (", o_.robot_state_topic, ": enabled = false",
+                     estop_ ? ", stopped: release the e-stop, and reset it or set sawyer.reset_when_stopped = true"
+                            : "",
+                     "); enable it and rerun")};
     if (!endpoint_valid_) return {StepStatus::kDisabled, StrCat(o_.endpoint_topic, " reports an invalid pose")};
     return {};
   }
@@ -626,7 +653,7 @@ class SawyerRobot : public robot::Robot {
   std::unique_ptr<ros::AsyncSpinner> spinner_;
   ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, gripper_sub_;
   std::vector<ros::Subscriber> camera_subs_;
-  ros::Publisher command_pub_, enable_pub_, gripper_pub_;
+  ros::Publisher command_pub_, enable_pub_, reset_pub_, gripper_pub_;
   ros::ServiceClient ik_;
 
   mutable std::mutex mu_;

@@ -1,6 +1,7 @@
 #pragma once
 // A real ROS graph for the Sawyer tests: a rosmaster on a free port and the
 // fake_sawyer node, started on first use, restarted if killed, stopped at exit.
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
@@ -62,12 +63,21 @@ class RosGraph {
       waitpid(master_, nullptr, 0);
     }
   }
-  static pid_t Spawn(const std::vector<std::string>& args) {
+  pid_t Spawn(const std::vector<std::string>& args) const {
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
+    // the children's output goes to a file, never to the test's stdout: a test
+    // that dies leaves no child holding ctest's pipe open (ctest would wait
+    // for it until its timeout)
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    const std::string log = home_.path() + "/children.log";
+    for (int fd : {1, 2}) posix_spawn_file_actions_addopen(&files, fd, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     pid_t pid = -1;
-    VMPC_CHECK(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) == 0, "cannot start ", args[0]);
+    const int err = posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&files);
+    VMPC_CHECK(err == 0, "cannot start ", args[0]);
     return pid;
   }
   static int FreePort() {

@@ -101,6 +101,63 @@ TEST(SawyerSafety, DisabledRobotEndsTheStep) {
   SetFault("/fake_sawyer/disable", false);
 }
 
+/// Publishes one message on a topic as another node would (not latched).
+void PublishOnce(const std::string& topic, bool value) {
+  static ros::NodeHandle nh;
+  ros::Publisher p = nh.advertise<std_msgs::Bool>(topic, 1);
+  for (int i = 0; i < 200 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
+  std_msgs::Bool b;
+  b.data = value;
+  p.publish(b);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+// An operator who disables the arm between episodes is not overruled: the
+// next reset reports it instead of enabling the arm again.
+TEST(SawyerEnable, AnOperatorsDisableIsNotUndone) {
+  auto robot = MakeFaked();
+  robot->Reset(13);
+  PublishOnce("/robot/set_super_enable", false);
+  EXPECT_NE(vmpc::testing::ErrorOf([&] { robot->Reset(13); })
+                .find("sawyer reset: before moving: disabled: the robot is disabled (/robot/state: enabled = false)"),
+            std::string::npos);
+}
+
+// A robot that restarts comes back disabled and stays so: nothing latched
+// re-enables it when it reconnects.
+TEST(SawyerEnable, ARestartedRobotIsNotReenabled) {
+  auto robot = MakeFaked();
+  robot->Reset(14);
+  RosGraph::Get().KillFake();
+  RosGraph::Get().EnsureFake();
+  robot::StepResult r;  // until the new fake's topics reach the robot
+  for (int i = 0; i < 40 && (i == 0 || r.status == StepStatus::kConnectionLost); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    r = robot->Step({0, 0, 0, 0});
+  }
+  EXPECT_EQ(r.status, StepStatus::kDisabled) << r.detail;
+}
+
+// A robot stopped by an e-stop that was released is reset only when the
+// config asks for it.
+TEST(SawyerEnable, AStoppedRobotIsResetOnlyWhenAsked) {
+  RosGraph::Get().EnsureFake();
+  StartRos(FakeOptions().node_name);  // the fault switches publish before any robot exists
+  SetFault("/fake_sawyer/estop", true);
+  SetFault("/fake_sawyer/estop", false);  // released: the robot stays stopped
+  {
+    auto robot = MakeFaked();
+    EXPECT_NE(vmpc::testing::ErrorOf([&] { robot->Reset(15); })
+                  .find("enabled = false, stopped: release the e-stop, and reset it or set sawyer.reset_when_stopped = true"),
+              std::string::npos);
+  }
+  SawyerOptions o = FakeOptions();
+  o.reset_when_stopped = true;
+  auto robot = MakeFaked(o);
+  EXPECT_NO_THROW(robot->Reset(15));
+}
+
 TEST(SawyerSafety, StopFlagEndsTheStep) {
   std::atomic<bool> stop{false};
   SawyerOptions o = FakeOptions();

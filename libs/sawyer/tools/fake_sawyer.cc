@@ -20,6 +20,12 @@
 //   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
 //   /fake_sawyer/disable          the robot disables itself (stays so while true)
 //   /fake_sawyer/freeze_cameras   the cameras stop publishing
+//   /fake_sawyer/estop            true: the e-stop is pressed (disabled, stopped);
+//                                 false: released, the robot stays stopped until
+//                                 /robot/set_super_reset, as Intera does
+#include <signal.h>
+#include <sys/prctl.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -34,6 +40,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Empty.h>
 
 #include "ros_msgs.h"
 #include "vmpc/sawyer/sawyer_robot.h"
@@ -48,6 +55,7 @@ struct Fake {
   std::vector<double> joints{0.6, 0.0, 0.3, 0.0, 0, 0, 0};
   std::vector<double> target = joints;
   bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false;
+  bool estop = false, stopped = false;  // button pressed; robot stopped (until reset)
   double joint_speed = 1.0;  // units/s for every joint
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
   int commands = 0;
@@ -86,6 +94,7 @@ sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  prctl(PR_SET_PDEATHSIG, SIGTERM);  // a test that dies takes its fake with it
   ros::init(argc, argv, "fake_sawyer");
   ros::NodeHandle nh, pnh("~");
   Fake f;
@@ -137,7 +146,7 @@ int main(int argc, char** argv) {
       });
   auto enable_sub = nh.subscribe<std_msgs::Bool>("/robot/set_super_enable", 1, [&](const std_msgs::BoolConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
-    f.enabled = m->data && !f.disabled_fault;
+    f.enabled = m->data && !f.disabled_fault && !f.stopped;
   });
   auto flag = [&](const std::string& topic, bool Fake::*member) {
     return nh.subscribe<std_msgs::Bool>(topic, 1, [&f, member](const std_msgs::BoolConstPtr& m) {
@@ -149,6 +158,15 @@ int main(int argc, char** argv) {
   auto s1 = flag("/fake_sawyer/ik_fail", &Fake::ik_fail);
   auto s2 = flag("/fake_sawyer/disable", &Fake::disabled_fault);
   auto s3 = flag("/fake_sawyer/freeze_cameras", &Fake::freeze);
+  auto s4 = nh.subscribe<std_msgs::Bool>("/fake_sawyer/estop", 1, [&](const std_msgs::BoolConstPtr& m) {
+    std::lock_guard<std::mutex> lock(f.mu);
+    f.estop = m->data;
+    if (m->data) f.stopped = true, f.enabled = false;
+  });
+  auto reset_sub = nh.subscribe<std_msgs::Empty>("/robot/set_super_reset", 1, [&](const std_msgs::EmptyConstPtr&) {
+    std::lock_guard<std::mutex> lock(f.mu);
+    if (!f.estop) f.stopped = false;
+  });
   auto grip_sub = nh.subscribe<wsg_50_common::Cmd>("/wsg_50_driver/goal_position", 1, [&](const wsg_50_common::CmdConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.width_target = std::clamp(m->pos, 0.f, 110.f);
@@ -194,7 +212,9 @@ int main(int argc, char** argv) {
       ep.valid = true;
       st.enabled = f.enabled;
       st.ready = f.enabled;
-      st.stopped = false;
+      st.stopped = f.stopped;
+      st.estop_button = f.estop ? 1 : f.stopped ? 3 : 0;  // PRESSED, RELEASED, UNPRESSED
+      st.estop_source = f.stopped ? 1 : 0;                 // USER
       legacy.width = f.width;  // mm
       legacy.status = "idle";
       current.width = f.width / 1000.0;  // m

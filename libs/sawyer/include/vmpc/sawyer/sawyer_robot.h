@@ -102,7 +102,13 @@ struct SawyerOptions {
   /// No endpoint state for this long, a dead IK service or master: connection lost.
   double connection_timeout = 1.0;
   double startup_timeout = 10.0;    ///< s to wait for Intera and the cameras at start
-  bool auto_enable = true;          ///< publish set_super_enable at start (and after reset)
+  /// Enable the arm at start-up, never later: an arm that an operator
+  /// disabled stays disabled (the next step or reset reports it).
+  bool auto_enable = true;
+  /// At start-up, a robot left stopped by a released e-stop is reset
+  /// (reset_topic) before enabling; off, it is reported and left alone.
+  bool reset_when_stopped = false;
+  std::string reset_topic = "/robot/set_super_reset";
 
   std::vector<CameraSource> cameras = {{"front", "/front_camera/image_raw"}, {"side", "/side_camera/image_raw"}};
   int image_height = 48, image_width = 64;
