@@ -99,6 +99,10 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
   }
   VMPC_CHECK(o.joint_names.size() == o.neutral_joints.size(), "sawyer.neutral_joints has ", o.neutral_joints.size(),
              " values for ", o.joint_names.size(), " joint names");
+  VMPC_CHECK(o.ik_posture.empty() || o.ik_posture.size() == o.joint_names.size(), "sawyer.ik_posture has ",
+             o.ik_posture.size(), " values for ", o.joint_names.size(), " joint names (or leave it empty: the neutral joints)");
+  VMPC_CHECK(o.ik_nullspace_gain >= 0 && o.ik_nullspace_gain <= 1, "sawyer.ik_nullspace_gain must be in [0, 1], got ",
+             o.ik_nullspace_gain);
   VMPC_CHECK(o.command_rate_hz >= 5 && o.command_rate_hz <= 2000, "sawyer.command_rate_hz must be in [5, 2000], got ",
              o.command_rate_hz);
   VMPC_CHECK(o.move_duration > 0 && o.neutral_duration > 0, "sawyer.move_duration and sawyer.neutral_duration must be > 0");

@@ -390,7 +390,23 @@ class SawyerRobot : public robot::Robot {
     return {};
   }
 
+  /// IK for a target, seeded with the measured joints and biased towards
+  /// sawyer.ik_posture; a failure is retried once from the neutral joints (as
+  /// the authors' code does) before it ends the step.
   Problem SolveIk(const Target& target, std::vector<double>& joints) {
+    std::vector<double> measured;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      measured = CurrentJointsLocked();
+    }
+    Problem p = SolveIkFrom(target, measured, joints);
+    if (p.status != StepStatus::kIkFailed) return p;
+    log_->debug("IK from the measured joints failed ({}); retrying from the neutral joints", p.detail);
+    if (!SolveIkFrom(target, o_.neutral_joints, joints)) return {};
+    return p;
+  }
+
+  Problem SolveIkFrom(const Target& target, const std::vector<double>& seed_joints, std::vector<double>& joints) {
     intera_core_msgs::SolvePositionIK srv;
     geometry_msgs::PoseStamped pose;
     pose.header.stamp = ros::Time::now();
@@ -406,15 +422,24 @@ class SawyerRobot : public robot::Robot {
     srv.request.pose_stamp.push_back(pose);
     sensor_msgs::JointState seed;
     seed.name = o_.joint_names;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      seed.position = CurrentJointsLocked();
-    }
+    seed.position = seed_joints;
     srv.request.seed_angles.push_back(seed);
     srv.request.seed_mode = intera_core_msgs::SolvePositionIKRequest::SEED_USER;
+    const bool bias = o_.ik_nullspace_gain > 0;
+    srv.request.use_nullspace_goal.push_back(bias);
+    sensor_msgs::JointState posture;
+    if (bias) {
+      posture.name = o_.joint_names;
+      posture.position = o_.ik_posture.empty() ? o_.neutral_joints : o_.ik_posture;
+    }
+    srv.request.nullspace_goal.push_back(posture);
+    srv.request.nullspace_gain.push_back(o_.ik_nullspace_gain);
     srv.request.tip_names.push_back(o_.tip_name);
     const std::string where = StrCat("(", target[0], ", ", target[1], ", ", target[2], ", yaw ", target[3], ")");
-    if (!ik_.call(srv)) return {StepStatus::kConnectionLost, StrCat("IK service ", o_.ik_service, " did not answer")};
+    if (!ik_.call(srv))
+      return {StepStatus::kConnectionLost,
+              StrCat("IK service ", o_.ik_service, " did not answer (a service of another Intera version than ",
+                     VMPC_INTERA_VERSION, " refuses every call: its checksum differs)")};
     if (srv.response.result_type.empty() || srv.response.joints.empty())
       return {StepStatus::kIkFailed, StrCat("IK returned no solution for ", where)};
     const int code = srv.response.result_type[0];

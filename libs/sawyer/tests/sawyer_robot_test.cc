@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <ros/topic.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 
 #include "ros_graph.h"
@@ -73,6 +75,38 @@ TEST(SawyerSafety, IkFailureEndsTheStepAndTheArmHolds) {
   const auto again = robot->Step({0.03, 0, 0, 0});
   EXPECT_EQ(again.status, StepStatus::kOk) << again.detail;
   EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
+}
+
+/// The fake's latest joint positions (right_j0..right_j6).
+std::vector<double> LatestJoints() {
+  static ros::NodeHandle nh;
+  const auto m = ros::topic::waitForMessage<sensor_msgs::JointState>("/robot/joint_states", nh, ros::Duration(5));
+  return m ? m->position : std::vector<double>{};
+}
+
+// IK is biased towards the configured posture: the fake's redundant joints
+// take the nullspace goal's values (without the bias they stay at 0).
+TEST(SawyerIk, BiasesTowardsThePosture) {
+  SawyerOptions o = FakeOptions();
+  o.ik_posture = {0.62, 0.0, 0.3, 0.0, 0.1, 0.2, 0.3};
+  auto robot = MakeFaked(o);
+  robot->Reset(16);
+  ASSERT_EQ(robot->Step({0.02, 0, 0, 0}).status, StepStatus::kOk);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto q = LatestJoints();
+  ASSERT_EQ(q.size(), 7u);
+  for (int j = 4; j < 7; ++j) EXPECT_NEAR(q[j], o.ik_posture[j], 0.01) << "right_j" << j;
+}
+
+// An IK failure from the measured joints is retried from the neutral ones.
+TEST(SawyerIk, RetriesFromTheNeutralSeed) {
+  auto robot = MakeFaked();
+  const auto start = robot->Reset(17);
+  SetFault("/fake_sawyer/ik_fail_measured_seed", true);
+  const auto r = robot->Step({0.02, 0, 0, 0});
+  SetFault("/fake_sawyer/ik_fail_measured_seed", false);
+  ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+  EXPECT_NEAR(r.observation.state[0] - start.state[0], 0.02, 0.006);
 }
 
 TEST(SawyerSafety, StaleCameraEndsTheStep) {

@@ -18,6 +18,10 @@
 //
 // Faults for the safety tests (std_msgs/Bool, latched or not):
 //   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
+//   /fake_sawyer/ik_fail_measured_seed  IK seeded with the arm's current
+//                                 joints fails; any other seed works
+// IK: targets over 1.2 m from the base fail (IK_FAILED), and with a nullspace
+// goal the redundant joints j4..j6 of the solution are the goal's.
 //   /fake_sawyer/disable          the robot disables itself (stays so while true)
 //   /fake_sawyer/freeze_cameras   the cameras stop publishing
 //   /fake_sawyer/estop            true: the e-stop is pressed (disabled, stopped);
@@ -54,7 +58,7 @@ struct Fake {
   std::array<double, 4> down{0, 0, 1, 0};
   std::vector<double> joints{0.6, 0.0, 0.3, 0.0, 0, 0, 0};
   std::vector<double> target = joints;
-  bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false;
+  bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false, ik_fail_measured_seed = false;
   bool estop = false, stopped = false;  // button pressed; robot stopped (until reset)
   double joint_speed = 1.0;  // units/s for every joint
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
@@ -123,14 +127,30 @@ int main(int argc, char** argv) {
       "/ExternalTools/right/PositionKinematicsNode/IKService",
       [&](intera_core_msgs::SolvePositionIK::Request& req, intera_core_msgs::SolvePositionIK::Response& res) {
         std::lock_guard<std::mutex> lock(f.mu);
-        for (const auto& ps : req.pose_stamp) {
+        for (size_t k = 0; k < req.pose_stamp.size(); ++k) {
+          const auto& ps = req.pose_stamp[k];
           sensor_msgs::JointState js;
           js.name = kJoints;
           const auto& o = ps.pose.orientation;
           const double yaw = vmpc::sawyer::QuaternionToYaw({o.w, o.x, o.y, o.z}, f.down);
           js.position = {ps.pose.position.x, ps.pose.position.y, ps.pose.position.z, yaw, 0, 0, 0};
+          auto joint_of = [](const sensor_msgs::JointState& s, const std::string& name, double& v) {
+            auto it = std::find(s.name.begin(), s.name.end(), name);
+            if (it == s.name.end() || static_cast<size_t>(it - s.name.begin()) >= s.position.size()) return false;
+            v = s.position[it - s.name.begin()];
+            return true;
+          };
+          if (k < req.use_nullspace_goal.size() && req.use_nullspace_goal[k] && k < req.nullspace_goal.size())
+            for (int j = 4; j < 7; ++j) joint_of(req.nullspace_goal[k], kJoints[j], js.position[j]);
+          bool measured_seed = k < req.seed_angles.size();
+          for (int j = 0; j < 7 && measured_seed; ++j) {
+            double v = 0;
+            measured_seed = joint_of(req.seed_angles[k], kJoints[j], v) && std::abs(v - f.joints[j]) < 1e-3;
+          }
+          const double reach = std::hypot(ps.pose.position.x, ps.pose.position.y, ps.pose.position.z);
+          const bool fail = f.ik_fail || reach > 1.2 || (f.ik_fail_measured_seed && measured_seed);
           res.joints.push_back(js);
-          res.result_type.push_back(f.ik_fail ? intera_core_msgs::SolvePositionIKResponse::IK_FAILED : 1);
+          res.result_type.push_back(fail ? intera_core_msgs::SolvePositionIKResponse::IK_FAILED : 1);
         }
         return true;
       });
@@ -158,6 +178,7 @@ int main(int argc, char** argv) {
   auto s1 = flag("/fake_sawyer/ik_fail", &Fake::ik_fail);
   auto s2 = flag("/fake_sawyer/disable", &Fake::disabled_fault);
   auto s3 = flag("/fake_sawyer/freeze_cameras", &Fake::freeze);
+  auto s5 = flag("/fake_sawyer/ik_fail_measured_seed", &Fake::ik_fail_measured_seed);
   auto s4 = nh.subscribe<std_msgs::Bool>("/fake_sawyer/estop", 1, [&](const std_msgs::BoolConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.estop = m->data;

@@ -80,6 +80,11 @@ struct SawyerOptions {
                                           "right_j4", "right_j5", "right_j6"};
   /// Intera's neutral pose (rad), the first move of every reset.
   std::vector<double> neutral_joints = {0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161};
+  /// IK is biased towards this posture (Intera's nullspace goal; empty = the
+  /// neutral joints) so that the 7-DoF arm does not drift over an episode,
+  /// with this gain (intera_sdk's example: 0.4; 0 = no bias).
+  std::vector<double> ik_posture;
+  double ik_nullspace_gain = 0.4;
   /// (w, x, y, z) of the gripper pointing down at yaw 0, in the base frame.
   std::array<double, 4> down_quaternion = {0, 0, 1, 0};
   /// Per robot: the box every target is clipped to (base frame, m and rad).
