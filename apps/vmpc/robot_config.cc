@@ -39,6 +39,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   num("position_tolerance", o.position_tolerance);
   num("max_frame_age", o.max_frame_age);
   num("max_frame_skew", o.max_frame_skew);
+  o.max_frame_repeats = cfg.Get("sawyer.max_frame_repeats", o.max_frame_repeats);
   num("connection_timeout", o.connection_timeout);
   num("startup_timeout", o.startup_timeout);
   o.auto_enable = cfg.Get("sawyer.auto_enable", o.auto_enable);
@@ -63,6 +64,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
     c.topic = cfg.Get<std::string>(p + ".topic", c.topic);
     c.device = cfg.Get(p + ".device", c.device);
     if (cfg.Has(p + ".device") && !cfg.Has(p + ".topic")) c.topic.clear();
+    c.flip = cfg.Get<std::string>(p + ".flip", c.flip);
     c.capture_width = cfg.Get(p + ".capture_width", c.capture_width);
     c.capture_height = cfg.Get(p + ".capture_height", c.capture_height);
     const auto crop = cfg.Get<std::vector<std::int64_t>>(p + ".crop", {c.crop[0], c.crop[1], c.crop[2], c.crop[3]});

@@ -61,6 +61,18 @@ std::string CheckFrames(const std::vector<std::string>& names, const std::vector
   return "";
 }
 
+viz::Image FlipFrame(const viz::Image& frame, const std::string& flip) {
+  VMPC_CHECK(flip == "none" || flip == "horizontal" || flip == "vertical" || flip == "both", "camera flip '", flip,
+             "' is not a flip; valid values are: none, horizontal, vertical, both");
+  if (flip == "none") return frame;
+  const bool h = flip != "vertical", v = flip != "horizontal";
+  viz::Image out(frame.height, frame.width);
+  for (int r = 0; r < frame.height; ++r)
+    for (int c = 0; c < frame.width; ++c)
+      std::copy_n(frame.at(v ? frame.height - 1 - r : r, h ? frame.width - 1 - c : c), 3, out.at(r, c));
+  return out;
+}
+
 viz::Image CropFrame(const viz::Image& native, const std::array<int, 4>& crop) {
   VMPC_CHECK(native.height > 0 && native.width > 0, "CropFrame: empty frame");
   if (crop[2] == 0 && crop[0] == 0 && crop[1] == 0) return native;
@@ -96,6 +108,8 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
                ": give either topic = \"/.../image_raw\" (a sensor_msgs/Image topic) or device = N (/dev/videoN)");
     VMPC_CHECK(c.crop[0] >= 0 && c.crop[1] >= 0 && c.crop[2] >= 0 && c.crop[3] >= 0 && (c.crop[2] > 0) == (c.crop[3] > 0),
                "sawyer.camera.", c.name, ".crop must be [x, y, width, height] >= 0 (width = height = 0: whole frame)");
+    VMPC_CHECK(c.flip == "none" || c.flip == "horizontal" || c.flip == "vertical" || c.flip == "both", "sawyer.camera.",
+               c.name, ".flip '", c.flip, "' is not a flip; valid values are: none, horizontal, vertical, both");
   }
   VMPC_CHECK(o.joint_names.size() == o.neutral_joints.size(), "sawyer.neutral_joints has ", o.neutral_joints.size(),
              " values for ", o.joint_names.size(), " joint names");
@@ -107,6 +121,7 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
              o.command_rate_hz);
   VMPC_CHECK(o.move_duration > 0 && o.neutral_duration > 0, "sawyer.move_duration and sawyer.neutral_duration must be > 0");
   VMPC_CHECK(o.max_frame_age > 0 && o.max_frame_skew > 0, "sawyer.max_frame_age and sawyer.max_frame_skew must be > 0");
+  VMPC_CHECK(o.max_frame_repeats >= 0, "sawyer.max_frame_repeats must be >= 0 (0 = no check), got ", o.max_frame_repeats);
   VMPC_CHECK(o.connection_timeout > 0 && o.startup_timeout > 0, "sawyer.connection_timeout and sawyer.startup_timeout must be > 0");
   VMPC_CHECK(o.start_spread > 0 && o.start_spread <= 1, "sawyer.start_spread must be in (0, 1], got ", o.start_spread);
   VMPC_CHECK(o.gripper.type == "wsg50" || o.gripper.type == "none", "sawyer.gripper.type '", o.gripper.type,

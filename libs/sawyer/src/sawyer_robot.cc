@@ -14,6 +14,8 @@
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
+#include <string_view>
+
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
@@ -57,6 +59,8 @@ struct Frame {
   viz::Image native;  // cropped, RGB
   double stamp = -1;  // ROS time, s
   std::string error;  // e.g. an unsupported encoding
+  std::size_t hash = 0;  // of the native image, to tell a frozen driver
+  int repeats = 0;       // frames in a row equal to the one before
 };
 
 /// sensor_msgs/Image (rgb8, bgr8, mono8) -> RGB.  Empty + error otherwise.
@@ -284,14 +288,19 @@ class SawyerRobot : public robot::Robot {
     viz::Image cropped;
     if (error.empty()) {
       try {
-        cropped = CropFrame(rgb, o_.cameras[i].crop);
+        cropped = CropFrame(FlipFrame(rgb, o_.cameras[i].flip), o_.cameras[i].crop);
       } catch (const Error& e) {
         error = e.what();
       }
     }
+    const std::size_t hash = error.empty() ? std::hash<std::string_view>()(std::string_view(
+                                                 reinterpret_cast<const char*>(cropped.rgb.data()), cropped.rgb.size()))
+                                           : 0;
     std::lock_guard<std::mutex> lock(mu_);
     frames_[i].error = error;
     if (error.empty()) {
+      frames_[i].repeats = frames_[i].stamp >= 0 && hash == frames_[i].hash ? frames_[i].repeats + 1 : 0;
+      frames_[i].hash = hash;
       frames_[i].native = std::move(cropped);
       frames_[i].stamp = stamp;
     }
@@ -612,7 +621,11 @@ class SawyerRobot : public robot::Robot {
       names.push_back(o_.cameras[i].name);
       stamps.push_back(frames_[i].stamp);
     }
-    const std::string why = CheckFrames(names, stamps, ros::Time::now().toSec(), o_.max_frame_age, o_.max_frame_skew);
+    std::string why = CheckFrames(names, stamps, ros::Time::now().toSec(), o_.max_frame_age, o_.max_frame_skew);
+    for (size_t i = 0; i < frames_.size() && why.empty() && o_.max_frame_repeats > 0; ++i)
+      if (frames_[i].repeats >= o_.max_frame_repeats)
+        why = StrCat("camera '", o_.cameras[i].name, "' sent the same image ", frames_[i].repeats + 1,
+                     " times in a row (a frozen camera or driver; sawyer.max_frame_repeats = ", o_.max_frame_repeats, ")");
     obs = BuildLocked();
     if (!why.empty()) return {StepStatus::kStaleCamera, why};
     return {};

@@ -28,6 +28,19 @@ TEST(Orientation, YawRoundTripsForTheSawyersDownPose) {
   EXPECT_NEAR(QuaternionToYaw({-q[0], -q[1], -q[2], -q[3]}, down), 0.7, 1e-9);
 }
 
+TEST(Frames, FlipsMirrorRowsOrColumns) {
+  viz::Image f(2, 3);
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) f.at(r, c)[0] = static_cast<std::uint8_t>(10 * r + c);
+  EXPECT_EQ(FlipFrame(f, "none").rgb, f.rgb);
+  EXPECT_EQ(FlipFrame(f, "horizontal").at(0, 0)[0], 2);
+  EXPECT_EQ(FlipFrame(f, "vertical").at(0, 0)[0], 10);
+  EXPECT_EQ(FlipFrame(f, "both").at(0, 0)[0], 12);
+  EXPECT_EQ(FlipFrame(FlipFrame(f, "both"), "both").rgb, f.rgb);
+  EXPECT_EQ(ErrorOf([&] { FlipFrame(f, "180"); }),
+            "camera flip '180' is not a flip; valid values are: none, horizontal, vertical, both");
+}
+
 TEST(Frames, FreshAndTogetherPass) {
   EXPECT_EQ(CheckFrames({"front", "side"}, {10.00, 10.03}, 10.1, 0.6, 0.06), "");
 }

@@ -123,6 +123,22 @@ TEST(SawyerSafety, StaleCameraEndsTheStep) {
   EXPECT_EQ(robot->Step({0.0, 0.02, 0, 0}).status, StepStatus::kOk);
 }
 
+// A camera that re-sends one image with fresh stamps is frozen all the same.
+TEST(SawyerSafety, RepeatedFramesEndTheStep) {
+  auto robot = MakeFaked();
+  robot->Reset(18);
+  SetFault("/fake_sawyer/repeat_frames", true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const auto r = robot->Step({0.0, 0.02, 0, 0});
+  SetFault("/fake_sawyer/repeat_frames", false);
+  EXPECT_EQ(r.status, StepStatus::kStaleCamera);
+  EXPECT_NE(r.detail.find("camera 'front' sent the same image "), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find(" times in a row (a frozen camera or driver; sawyer.max_frame_repeats = 15)"), std::string::npos)
+      << r.detail;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(robot->Step({0.0, 0.02, 0, 0}).status, StepStatus::kOk);
+}
+
 TEST(SawyerSafety, DisabledRobotEndsTheStep) {
   auto robot = MakeFaked();
   robot->Reset(6);

@@ -24,6 +24,7 @@
 // goal the redundant joints j4..j6 of the solution are the goal's.
 //   /fake_sawyer/disable          the robot disables itself (stays so while true)
 //   /fake_sawyer/freeze_cameras   the cameras stop publishing
+//   /fake_sawyer/repeat_frames    the cameras re-send their last image with new stamps
 //   /fake_sawyer/estop            true: the e-stop is pressed (disabled, stopped);
 //                                 false: released, the robot stays stopped until
 //                                 /robot/set_super_reset, as Intera does
@@ -59,14 +60,15 @@ struct Fake {
   std::vector<double> joints{0.6, 0.0, 0.3, 0.0, 0, 0, 0};
   std::vector<double> target = joints;
   bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false, ik_fail_measured_seed = false;
-  bool estop = false, stopped = false;  // button pressed; robot stopped (until reset)
+  bool estop = false, stopped = false, repeat_frames = false;  // button pressed; robot stopped (until reset)
   double joint_speed = 1.0;  // units/s for every joint
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
   int commands = 0;
 };
 
-/// A camera: table, a fixed object, the gripper as a disk whose size shows z.
-sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp) {
+/// A camera: table, a fixed object, the gripper as a disk whose size shows z,
+/// and sensor noise (no two frames of a real camera are the same image).
+sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp, long tick) {
   const int H = 120, W = 160;
   sensor_msgs::Image img;
   img.header.stamp = stamp;
@@ -92,6 +94,11 @@ sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp) {
       if (std::abs(x - obj[0]) < 8 && std::abs(y - obj[1]) < 8) p[0] = 40, p[1] = 170, p[2] = 60;
       if (std::hypot(x - grip[0], y - grip[1]) < radius) p[0] = 200, p[1] = 200, p[2] = 210;
     }
+  std::uint32_t noise = static_cast<std::uint32_t>(tick * 2654435761u + camera);
+  for (auto& v : img.data) {
+    noise = noise * 1664525u + 1013904223u;
+    v = static_cast<std::uint8_t>(std::clamp(static_cast<int>(v) + static_cast<int>(noise >> 30) - 1, 0, 255));
+  }
   return img;
 }
 
@@ -179,6 +186,7 @@ int main(int argc, char** argv) {
   auto s2 = flag("/fake_sawyer/disable", &Fake::disabled_fault);
   auto s3 = flag("/fake_sawyer/freeze_cameras", &Fake::freeze);
   auto s5 = flag("/fake_sawyer/ik_fail_measured_seed", &Fake::ik_fail_measured_seed);
+  auto s6 = flag("/fake_sawyer/repeat_frames", &Fake::repeat_frames);
   auto s4 = nh.subscribe<std_msgs::Bool>("/fake_sawyer/estop", 1, [&](const std_msgs::BoolConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.estop = m->data;
@@ -206,6 +214,7 @@ int main(int argc, char** argv) {
   spinner.start();
   const double dt = 1.0 / 200;
   ros::WallRate rate(1.0 / dt);
+  sensor_msgs::Image last_front, last_side;
   for (long tick = 0; ros::ok(); ++tick) {
     sensor_msgs::JointState js;
     intera_core_msgs::EndpointState ep;
@@ -243,7 +252,7 @@ int main(int argc, char** argv) {
       current.grasping_state_id = wsg_50_common_current::Status::IDLE;
       current.grasping_state = "IDLE";
       cameras = !f.freeze && tick % 7 == 0;  // ~29 Hz
-      if (cameras) snapshot.joints = f.joints;
+      if (cameras) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames;
     }
     const ros::Time now = ros::Time::now();
     js.header.stamp = ep.header.stamp = now;
@@ -259,8 +268,13 @@ int main(int argc, char** argv) {
         grip_pub.publish(current);
     }
     if (cameras) {
-      front_pub.publish(Render(snapshot, 0, now));
-      side_pub.publish(Render(snapshot, 1, now));
+      if (!snapshot.repeat_frames || last_front.data.empty()) {
+        last_front = Render(snapshot, 0, now, tick);
+        last_side = Render(snapshot, 1, now, tick);
+      }
+      last_front.header.stamp = last_side.header.stamp = now;
+      front_pub.publish(last_front);
+      side_pub.publish(last_side);
     }
     rate.sleep();
   }

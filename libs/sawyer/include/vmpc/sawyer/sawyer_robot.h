@@ -40,6 +40,9 @@ struct CameraSource {
   int capture_width = 640, capture_height = 480;  ///< V4L2 only
   /// x, y, width, height of the native frame that is kept; width 0 = all.
   std::array<int, 4> crop{0, 0, 0, 0};
+  /// Applied before the crop: none, horizontal, vertical or both (a camera
+  /// mounted upside down; the authors flip one of theirs).
+  std::string flip = "none";
 };
 
 /// The WSG-50 through its ROS driver (nalt/wsg50-ros-pkg: wsg_50_common Cmd
@@ -104,6 +107,9 @@ struct SawyerOptions {
   double position_tolerance = 0.01; ///< m
   double max_frame_age = 0.6;       ///< s (SPEC section 2)
   double max_frame_skew = 0.06;     ///< s between the cameras' frames
+  /// A camera whose last this many frames were the same image is frozen
+  /// (a driver that re-sends its last frame with new stamps); 0 = no check.
+  int max_frame_repeats = 15;
   /// No endpoint state for this long, a dead IK service or master: connection lost.
   double connection_timeout = 1.0;
   double startup_timeout = 10.0;    ///< s to wait for Intera and the cameras at start
@@ -148,6 +154,10 @@ double QuaternionToYaw(const std::array<double, 4>& q, const std::array<double, 
 /// fine, else why (naming the camera).
 std::string CheckFrames(const std::vector<std::string>& names, const std::vector<double>& stamps, double now,
                         double max_age, double max_skew);
+
+/// Mirrors a frame: none, horizontal (left-right), vertical (up-down) or both.
+/// @throws vmpc::Error for another value.
+viz::Image FlipFrame(const viz::Image& frame, const std::string& flip);
 
 /// Crops (x, y, w, h; w = 0 keeps all).  @throws vmpc::Error if the crop leaves the frame.
 viz::Image CropFrame(const viz::Image& native, const std::array<int, 4>& crop);
