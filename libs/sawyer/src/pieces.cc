@@ -99,6 +99,11 @@ std::vector<double> InterpolateJoints(const std::vector<double>& a, const std::v
   return q;
 }
 
+double MinimumJerk(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * t * (10 + t * (-15 + 6 * t));
+}
+
 void ValidateSawyerOptions(const SawyerOptions& o) {
   o.workspace.Validate();
   VMPC_CHECK(!o.cameras.empty(), "sawyer.cameras: at least one camera is needed");

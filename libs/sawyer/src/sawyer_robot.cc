@@ -340,6 +340,12 @@ class SawyerRobot : public robot::Robot {
     return q;
   }
 
+  /// The joint target streamed now: the segment from_ -> to_ on a
+  /// minimum-jerk profile over segment_duration_.
+  std::vector<double> StreamedLocked() const {
+    return InterpolateJoints(from_, to_, MinimumJerk((WallNow() - segment_start_) / segment_duration_));
+  }
+
   /// Streams the interpolated joint target at command_rate_hz, also while
   /// holding (Intera drops out of position mode when commands stop).
   void Stream() {
@@ -351,7 +357,7 @@ class SawyerRobot : public robot::Robot {
     while (!quit_) {
       {
         std::lock_guard<std::mutex> lock(mu_);
-        cmd.position = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+        cmd.position = StreamedLocked();
       }
       cmd.header.stamp = ros::Time::now();
       command_pub_.publish(cmd);
@@ -363,14 +369,16 @@ class SawyerRobot : public robot::Robot {
   /// Keeps the arm where the streamed target is now.
   void Hold() {
     std::lock_guard<std::mutex> lock(mu_);
-    const std::vector<double> here = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+    const std::vector<double> here = StreamedLocked();
     from_ = to_ = here;
   }
 
   Problem MoveJoints(const std::vector<double>& target, double duration) {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      from_ = InterpolateJoints(from_, to_, (WallNow() - segment_start_) / segment_duration_);
+      // from where the arm is, not from where it was told to be: an arm that
+      // lags (blocked, slow) is not sent a jump back to the old path
+      from_ = CurrentJointsLocked();
       to_ = target;
       segment_start_ = WallNow();
       segment_duration_ = duration;

@@ -73,6 +73,19 @@ TEST(Joints, InterpolationIsClampedToTheSegment) {
   EXPECT_EQ(InterpolateJoints({0, 1}, {2, 3}, -1), (std::vector<double>{0, 1}));
 }
 
+// Moves follow it: at rest at both ends, half way at half time, clamped.
+TEST(Joints, TheMinimumJerkProfileStartsAndEndsAtRest) {
+  EXPECT_EQ(MinimumJerk(0), 0);
+  EXPECT_EQ(MinimumJerk(1), 1);
+  EXPECT_NEAR(MinimumJerk(0.5), 0.5, 1e-12);
+  EXPECT_EQ(MinimumJerk(-0.2), 0);
+  EXPECT_EQ(MinimumJerk(1.3), 1);
+  const double h = 1e-4;
+  EXPECT_LT(MinimumJerk(h) / h, 1e-6);            // no velocity step at the start ...
+  EXPECT_LT((1 - MinimumJerk(1 - h)) / h, 1e-6);  // ... nor at the end
+  EXPECT_NEAR((MinimumJerk(0.5 + h) - MinimumJerk(0.5 - h)) / (2 * h), 1.875, 1e-6);
+}
+
 TEST(Options, BadOptionsNameTheKey) {
   SawyerOptions o;
   EXPECT_NO_THROW(ValidateSawyerOptions(o));

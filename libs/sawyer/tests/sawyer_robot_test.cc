@@ -15,6 +15,7 @@
 
 #include "ros_graph.h"
 #include "ros_msgs.h"
+#include <intera_core_msgs/JointCommand.h>
 #include "vmpc/core/error.h"
 #include "vmpc/robot/testing/conformance.h"
 #include "vmpc/testing/error_of.h"
@@ -96,6 +97,46 @@ TEST(SawyerIk, BiasesTowardsThePosture) {
   const auto q = LatestJoints();
   ASSERT_EQ(q.size(), 7u);
   for (int j = 4; j < 7; ++j) EXPECT_NEAR(q[j], o.ik_posture[j], 0.01) << "right_j" << j;
+}
+
+// A move starts from the measured joints: an arm that lags behind its last
+// command (here: a slow fake) is not driven on from where it was told to be.
+TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
+  SawyerOptions o = FakeOptions();
+  o.settle_timeout = 0.05;
+  auto robot = MakeFaked(o, {"_joint_speed:=0.05"});
+  robot->Reset(19);  // the slow arm does not reach the start pose: it lags
+  ros::NodeHandle nh;
+  ros::CallbackQueue queue;
+  nh.setCallbackQueue(&queue);
+  std::mutex mu;
+  std::vector<std::vector<double>> commands;
+  std::atomic<bool> armed{false};
+  auto sub = nh.subscribe<intera_core_msgs::JointCommand>(
+      "/robot/limb/right/joint_command", 1000, [&](const intera_core_msgs::JointCommandConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (armed) commands.push_back(m->position);
+      });
+  ros::AsyncSpinner spinner(1, &queue);
+  spinner.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto measured = LatestJoints();
+  armed = true;
+  robot->Step({0.0, 0.0, 0, 0});
+  spinner.stop();
+  RosGraph::Get().EnsureFake();
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_EQ(measured.size(), 7u);
+  ASSERT_FALSE(commands.empty());
+  auto off = [&](const std::vector<double>& c) {
+    double d = 0;
+    for (int j = 0; j < 3; ++j) d = std::max(d, std::abs(c[j] - measured[j]));
+    return d;
+  };
+  ASSERT_GT(off(commands.front()), 0.02) << "the arm did not lag behind its command";
+  double nearest = 1e9;
+  for (const auto& c : commands) nearest = std::min(nearest, off(c));
+  EXPECT_LT(nearest, 0.01) << "no command of the move started at the measured joints";
 }
 
 // An IK failure from the measured joints is retried from the neutral ones.

@@ -168,4 +168,8 @@ viz::Image CropAndResize(const viz::Image& native, const std::array<int, 4>& cro
 /// Joint targets a fraction `alpha` in [0, 1] of the way from a to b.
 std::vector<double> InterpolateJoints(const std::vector<double>& a, const std::vector<double>& b, double alpha);
 
+/// The minimum-jerk profile 10t³ − 15t⁴ + 6t⁵ of a move's time fraction t
+/// (clamped to [0, 1]): starts and ends at rest, no velocity steps.
+double MinimumJerk(double t);
+
 }  // namespace vmpc::sawyer
