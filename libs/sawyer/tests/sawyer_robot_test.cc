@@ -53,7 +53,7 @@ void SetFault(const std::string& topic, bool on) {
   static std::map<std::string, ros::Publisher> pubs;
   if (!pubs.count(topic)) pubs[topic] = nh.advertise<std_msgs::Bool>(topic, 1, /*latch=*/true);
   ros::Publisher& p = pubs[topic];
-  for (int i = 0; i < 200 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
   std_msgs::Bool b;
   b.data = on;
@@ -196,7 +196,7 @@ TEST(SawyerSafety, DisabledRobotEndsTheStep) {
 void PublishOnce(const std::string& topic, bool value) {
   static ros::NodeHandle nh;
   ros::Publisher p = nh.advertise<std_msgs::Bool>(topic, 1);
-  for (int i = 0; i < 200 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
   std_msgs::Bool b;
   b.data = value;
