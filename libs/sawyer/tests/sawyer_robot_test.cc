@@ -104,22 +104,29 @@ TEST(SawyerIk, BiasesTowardsThePosture) {
 TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   SawyerOptions o = FakeOptions();
   o.settle_timeout = 0.05;
-  auto robot = MakeFaked(o, {"_joint_speed:=0.05"});
+  auto robot = MakeFaked(o, {"_joint_speed:=0.01"});
   robot->Reset(19);  // the slow arm does not reach the start pose: it lags
   ros::NodeHandle nh;
   ros::CallbackQueue queue;
   nh.setCallbackQueue(&queue);
   std::mutex mu;
   std::vector<std::vector<double>> commands;
+  std::vector<double> held;
   std::atomic<bool> armed{false};
+  std::atomic<int> received{0};
   auto sub = nh.subscribe<intera_core_msgs::JointCommand>(
       "/robot/limb/right/joint_command", 1000, [&](const intera_core_msgs::JointCommandConstPtr& m) {
         std::lock_guard<std::mutex> lock(mu);
-        if (armed) commands.push_back(m->position);
+        ++received;
+        if (armed)
+          commands.push_back(m->position);
+        else
+          held = m->position;  // what the arm is told to hold before the step
       });
   ros::AsyncSpinner spinner(1, &queue);
   spinner.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (int i = 0; i < 1000 && received == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT(received, 0) << "no joint commands reach the test";
   const auto measured = LatestJoints();
   armed = true;
   robot->Step({0.0, 0.0, 0, 0});
@@ -128,12 +135,13 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_EQ(measured.size(), 7u);
   ASSERT_FALSE(commands.empty());
+  ASSERT_EQ(held.size(), 7u);
   auto off = [&](const std::vector<double>& c) {
     double d = 0;
     for (int j = 0; j < 3; ++j) d = std::max(d, std::abs(c[j] - measured[j]));
     return d;
   };
-  ASSERT_GT(off(commands.front()), 0.02) << "the arm did not lag behind its command";
+  ASSERT_GT(off(held), 0.02) << "the arm did not lag behind its command";
   double nearest = 1e9;
   for (const auto& c : commands) nearest = std::min(nearest, off(c));
   EXPECT_LT(nearest, 0.01) << "no command of the move started at the measured joints";
