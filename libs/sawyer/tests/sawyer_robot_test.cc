@@ -47,18 +47,30 @@ std::unique_ptr<robot::Robot> MakeFaked(const SawyerOptions& o = FakeOptions(),
 
 INSTANTIATE_TEST_SUITE_P(Sawyer, RobotConformance, ::testing::Values(RobotFactory{"fake_sawyer", [] { return MakeFaked(); }}));
 
-/// Sets one of the fake's fault switches and waits until it took effect.
+/// Publishes a Bool once a subscriber (the fake, up to 10 s after it started)
+/// is connected, and gives it 300 ms to act.
+void PublishWhenHeard(ros::Publisher& p, const std::string& topic, bool value) {
+  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
+  std_msgs::Bool b;
+  b.data = value;
+  p.publish(b);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+/// Sets one of the fake's fault switches (latched) and waits until it took effect.
 void SetFault(const std::string& topic, bool on) {
   static ros::NodeHandle nh;
   static std::map<std::string, ros::Publisher> pubs;
   if (!pubs.count(topic)) pubs[topic] = nh.advertise<std_msgs::Bool>(topic, 1, /*latch=*/true);
-  ros::Publisher& p = pubs[topic];
-  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
-  std_msgs::Bool b;
-  b.data = on;
-  p.publish(b);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  PublishWhenHeard(pubs[topic], topic, on);
+}
+
+/// Publishes one message on a topic as another node would (not latched).
+void PublishOnce(const std::string& topic, bool value) {
+  static ros::NodeHandle nh;
+  ros::Publisher p = nh.advertise<std_msgs::Bool>(topic, 1);
+  PublishWhenHeard(p, topic, value);
 }
 
 TEST(SawyerSafety, IkFailureEndsTheStepAndTheArmHolds) {
@@ -198,18 +210,6 @@ TEST(SawyerSafety, DisabledRobotEndsTheStep) {
   EXPECT_NE(vmpc::testing::ErrorOf([&] { robot->Reset(6); }).find("sawyer reset: before moving: disabled"),
             std::string::npos);
   SetFault("/fake_sawyer/disable", false);
-}
-
-/// Publishes one message on a topic as another node would (not latched).
-void PublishOnce(const std::string& topic, bool value) {
-  static ros::NodeHandle nh;
-  ros::Publisher p = nh.advertise<std_msgs::Bool>(topic, 1);
-  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_GT(p.getNumSubscribers(), 0u) << topic;
-  std_msgs::Bool b;
-  b.data = value;
-  p.publish(b);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
 }
 
 // An operator who disables the arm between episodes is not overruled: the
