@@ -61,9 +61,13 @@ std::string CheckFrames(const std::vector<std::string>& names, const std::vector
   return "";
 }
 
+namespace {
+bool IsFlip(const std::string& f) { return f == "none" || f == "horizontal" || f == "vertical" || f == "both"; }
+constexpr const char* kFlips = "none, horizontal, vertical, both";
+}  // namespace
+
 viz::Image FlipFrame(const viz::Image& frame, const std::string& flip) {
-  VMPC_CHECK(flip == "none" || flip == "horizontal" || flip == "vertical" || flip == "both", "camera flip '", flip,
-             "' is not a flip; valid values are: none, horizontal, vertical, both");
+  VMPC_CHECK(IsFlip(flip), "camera flip '", flip, "' is not a flip; valid values are: ", kFlips);
   if (flip == "none") return frame;
   const bool h = flip != "vertical", v = flip != "horizontal";
   viz::Image out(frame.height, frame.width);
@@ -113,8 +117,7 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
                ": give either topic = \"/.../image_raw\" (a sensor_msgs/Image topic) or device = N (/dev/videoN)");
     VMPC_CHECK(c.crop[0] >= 0 && c.crop[1] >= 0 && c.crop[2] >= 0 && c.crop[3] >= 0 && (c.crop[2] > 0) == (c.crop[3] > 0),
                "sawyer.camera.", c.name, ".crop must be [x, y, width, height] >= 0 (width = height = 0: whole frame)");
-    VMPC_CHECK(c.flip == "none" || c.flip == "horizontal" || c.flip == "vertical" || c.flip == "both", "sawyer.camera.",
-               c.name, ".flip '", c.flip, "' is not a flip; valid values are: none, horizontal, vertical, both");
+    VMPC_CHECK(IsFlip(c.flip), "sawyer.camera.", c.name, ".flip '", c.flip, "' is not a flip; valid values are: ", kFlips);
   }
   VMPC_CHECK(o.joint_names.size() == o.neutral_joints.size(), "sawyer.neutral_joints has ", o.neutral_joints.size(),
              " values for ", o.joint_names.size(), " joint names");

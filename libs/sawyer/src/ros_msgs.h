@@ -6,19 +6,18 @@
 // msg/wsg_50_common/README.md), for sawyer.gripper.driver to pick at run time.
 #pragma once
 
-#if VMPC_INTERA_ROBOT_ASSEMBLY_STATE
-#include <intera_core_msgs/RobotAssemblyState.h>
-#else
-#include <intera_core_msgs/AssemblyState.h>
-#endif
 #include <wsg_50_common/Cmd.h>
 #include <wsg_50_common_current/Status.h>
 #include <wsg_50_common_legacy/Status.h>
 
-namespace vmpc::sawyer {
 #if VMPC_INTERA_ROBOT_ASSEMBLY_STATE
+#include <intera_core_msgs/RobotAssemblyState.h>
+namespace vmpc::sawyer {
 using RobotStateMsg = intera_core_msgs::RobotAssemblyState;
+}
 #else
+#include <intera_core_msgs/AssemblyState.h>
+namespace vmpc::sawyer {
 using RobotStateMsg = intera_core_msgs::AssemblyState;
+}
 #endif
-}  // namespace vmpc::sawyer

@@ -230,8 +230,10 @@ TEST(SawyerEnable, ARestartedRobotIsNotReenabled) {
   robot->Reset(14);
   RosGraph::Get().KillFake();
   RosGraph::Get().EnsureFake();
-  robot::StepResult r;  // until the new fake's topics reach the robot
-  for (int i = 0; i < 40 && (i == 0 || r.status == StepStatus::kConnectionLost); ++i) {
+  // until the new fake's state reaches the robot (its endpoint may come
+  // first, while the robot still holds the old fake's "enabled")
+  robot::StepResult r;
+  for (int i = 0; i < 40 && (i == 0 || r.status != StepStatus::kDisabled); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
     r = robot->Step({0, 0, 0, 0});
   }
