@@ -21,6 +21,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   str("joint_states_topic", o.joint_states_topic);
   str("robot_state_topic", o.robot_state_topic);
   str("enable_topic", o.enable_topic);
+  str("collision_topic", o.collision_topic);
   str("reset_topic", o.reset_topic);
   str("ik_service", o.ik_service);
   str("tip_name", o.tip_name);

@@ -65,6 +65,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.horizon >= 1, "train.horizon must be >= 1, got ", o.horizon);
   VMPC_CHECK(o.batch_size >= 1, "train.batch_size must be >= 1, got ", o.batch_size);
   VMPC_CHECK(o.learning_rate > 0, "train.learning_rate must be > 0, got ", o.learning_rate);
+  CheckStepDecay(o.lr_decay_steps, o.lr_decay_factor);
   VMPC_CHECK(o.window_sampling == "uniform" || o.window_sampling == "object_motion", "train.window_sampling '",
              o.window_sampling, "' is not a window sampling; valid values are: uniform, object_motion");
   VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
@@ -154,6 +155,10 @@ PredictorTask::ObjectTracks PredictorTask::Tracks(const dataset::Batch& batch) c
 }
 
 Metrics PredictorTask::TrainStep(std::int64_t step) {
+  // the rate from the step, not from the optimiser's saved state (which a
+  // resume loads): a resumed run continues the configured schedule
+  const double lr = StepDecay(options_.learning_rate, options_.lr_decay_steps, options_.lr_decay_factor, step);
+  SetAdamLearningRate(*optimizer_, lr);
   const bool by_motion = options_.window_sampling == "object_motion";
   if (!train_loader_)  // object_motion: twice the windows to choose from
     train_loader_ = MakeTrainLoader(data_, options_.context + options_.horizon, (by_motion ? 2 : 1) * options_.batch_size,
@@ -203,7 +208,7 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
   if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
   Metrics m = {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
                {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
-               {"teacher_forcing", p.input.teacher_forcing}};
+               {"teacher_forcing", p.input.teacher_forcing}, {"learning_rate", lr}};
   if (object.defined()) m.emplace_back("obj_dist", object.item<double>());
   if (disc_) {
     m.emplace_back("gan_g", g_gan_value);

@@ -21,10 +21,7 @@ using registration::PhotometricLoss;
 using registration::SecondOrderSmoothness;
 
 double DecayedLearningRate(const RegistrationTrainOptions& options, std::int64_t step) {
-  double lr = options.learning_rate;
-  for (const std::int64_t at : options.lr_decay_steps)
-    if (step >= at) lr *= options.lr_decay_factor;
-  return lr;
+  return StepDecay(options.learning_rate, options.lr_decay_steps, options.lr_decay_factor, step);
 }
 
 FramePair DrawFramePair(Rng& rng, int window, int h_max, double motion_share, const at::Tensor& obj_pixels) {
@@ -55,11 +52,7 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
     : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
   VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
   VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
-  VMPC_CHECK(options_.lr_decay_factor > 0 && options_.lr_decay_factor <= 1,
-             "train.lr_decay_factor must be in (0, 1], got ", options_.lr_decay_factor);
-  for (size_t i = 0; i < options_.lr_decay_steps.size(); ++i)
-    VMPC_CHECK(options_.lr_decay_steps[i] > 0 && (i == 0 || options_.lr_decay_steps[i] > options_.lr_decay_steps[i - 1]),
-               "train.lr_decay_steps must be increasing steps > 0, got ", options_.lr_decay_steps[i], " at position ", i);
+  CheckStepDecay(options_.lr_decay_steps, options_.lr_decay_factor);
   VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
              "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
   VMPC_CHECK(options_.object_motion_share >= 0 && options_.object_motion_share <= 1,
@@ -121,7 +114,7 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
   // the rate from the step, not from the optimiser's saved state: a resumed
   // run continues the same schedule
   const double lr = DecayedLearningRate(options_, step);
-  for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  SetAdamLearningRate(*optimizer_, lr);
   if (!train_loader_) {
     // only the frames of the pairs are read: per camera v, frames 2v and
     // 2v + 1 of the batch are (t, t + h) — per example, t uniform over the

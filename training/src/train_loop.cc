@@ -31,6 +31,24 @@ double TeacherForcingProbability(std::int64_t step, double k) {
   return k / (k + std::exp(static_cast<double>(step) / k));
 }
 
+double StepDecay(double base, const std::vector<std::int64_t>& at, double factor, std::int64_t step) {
+  double lr = base;
+  for (const std::int64_t s : at)
+    if (step >= s) lr *= factor;
+  return lr;
+}
+
+void CheckStepDecay(const std::vector<std::int64_t>& at, double factor) {
+  VMPC_CHECK(factor > 0 && factor <= 1, "train.lr_decay_factor must be in (0, 1], got ", factor);
+  for (size_t i = 0; i < at.size(); ++i)
+    VMPC_CHECK(at[i] > 0 && (i == 0 || at[i] > at[i - 1]), "train.lr_decay_steps must be increasing steps > 0, got ",
+               at[i], " at position ", i);
+}
+
+void SetAdamLearningRate(torch::optim::Optimizer& optimizer, double lr) {
+  for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
 namespace {
 
 std::string CheckpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }

@@ -183,6 +183,50 @@ TEST(PredictorTrainer, GanTermResumesExactly) {
   EXPECT_NE(text.find(",train,gan_g,"), std::string::npos);
 }
 
+// Step decay of the rate: set from the step at every training step, so a run
+// resumed from a checkpoint written at the old rate (Adam's saved state holds
+// it) continues the configured schedule; misconfigured schedules are refused.
+TEST(PredictorTrainer, TheLearningRateFollowsItsStepDecayAcrossAResume) {
+  vmpc::testing::TempDir data, run;
+  WriteSquares(data.path(), 8);
+  PredictorTrainOptions o = TinyRun();
+  o.learning_rate = 1e-3;
+  TrainLoopOptions lo;
+  lo.out_dir = run.path();
+  lo.steps = 2;
+  lo.eval_every = 1000;
+  lo.checkpoint_every = 1000;
+  lo.show_progress = false;
+  {
+    PredictorTask a(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+    RunTraining(a, lo);  // constant 1e-3, checkpointed at step 2
+  }
+  o.lr_decay_steps = {2, 3};
+  o.lr_decay_factor = 0.1;
+  PredictorTask b(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  lo.steps = 4;
+  lo.resume = true;
+  RunTraining(b, lo);
+  auto rate = [&] { return static_cast<torch::optim::AdamOptions&>(b.optimizer().param_groups()[0].options()).lr(); };
+  EXPECT_NEAR(rate(), 1e-5, 1e-12);  // step 3: decayed twice
+  auto logged = [](const Metrics& m) {
+    for (const auto& [name, value] : m)
+      if (name == "learning_rate") return value;
+    return -1.0;
+  };
+  EXPECT_NEAR(logged(b.TrainStep(2)), 1e-4, 1e-12);
+  EXPECT_NEAR(rate(), 1e-4, 1e-12);
+  EXPECT_NEAR(logged(b.TrainStep(1)), 1e-3, 1e-12);
+
+  o.lr_decay_steps = {0};
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.lr_decay_steps must be increasing steps > 0, got 0 at position 0");
+  o.lr_decay_steps = {5};
+  o.lr_decay_factor = 0;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.lr_decay_factor must be in (0, 1], got 0");
+}
+
 // Window picking for object_motion: the windows whose objects move furthest
 // after the last context frame first (share · keep of them, only those that
 // move more than 1 px), then the rest in order; motion within the context
@@ -291,6 +335,8 @@ TEST(PredictorTrainer, TheOptionsRoundTripThroughTheirFieldList) {
   o.seed = 7;
   o.window_sampling = "object_motion";
   o.object_weight = 0.005;
+  o.lr_decay_steps = {100, 250};
+  o.lr_decay_factor = 0.25;
   o.discriminator_widths = {4, 8};
   const std::string toml = FieldsToml(o);
   auto cfg = ConfigReader::FromString(toml, "train.toml");
@@ -299,6 +345,7 @@ TEST(PredictorTrainer, TheOptionsRoundTripThroughTheirFieldList) {
   EXPECT_NO_THROW(cfg.CheckAllUsed());
   EXPECT_EQ(FieldsToml(back), toml);
   EXPECT_EQ(back.learning_rate, o.learning_rate);
+  EXPECT_EQ(back.lr_decay_steps, o.lr_decay_steps);
   EXPECT_NE(FieldsToml(PredictorTrainOptions()), toml);
   auto unknown = ConfigReader::FromString("[train]\nhorizon = 4\nhorizn = 5\n", "train.toml");
   ReadFields(unknown, back);

@@ -10,6 +10,7 @@ const char* StatusName(StepStatus status) {
     case StepStatus::kDisabled: return "disabled";
     case StepStatus::kStopped: return "stopped";
     case StepStatus::kConnectionLost: return "connection_lost";
+    case StepStatus::kCollision: return "collision";
   }
   return "unknown";
 }

@@ -12,6 +12,7 @@ TEST(Robot, StatusNames) {
   EXPECT_STREQ(StatusName(StepStatus::kDisabled), "disabled");
   EXPECT_STREQ(StatusName(StepStatus::kStopped), "stopped");
   EXPECT_STREQ(StatusName(StepStatus::kConnectionLost), "connection_lost");
+  EXPECT_STREQ(StatusName(StepStatus::kCollision), "collision");
 }
 
 }  // namespace

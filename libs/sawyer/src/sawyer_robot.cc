@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include <intera_core_msgs/CollisionDetectionState.h>
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
@@ -106,6 +107,8 @@ class SawyerRobot : public robot::Robot {
     endpoint_sub_ = nh_->subscribe(o_.endpoint_topic, 1, &SawyerRobot::OnEndpoint, this, ros::TransportHints().tcpNoDelay());
     joints_sub_ = nh_->subscribe(o_.joint_states_topic, 1, &SawyerRobot::OnJoints, this, ros::TransportHints().tcpNoDelay());
     state_sub_ = nh_->subscribe(o_.robot_state_topic, 1, &SawyerRobot::OnState, this);
+    if (!o_.collision_topic.empty())
+      collision_sub_ = nh_->subscribe(o_.collision_topic, 1, &SawyerRobot::OnCollision, this, ros::TransportHints().tcpNoDelay());
     command_pub_ = nh_->advertise<intera_core_msgs::JointCommand>(o_.joint_command_topic, 1);
     // not latched: a latched "enable" would re-enable a restarted or
     // operator-disabled arm whenever it (re)connects
@@ -171,6 +174,7 @@ class SawyerRobot : public robot::Robot {
     joints_sub_.shutdown();
     state_sub_.shutdown();
     gripper_sub_.shutdown();
+    collision_sub_.shutdown();
     for (auto& s : camera_subs_) s.shutdown();
   }
 
@@ -263,6 +267,11 @@ class SawyerRobot : public robot::Robot {
     std::lock_guard<std::mutex> lock(mu_);
     for (size_t i = 0; i < m.name.size() && i < m.position.size(); ++i) joints_[m.name[i]] = m.position[i];
     joints_received_ = WallNow();
+  }
+  void OnCollision(const intera_core_msgs::CollisionDetectionState& m) {
+    std::lock_guard<std::mutex> lock(mu_);
+    collision_ = m.collision_state;
+    collision_received_ = WallNow();
   }
   void OnState(const RobotStateMsg& m) {
     std::lock_guard<std::mutex> lock(mu_);
@@ -534,6 +543,11 @@ class SawyerRobot : public robot::Robot {
                             : "",
                      "); enable it and rerun")};
     if (!endpoint_valid_) return {StepStatus::kDisabled, StrCat(o_.endpoint_topic, " reports an invalid pose")};
+    // Intera publishes the state at 100 Hz; a report older than the
+    // connection timeout is not a collision now
+    if (collision_ && now - collision_received_ <= o_.connection_timeout)
+      return {StepStatus::kCollision, StrCat("the robot detected a collision (", o_.collision_topic,
+                                             "): clear what the arm ran into and rerun")};
     return {};
   }
 
@@ -697,7 +711,7 @@ class SawyerRobot : public robot::Robot {
   std::unique_ptr<ros::NodeHandle> nh_;
   ros::CallbackQueue queue_;
   std::unique_ptr<ros::AsyncSpinner> spinner_;
-  ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, gripper_sub_;
+  ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, gripper_sub_, collision_sub_;
   std::vector<ros::Subscriber> camera_subs_;
   ros::Publisher command_pub_, enable_pub_, reset_pub_, gripper_pub_;
   ros::ServiceClient ik_;
@@ -707,6 +721,8 @@ class SawyerRobot : public robot::Robot {
   std::array<double, 3> position_{};
   std::array<double, 4> orientation_{1, 0, 0, 0};
   bool endpoint_valid_ = false;
+  bool collision_ = false;
+  double collision_received_ = -1;
   double endpoint_received_ = -1;
   std::map<std::string, double> joints_;
   double joints_received_ = -1;

@@ -12,6 +12,7 @@
 #include <ros/topic.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Int32.h>
 
 #include "ros_graph.h"
 #include "ros_msgs.h"
@@ -269,6 +270,54 @@ TEST(SawyerSafety, StopFlagEndsTheStep) {
   const auto r = robot->Step({0.02, 0, 0, 0});
   EXPECT_EQ(r.status, StepStatus::kStopped);
   EXPECT_EQ(r.detail, "stopped by the operator (Ctrl-C)");
+}
+
+// Intera's collision detection ends the step with its own status, and the arm
+// holds; once it clears, the next step moves again.
+TEST(SawyerSafety, ACollisionEndsTheStepAndTheArmHolds) {
+  auto robot = MakeFaked();
+  const auto start = robot->Reset(9);
+  SetFault("/fake_sawyer/collision", true);
+  const auto r = robot->Step({0.03, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kCollision);
+  EXPECT_EQ(r.detail, "the robot detected a collision (/robot/limb/right/collision_detection_state): clear what the arm "
+                      "ran into and rerun");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto held = robot->Observe();
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
+  SetFault("/fake_sawyer/collision", false);
+  const auto again = robot->Step({0.03, 0, 0, 0});
+  EXPECT_EQ(again.status, StepStatus::kOk) << again.detail;
+  EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
+}
+
+/// How often the fake's arm stopped following for lack of commands (-1: no answer).
+int CommandTimeouts() {
+  static ros::NodeHandle nh;
+  const auto m = ros::topic::waitForMessage<std_msgs::Int32>("/fake_sawyer/command_timeouts", nh, ros::Duration(5));
+  return m ? m->data : -1;
+}
+
+// The arm is commanded faster than Intera's 5 Hz command timeout through every
+// wait of a reset and a step (the move, settling, the fingers at 100 mm/s);
+// once the backend is gone the commands stop and the fake's arm times out.
+TEST(SawyerMotion, CommandsKeepComingThroughEveryWait) {
+  SawyerOptions o = FakeOptions();
+  o.reflex.enabled = true;
+  RosGraph::Get().KillFake();
+  {
+    auto robot = MakeFaked(o, {"_gripper_max_speed:=100"});
+    robot->Reset(12);
+    robot::StepResult r;
+    for (int i = 0; i < 3 && !r.observation.gripper_closed; ++i) r = robot->Step({0, 0, -0.2, 0});
+    ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+    EXPECT_TRUE(r.observation.gripper_closed);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    EXPECT_EQ(CommandTimeouts(), 0);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(CommandTimeouts(), 1) << "the fake's command timeout did not fire once the commands stopped";
+  RosGraph::Get().EnsureFake();
 }
 
 TEST(SawyerSafety, LostConnectionEndsTheStep) {

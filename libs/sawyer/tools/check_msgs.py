@@ -34,6 +34,10 @@ EXPECTED = [
     ("intera_core_msgs/msg/EndpointState.msg", "intera_core_msgs/EndpointState", ALL,
      "ec04f0f9bc02b3e335181c07d68c2c98",
      "gencpp header of intera_common (collinthornton/SawyerDroneSimulation, .../EndpointState.h)"),
+    ("intera_core_msgs/msg/CollisionDetectionState.msg", "intera_core_msgs/CollisionDetectionState", ALL,
+     "7bde38c182b4d08fdc0635b116f65d04",
+     "rosserial ros_lib header of intera_core_msgs/CollisionDetectionState (the same definition and MD5 as "
+     "baxter_core_msgs')"),
     ("intera_core_msgs/msg/5.2/AssemblyState.msg", "intera_core_msgs/AssemblyState", ("5.2",),
      "1dd1da5d897074cd1eece6cc0449a2eb",
      "gencpp header of intera_common 5.2 (TrinityPandaLab/OldSawyerRepo, "

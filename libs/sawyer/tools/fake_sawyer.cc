@@ -16,6 +16,10 @@
 // of either Status version (_wsg_driver) whose fingers move at the commanded
 // speed, at most the WSG-50's 420 mm/s (_gripper_max_speed).
 //
+// As Intera does, the arm stops following position commands that arrive
+// slower than 5 Hz (it holds where it is); /fake_sawyer/command_timeouts
+// (std_msgs/Int32, 20 Hz) counts how often that happened.
+//
 // Faults for the safety tests (std_msgs/Bool, latched or not):
 //   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
 //   /fake_sawyer/ik_fail_measured_seed  IK seeded with the arm's current
@@ -25,6 +29,9 @@
 //   /fake_sawyer/disable          the robot disables itself (stays so while true)
 //   /fake_sawyer/freeze_cameras   the cameras stop publishing
 //   /fake_sawyer/repeat_frames    the cameras re-send their last image with new stamps
+//   /fake_sawyer/collision        the collision detection fires and the arm
+//                                 holds (ignores commands) while true, as
+//                                 Intera's collision reaction does
 //   /fake_sawyer/estop            true: the e-stop is pressed (disabled, stopped);
 //                                 false: released, the robot stays stopped until
 //                                 /robot/set_super_reset, as Intera does
@@ -38,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include <intera_core_msgs/CollisionDetectionState.h>
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
@@ -46,6 +54,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/Int32.h>
 
 #include "ros_msgs.h"
 #include "vmpc/sawyer/sawyer_robot.h"
@@ -61,6 +70,10 @@ struct Fake {
   std::vector<double> target = joints;
   bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false, ik_fail_measured_seed = false;
   bool estop = false, stopped = false, repeat_frames = false;  // button pressed; robot stopped (until reset)
+  bool collision = false;
+  double last_command = 0;  // wall time of the last position command
+  bool timed_out = false;
+  int command_timeouts = 0;
   double joint_speed = 1.0;  // units/s for every joint
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
   int commands = 0;
@@ -165,6 +178,8 @@ int main(int argc, char** argv) {
       "/robot/limb/right/joint_command", 10, [&](const intera_core_msgs::JointCommandConstPtr& m) {
         std::lock_guard<std::mutex> lock(f.mu);
         if (!f.enabled || m->mode != intera_core_msgs::JointCommand::POSITION_MODE) return;
+        f.last_command = ros::WallTime::now().toSec();
+        f.timed_out = false;
         for (size_t i = 0; i < m->names.size() && i < m->position.size(); ++i) {
           auto it = std::find(kJoints.begin(), kJoints.end(), m->names[i]);
           if (it != kJoints.end()) f.target[it - kJoints.begin()] = m->position[i];
@@ -187,6 +202,7 @@ int main(int argc, char** argv) {
   auto s3 = flag("/fake_sawyer/freeze_cameras", &Fake::freeze);
   auto s5 = flag("/fake_sawyer/ik_fail_measured_seed", &Fake::ik_fail_measured_seed);
   auto s6 = flag("/fake_sawyer/repeat_frames", &Fake::repeat_frames);
+  auto s7 = flag("/fake_sawyer/collision", &Fake::collision);
   auto s4 = nh.subscribe<std_msgs::Bool>("/fake_sawyer/estop", 1, [&](const std_msgs::BoolConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.estop = m->data;
@@ -205,6 +221,9 @@ int main(int argc, char** argv) {
   auto joint_pub = nh.advertise<sensor_msgs::JointState>("/robot/joint_states", 1);
   auto endpoint_pub = nh.advertise<intera_core_msgs::EndpointState>("/robot/limb/right/endpoint_state", 1);
   auto state_pub = nh.advertise<vmpc::sawyer::RobotStateMsg>("/robot/state", 1);
+  auto timeouts_pub = nh.advertise<std_msgs::Int32>("/fake_sawyer/command_timeouts", 1);
+  auto collision_pub =
+      nh.advertise<intera_core_msgs::CollisionDetectionState>("/robot/limb/right/collision_detection_state", 1);
   auto grip_pub = wsg_driver == "legacy" ? nh.advertise<wsg_50_common_legacy::Status>("/wsg_50_driver/status", 1)
                                          : nh.advertise<wsg_50_common_current::Status>("/wsg_50_driver/status", 1);
   auto front_pub = nh.advertise<sensor_msgs::Image>("/front_camera/image_raw", 1);
@@ -215,17 +234,32 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / 200;
   ros::WallRate rate(1.0 / dt);
   sensor_msgs::Image last_front, last_side;
+  double last_tick = ros::WallTime::now().toSec();
   for (long tick = 0; ros::ok(); ++tick) {
     sensor_msgs::JointState js;
     intera_core_msgs::EndpointState ep;
     vmpc::sawyer::RobotStateMsg st;
+    intera_core_msgs::CollisionDetectionState collision;
+    std_msgs::Int32 timeouts;
     wsg_50_common_legacy::Status legacy;
     wsg_50_common_current::Status current;
     bool cameras = false;
     Fake snapshot;
     {
       std::lock_guard<std::mutex> lock(f.mu);
-      if (f.enabled)
+      // Intera's command timeout: position commands slower than 5 Hz and the
+      // arm stops following them (it holds where it is until the next one)
+      // (not when this loop itself was starved: the commands may be queued)
+      const double wall = ros::WallTime::now().toSec(), since_command = wall - f.last_command;
+      const bool loop_on_time = wall - last_tick < 0.05;
+      last_tick = wall;
+      if (f.commands > 0 && since_command > 0.2 && loop_on_time && !f.timed_out) {
+        f.timed_out = true;
+        ++f.command_timeouts;
+        f.target = f.joints;
+        ROS_WARN("fake_sawyer: no joint command for %.2f s (> 0.2 s): the arm holds", since_command);
+      }
+      if (f.enabled && !f.collision)
         for (size_t i = 0; i < f.joints.size(); ++i) {
           const double step = f.joint_speed * dt;
           f.joints[i] += std::clamp(f.target[i] - f.joints[i], -step, step);
@@ -240,6 +274,8 @@ int main(int argc, char** argv) {
       const auto q = vmpc::sawyer::YawToQuaternion(f.joints[3], f.down);
       ep.pose.orientation.w = q[0], ep.pose.orientation.x = q[1], ep.pose.orientation.y = q[2], ep.pose.orientation.z = q[3];
       ep.valid = true;
+      collision.collision_state = f.collision;
+      timeouts.data = f.command_timeouts;
       st.enabled = f.enabled;
       st.ready = f.enabled;
       st.stopped = f.stopped;
@@ -255,13 +291,15 @@ int main(int argc, char** argv) {
       if (cameras) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames;
     }
     const ros::Time now = ros::Time::now();
-    js.header.stamp = ep.header.stamp = now;
+    js.header.stamp = ep.header.stamp = collision.header.stamp = now;
     if (tick % 2 == 0) {
       joint_pub.publish(js);
       endpoint_pub.publish(ep);
+      collision_pub.publish(collision);
     }
     if (tick % 10 == 0) {
       state_pub.publish(st);
+      timeouts_pub.publish(timeouts);
       if (wsg_driver == "legacy")
         grip_pub.publish(legacy);
       else

@@ -23,6 +23,10 @@ struct PredictorTrainOptions {
   int horizon = 15;
   int batch_size = 16;
   double learning_rate = 1e-3;
+  /// Step decay (ours; none in the anchors' configs): from each of these steps
+  /// on (increasing), the learning rate is multiplied by lr_decay_factor.
+  std::vector<std::int64_t> lr_decay_steps;
+  double lr_decay_factor = 0.5;
   double kl_weight = 1e-3;
   double tv_weight = 1e-3;
   double state_weight = 1e-3;
@@ -66,6 +70,8 @@ void VisitFields(V& v, PredictorTrainOptions& o) {
   v("train.horizon", o.horizon);
   v("train.batch_size", o.batch_size);
   v("train.learning_rate", o.learning_rate);
+  v("train.lr_decay_steps", o.lr_decay_steps);
+  v("train.lr_decay_factor", o.lr_decay_factor);
   v("train.kl_weight", o.kl_weight);
   v("train.tv_weight", o.tv_weight);
   v("train.state_weight", o.state_weight);

@@ -119,4 +119,16 @@ torch::Device ParseDevice(const std::string& name);
 /// k / (k + exp(step / k)) (inverse sigmoid decay); k <= 0 disables it.
 double TeacherForcingProbability(std::int64_t step, double k);
 
+/// Step decay of a learning rate (ours): base · factor^(number of entries of
+/// `at` that are <= step).  The trainers set it on their optimiser at every
+/// step from the step alone, so a resumed run continues the same schedule.
+double StepDecay(double base, const std::vector<std::int64_t>& at, double factor, std::int64_t step);
+
+/// @throws vmpc::Error unless `at` holds increasing steps > 0 and factor is
+/// in (0, 1] (the message names train.lr_decay_steps / train.lr_decay_factor).
+void CheckStepDecay(const std::vector<std::int64_t>& at, double factor);
+
+/// Sets the learning rate of every parameter group of an Adam optimiser.
+void SetAdamLearningRate(torch::optim::Optimizer& optimizer, double lr);
+
 }  // namespace vmpc::training

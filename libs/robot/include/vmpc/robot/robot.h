@@ -39,8 +39,9 @@ struct Observation {
 };
 
 /// Expected outcomes of a step.  Anything but kOk ends an episode; the arm
-/// holds its position.
-enum class StepStatus { kOk, kIkFailed, kStaleCamera, kDisabled, kStopped, kConnectionLost };
+/// holds its position.  kCollision: the robot's own collision detection fired
+/// (a real arm only).
+enum class StepStatus { kOk, kIkFailed, kStaleCamera, kDisabled, kStopped, kConnectionLost, kCollision };
 const char* StatusName(StepStatus status);
 
 struct StepResult {

@@ -76,6 +76,10 @@ struct SawyerOptions {
   std::string joint_states_topic = "/robot/joint_states";
   std::string robot_state_topic = "/robot/state";
   std::string enable_topic = "/robot/set_super_enable";
+  /// Intera's collision detection (intera_core_msgs/CollisionDetectionState):
+  /// while it reports a collision the step ends with StepStatus::kCollision
+  /// and the arm holds; empty = not watched.
+  std::string collision_topic = "/robot/limb/right/collision_detection_state";
   std::string ik_service = "/ExternalTools/right/PositionKinematicsNode/IKService";
   std::string tip_name = "right_hand";
   std::string base_frame = "base";
