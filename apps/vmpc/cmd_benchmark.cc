@@ -12,6 +12,7 @@
 #include "points.h"
 #include "robot_config.h"
 #include "sim_config.h"
+#include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/core/log.h"
@@ -171,11 +172,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   VMPC_CHECK(setup.name != "sim" || task_files.empty(), "--tasks '", f.tasks.empty() ? "" : f.tasks[0], "': in "
              "simulation --tasks is the number of seeded tasks per task set; task files are for a real robot");
   deploy::BenchmarkOptions o;
-  o.task_sets = cfg.Get("benchmark.task_sets", o.task_sets);
-  o.tasks_per_set = cfg.Get("benchmark.tasks_per_set", o.tasks_per_set);
-  o.seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("benchmark.seed", 0));
-  o.costs = cfg.Get("benchmark.costs", o.costs);
-  o.workers = cfg.Get("benchmark.workers", o.workers);
+  ReadFields(cfg, o);
   const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
   o.runner = ReadRunnerOptions(cfg);
   const int sim_workers = cfg.Get("sim_predictor.workers", 1);

@@ -28,6 +28,7 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
   str("base_frame", o.base_frame);
   o.joint_names = cfg.Get("sawyer.joint_names", o.joint_names);
   o.neutral_joints = cfg.Get("sawyer.neutral_joints", o.neutral_joints);
+  str("neutral_parameter", o.neutral_parameter);
   o.ik_posture = cfg.Get("sawyer.ik_posture", o.ik_posture);
   num("ik_nullspace_gain", o.ik_nullspace_gain);
   o.down_quaternion = Get4(cfg, "sawyer.down_quaternion", o.down_quaternion);

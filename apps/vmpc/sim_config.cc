@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
 
 namespace vmpc::app {
@@ -51,18 +52,7 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   ws.action_low = Get4(cfg, "sim.workspace.action_low", ws.action_low);
   ws.action_high = Get4(cfg, "sim.workspace.action_high", ws.action_high);
 
-  sim::ObjectOptions& b = s.objects;
-  b.count = cfg.Get("sim.objects.count", b.count);
-  b.length_min = cfg.Get("sim.objects.length_min", b.length_min);
-  b.length_max = cfg.Get("sim.objects.length_max", b.length_max);
-  b.width = cfg.Get("sim.objects.width", b.width);
-  b.height = cfg.Get("sim.objects.height", b.height);
-  b.colour_min = cfg.Get("sim.objects.colour_min", b.colour_min);
-  b.colour_max = cfg.Get("sim.objects.colour_max", b.colour_max);
-  b.mass = cfg.Get("sim.objects.mass", b.mass);
-  b.friction = cfg.Get("sim.objects.friction", b.friction);
-  b.min_separation = cfg.Get("sim.objects.min_separation", b.min_separation);
-  b.placement_margin = cfg.Get("sim.objects.placement_margin", b.placement_margin);
+  ReadFields(cfg, s.objects);
 
   s.timestep = cfg.Get("sim.timestep", s.timestep);
   s.gripper_kp = cfg.Get("sim.gripper_kp", s.gripper_kp);
@@ -95,21 +85,13 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
 }
 
 robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions r) {
-  r.enabled = cfg.Get("reflex.enabled", r.enabled);
-  r.zthresh = cfg.Get("reflex.zthresh", r.zthresh);
-  r.reopen = cfg.Get("reflex.reopen", r.reopen);
+  ReadFields(cfg, r);
   return r;
 }
 
 data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg) {
   data_collection::ExplorationOptions e;
-  e.macro_actions = cfg.Get("explore.macro_actions", e.macro_actions);
-  e.repeat = cfg.Get("explore.repeat", e.repeat);
-  e.sigma_xy = cfg.Get("explore.sigma_xy", e.sigma_xy);
-  e.sigma_z = cfg.Get("explore.sigma_z", e.sigma_z);
-  e.sigma_yaw = cfg.Get("explore.sigma_yaw", e.sigma_yaw);
-  e.max_xy = cfg.Get("explore.max_xy", e.max_xy);
-  e.max_yaw = cfg.Get("explore.max_yaw", e.max_yaw);
+  ReadFields(cfg, e);
   data_collection::ValidateExploration(e);
   return e;
 }

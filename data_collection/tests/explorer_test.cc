@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::data_collection {
 namespace {
@@ -65,6 +66,14 @@ TEST(Explorer, HugeCountsAreRefused) {
     EXPECT_STREQ(e.what(), "explore.macro_actions × explore.repeat must be < 100000 actions (a trajectory holds at most "
                            "100000 frames), got 1000 × 200");
   }
+}
+
+TEST(Explorer, TheOptionsRoundTripThroughTheirFieldList) {
+  ExplorationOptions o;
+  o.macro_actions = 7;
+  o.sigma_z = 0.01;
+  o.max_yaw = 0.5;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "explore.sigma_z", "explore.sigma");
 }
 
 }  // namespace

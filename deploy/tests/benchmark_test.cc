@@ -10,6 +10,7 @@
 #include "vmpc/core/fs.h"
 #include "vmpc/sim/sim_robot.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::deploy {
@@ -30,6 +31,17 @@ EpisodeRow Row(std::string set, int task, std::string cost, double px, double cm
   r.steps = 120;
   r.end = "steps";
   return r;
+}
+
+// The [benchmark] keys through their field list.
+TEST(Benchmark, TheOptionsRoundTripThroughTheirFieldList) {
+  BenchmarkOptions o;
+  o.task_sets = {"short"};
+  o.tasks_per_set = 7;
+  o.seed = 3;
+  o.costs = {"oracle", "do-nothing"};
+  o.workers = 2;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "benchmark.costs", "benchmark.worker");
 }
 
 TEST(Benchmark, TaskSeedsDependOnlyOnSetAndIndex) {

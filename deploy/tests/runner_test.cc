@@ -12,6 +12,7 @@
 #include "vmpc/registration/learned_registration.h"
 #include "vmpc/sim/sim_robot.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 #include "vmpc/testing/temp_dir.h"
 
 namespace vmpc::deploy {
@@ -24,6 +25,26 @@ std::unique_ptr<robot::Robot> Robot() {
   sim::SimRobotOptions o;
   o.start_near_object = 0;
   return sim::MakeSimRobot(o);
+}
+
+// Every key of the deploy config ([deploy], [cem], [cost], [tracker],
+// [registration]) through the one field list; a value of the wrong type is
+// rejected with the key named.
+TEST(Runner, TheOptionsRoundTripThroughTheirFieldList) {
+  RunnerOptions o;
+  o.episode.steps = 33;
+  o.episode.success_px = 4.5;
+  o.episode.seed = 12;
+  o.episode.cem.samples = {60, 30};
+  o.episode.cem.initial_std = {0.01, 0.02, 0.03, 0.04};
+  o.episode.cem.full_covariance = true;
+  o.episode.cost.batch = 50;
+  o.tracker.upscale = 3;
+  o.registration.epsilon = 0.25;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "cem.full_covariance", "cem.sampels");
+  RunnerOptions back;
+  auto wrong = ConfigReader::FromString("[tracker]\nupscale = \"two\"\n", "deploy.toml");
+  EXPECT_NE(ErrorOf([&] { ReadFields(wrong, back); }).find("tracker.upscale"), std::string::npos);
 }
 
 TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {

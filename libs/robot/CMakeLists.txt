@@ -4,4 +4,4 @@ vmpc_library(robot
 
 vmpc_test(robot
   SOURCES tests/robot_test.cc tests/workspace_test.cc tests/reflex_test.cc
-  DEPS vmpc::robot)
+  DEPS vmpc::robot vmpc::config)

@@ -8,8 +8,7 @@
 
 namespace vmpc::planning {
 
-CemPlanner::CemPlanner(CemOptions o) : options_(std::move(o)), rng_(options_.seed) {
-  const CemOptions& c = options_;
+void ValidateCemOptions(const CemOptions& c) {
   VMPC_CHECK(c.macro_actions >= 1 && c.action_dim >= 1 && c.repeat >= 1,
              "cem: macro_actions, action_dim and repeat must be >= 1");
   VMPC_CHECK(!c.samples.empty(), "cem.samples must list at least one iteration's sample count");
@@ -24,6 +23,11 @@ CemPlanner::CemPlanner(CemOptions o) : options_(std::move(o)), rng_(options_.see
     VMPC_CHECK(c.action_low[k] < c.action_high[k], "cem: action_low[", k, "] must be below action_high[", k, "]");
   }
   VMPC_CHECK(c.ridge >= 0 && c.warm_start_std_scale > 0, "cem: ridge must be >= 0 and warm_start_std_scale > 0");
+}
+
+CemPlanner::CemPlanner(CemOptions o) : options_(std::move(o)), rng_(options_.seed) {
+  const CemOptions& c = options_;
+  ValidateCemOptions(c);
   dim_ = c.macro_actions * c.action_dim;
   low_.resize(dim_);
   high_.resize(dim_);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::robot {
 namespace {
@@ -58,6 +59,14 @@ TEST(Reflex, BadThreshold) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "reflex.zthresh must be in (0, 1), got 1.5");
   }
+}
+
+TEST(Reflex, TheOptionsRoundTripThroughTheirFieldList) {
+  ReflexOptions o;
+  o.enabled = true;
+  o.zthresh = 0.25;
+  o.reopen = false;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "reflex.zthresh", "reflex.zthres");
 }
 
 }  // namespace

@@ -684,6 +684,7 @@ class SawyerRobot : public robot::Robot {
     VMPC_CHECK(why.empty(), "sawyer: ", why, " after ", o_.startup_timeout, " s; ROS_MASTER_URI=", MasterUri(),
                ". Check `rostopic list` on this machine and that the robot is on (sawyer.startup_timeout)");
     CheckSoftwareVersion();
+    ReadNeutralPose();
   }
 
   /// The robot's Intera version (the parameter intera_sdk's robot_enable.py
@@ -703,6 +704,20 @@ class SawyerRobot : public robot::Robot {
     VMPC_CHECK(same, "sawyer: the robot runs Intera ", version, " (", kVersionParameter, ") but vmpc was built for Intera ",
                built, ": rebuild with -DVMPC_INTERA_VERSION=5.2, 5.3 or 5.5, whichever the robot runs (its "
                "/robot/state message and IK service differ)");
+  }
+
+  void ReadNeutralPose() {
+    if (o_.neutral_parameter.empty()) return;
+    std::vector<double> q;
+    if (!ros::param::get(o_.neutral_parameter, q)) {
+      log_->info("{} is not set on the master: the neutral pose is sawyer.neutral_joints", o_.neutral_parameter);
+      return;
+    }
+    VMPC_CHECK(q.size() == o_.joint_names.size(), "sawyer: ", o_.neutral_parameter, " has ", q.size(),
+               " joint angles, expected ", o_.joint_names.size(), " (sawyer.joint_names); fix the robot's named poses "
+               "or set sawyer.neutral_parameter = \"\" to use sawyer.neutral_joints");
+    o_.neutral_joints = q;
+    log_->info("neutral pose: the robot's {}", o_.neutral_parameter);
   }
 
   SawyerOptions o_;

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -112,6 +113,50 @@ TEST(SawyerIk, BiasesTowardsThePosture) {
   for (int j = 4; j < 7; ++j) EXPECT_NEAR(q[j], o.ik_posture[j], 0.01) << "right_j" << j;
 }
 
+/// Records the joint commands the backend streams, on a queue of its own:
+/// before Arm() the latest one (what the arm holds), after it every one.
+class CommandRecorder {
+ public:
+  explicit CommandRecorder(bool armed = false) : armed_(armed) {
+    nh_.setCallbackQueue(&queue_);
+    sub_ = nh_.subscribe<intera_core_msgs::JointCommand>(
+        "/robot/limb/right/joint_command", 1000, [this](const intera_core_msgs::JointCommandConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mu_);
+          ++received_;
+          if (armed_)
+            commands_.push_back(m->position);
+          else
+            held_ = m->position;
+        });
+    spinner_.start();
+  }
+  ~CommandRecorder() { spinner_.stop(); }
+  bool WaitForFirst() {
+    for (int i = 0; i < 1000 && received_ == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return received_ > 0;
+  }
+  void Arm() { armed_ = true; }
+  std::vector<std::vector<double>> commands() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return commands_;
+  }
+  std::vector<double> held() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return held_;
+  }
+
+ private:
+  ros::NodeHandle nh_;
+  ros::CallbackQueue queue_;
+  ros::Subscriber sub_;
+  ros::AsyncSpinner spinner_{1, &queue_};
+  std::mutex mu_;
+  std::vector<std::vector<double>> commands_;
+  std::vector<double> held_;
+  std::atomic<bool> armed_;
+  std::atomic<int> received_{0};
+};
+
 // A move starts from the measured joints: an arm that lags behind its last
 // command (here: a slow fake) is not driven on from where it was told to be.
 TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
@@ -119,33 +164,14 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   o.settle_timeout = 0.05;
   auto robot = MakeFaked(o, {"_joint_speed:=0.01"});
   robot->Reset(19);  // the slow arm does not reach the start pose: it lags
-  ros::NodeHandle nh;
-  ros::CallbackQueue queue;
-  nh.setCallbackQueue(&queue);
-  std::mutex mu;
-  std::vector<std::vector<double>> commands;
-  std::vector<double> held;
-  std::atomic<bool> armed{false};
-  std::atomic<int> received{0};
-  auto sub = nh.subscribe<intera_core_msgs::JointCommand>(
-      "/robot/limb/right/joint_command", 1000, [&](const intera_core_msgs::JointCommandConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mu);
-        ++received;
-        if (armed)
-          commands.push_back(m->position);
-        else
-          held = m->position;  // what the arm is told to hold before the step
-      });
-  ros::AsyncSpinner spinner(1, &queue);
-  spinner.start();
-  for (int i = 0; i < 1000 && received == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_GT(received, 0) << "no joint commands reach the test";
+  CommandRecorder recorder;
+  ASSERT_TRUE(recorder.WaitForFirst()) << "no joint commands reach the test";
   const auto measured = LatestJoints();
-  armed = true;
+  recorder.Arm();
   robot->Step({0.0, 0.0, 0, 0});
-  spinner.stop();
+  const auto commands = recorder.commands();
+  const auto held = recorder.held();
   RosGraph::Get().EnsureFake();
-  std::lock_guard<std::mutex> lock(mu);
   ASSERT_EQ(measured.size(), 7u);
   ASSERT_FALSE(commands.empty());
   ASSERT_EQ(held.size(), 7u);
@@ -158,6 +184,35 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   double nearest = 1e9;
   for (const auto& c : commands) nearest = std::min(nearest, off(c));
   EXPECT_LT(nearest, 0.01) << "no command of the move started at the measured joints";
+}
+
+// Intera's named neutral pose (the robot's parameter, as intera_interface's
+// move_to_neutral reads it) replaces sawyer.neutral_joints: the reset's move
+// to neutral ends there; a pose of the wrong length is a start-up error.
+TEST(SawyerMotion, TheNeutralPoseIsTheRobotsNamedOne) {
+  RosGraph::Get().EnsureFake();
+  const std::string param = "/named_poses/right/poses/neutral";
+  std::vector<double> fakes;
+  ASSERT_TRUE(ros::param::get(param, fakes)) << "the fake sets " << param;
+  const std::vector<double> named = {0.6, 0.05, 0.28, 0.1, 0, 0, 0};
+  ros::param::set(param, named);
+  CommandRecorder recorder(/*armed=*/true);
+  {
+    auto robot = MakeSawyerRobot(FakeOptions());
+    robot->Reset(3);
+  }
+  ros::param::set(param, std::vector<double>{0.6, 0.05});
+  const std::string e = vmpc::testing::ErrorOf([&] { MakeSawyerRobot(FakeOptions()); });
+  ros::param::set(param, fakes);
+  EXPECT_EQ(e, "sawyer: /named_poses/right/poses/neutral has 2 joint angles, expected 7 (sawyer.joint_names); fix "
+               "the robot's named poses or set sawyer.neutral_parameter = \"\" to use sawyer.neutral_joints");
+  double nearest = 1e9;
+  for (const auto& c : recorder.commands()) {
+    double d = 0;
+    for (int j = 0; j < 7 && c.size() == 7; ++j) d = std::max(d, std::abs(c[j] - named[j]));
+    nearest = std::min(nearest, d);
+  }
+  EXPECT_LT(nearest, 1e-6) << "the arm was never commanded to the robot's neutral pose";
 }
 
 // An IK failure from the measured joints is retried from the neutral ones.

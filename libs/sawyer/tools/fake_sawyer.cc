@@ -133,6 +133,8 @@ int main(int argc, char** argv) {
   std::string software_version;  // what the robot announces, as Intera does
   pnh.param<std::string>("software_version", software_version, VMPC_INTERA_VERSION ".0");
   nh.setParam("/manifest/robot_software/version/HLR_VERSION_STRING", software_version);
+  // the named neutral pose, as a robot has it: the fake's neutral, x 0.62, z 0.3
+  nh.setParam("/named_poses/right/poses/neutral", std::vector<double>{0.62, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0});
   // private parameters (_name:=value) live on the master after this node: a
   // fake restarted without them must start from the defaults, not from these
   for (const char* name : {"down_w", "down_x", "down_y", "down_z", "joint_speed", "wsg_driver", "gripper_max_speed",

@@ -10,6 +10,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::sim {
 namespace {
@@ -71,6 +72,14 @@ TEST(Scene, SampledObjectsRespectRangesAndSeparation) {
     EXPECT_LE(std::abs(s[i].x), 0.2 - 0.04 + 1e-12);
     for (size_t j = 0; j < i; ++j) EXPECT_GE(std::hypot(s[i].x - s[j].x, s[i].y - s[j].y), 0.10);
   }
+}
+
+TEST(Scene, TheObjectOptionsRoundTripThroughTheirFieldList) {
+  ObjectOptions o;
+  o.count = 3;
+  o.width = 0.04;
+  o.placement_margin = 0.05;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "sim.objects.placement_margin", "sim.objects.colour");
 }
 
 }  // namespace

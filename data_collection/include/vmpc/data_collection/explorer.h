@@ -21,6 +21,18 @@ struct ExplorationOptions {
   double max_yaw = 0.7853981633974483;   ///< clip, π/4
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, ExplorationOptions& o) {
+  v("explore.macro_actions", o.macro_actions);
+  v("explore.repeat", o.repeat);
+  v("explore.sigma_xy", o.sigma_xy);
+  v("explore.sigma_z", o.sigma_z);
+  v("explore.sigma_yaw", o.sigma_yaw);
+  v("explore.max_xy", o.max_xy);
+  v("explore.max_yaw", o.max_yaw);
+}
+
 /// @throws vmpc::Error naming the option (a negative sigma, zero repeats, ...).
 void ValidateExploration(const ExplorationOptions& options);
 

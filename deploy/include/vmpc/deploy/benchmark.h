@@ -50,6 +50,17 @@ struct BenchmarkOptions {
   std::atomic<bool>* stop = nullptr;
 };
 
+/// The [benchmark] keys, once (vmpc/config/fields.h); the runner's are its
+/// own (RunnerOptions), read and checked with the deploy config.
+template <class V>
+void VisitFields(V& v, BenchmarkOptions& o) {
+  v("benchmark.task_sets", o.task_sets);
+  v("benchmark.tasks_per_set", o.tasks_per_set);
+  v("benchmark.seed", o.seed);
+  v("benchmark.costs", o.costs);
+  v("benchmark.workers", o.workers);
+}
+
 struct BenchmarkReport {
   std::vector<EpisodeRow> rows;  ///< every finished episode, in (set, task, cost) order
   int ran = 0, reused = 0;

@@ -48,6 +48,22 @@ struct EpisodeOptions {
   bool do_nothing = false;
 };
 
+/// The config's keys, once (vmpc/config/fields.h): deploy.* and the CEM's
+/// and the cost's sections; the rest is set by the command (stop, dry run,
+/// do-nothing).  The CEM's action bounds come from the robot.
+template <class V>
+void VisitFields(V& v, EpisodeOptions& o) {
+  v("deploy.steps", o.steps);
+  v("deploy.replan_every_step", o.replan_every_step);
+  v("deploy.success_px", o.success_px);
+  v("deploy.early_stop_steps", o.early_stop_steps);
+  v("deploy.plan_previews", o.plan_previews);
+  v("deploy.write_frames", o.write_frames);
+  v("deploy.seed", o.seed);
+  VisitFields(v, o.cem);
+  VisitFields(v, o.cost);
+}
+
 struct EpisodeRun {
   robot::Robot* robot = nullptr;
   predictor::Predictor* predictor = nullptr;

@@ -71,6 +71,13 @@ struct RegistrationEstimatorOptions {
   int patch = 0;  ///< 0: flow::PatchSize(H)
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, RegistrationEstimatorOptions& o) {
+  v("registration.epsilon", o.epsilon);
+  v("registration.patch", o.patch);
+}
+
 /// Uses `registration` (not owned) once per Estimate: M = 2V pairs.
 std::unique_ptr<PointEstimator> MakeRegistrationEstimator(registration::Registration& registration,
                                                           RegistrationEstimatorOptions options = {});
@@ -84,6 +91,13 @@ struct TrackerOptions {
   /// follows a 4 px/frame motion to within 1 px).
   int upscale = 2;
 };
+
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, TrackerOptions& o) {
+  v("tracker.box", o.box);
+  v("tracker.upscale", o.upscale);
+}
 std::unique_ptr<PointEstimator> MakeTrackerEstimator(TrackerOptions options = {});
 /// The tracker's options against the robot's image size (H×W, stored px).
 /// @throws vmpc::Error naming tracker.box or tracker.upscale when out of range.

@@ -25,6 +25,13 @@ struct PredictorCostOptions {
   int batch = 200;  ///< samples per predictor call
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, PredictorCostOptions& o) {
+  v("cost.final_step_weight", o.final_step_weight);
+  v("cost.batch", o.batch);
+}
+
 /// Where planning time goes (seconds, accumulated until Clear).
 struct CostTimings {
   double predict = 0;  ///< inside the predictor

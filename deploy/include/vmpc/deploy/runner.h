@@ -52,6 +52,14 @@ struct RunnerOptions {
   RegistrationEstimatorOptions registration;
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, RunnerOptions& o) {
+  VisitFields(v, o.episode);
+  VisitFields(v, o.tracker);
+  VisitFields(v, o.registration);
+}
+
 /// Puts the robot into the task's start (simulation: its scene; a real
 /// robot: the current view), makes the cost's estimator, runs the episode
 /// into `out_dir`.  @throws vmpc::Error on a cost the models or the robot

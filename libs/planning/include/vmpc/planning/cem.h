@@ -47,6 +47,24 @@ struct CemOptions {
   std::uint64_t seed = 0;
 };
 
+/// The config's keys, once (vmpc/config/fields.h).  Not keys: the action
+/// bounds (the robot's workspace) and the seed (the episode's).
+template <class V>
+void VisitFields(V& v, CemOptions& o) {
+  v("cem.macro_actions", o.macro_actions);
+  v("cem.repeat", o.repeat);
+  v("cem.samples", o.samples);
+  v("cem.elite_fraction", o.elite_fraction);
+  v("cem.full_covariance", o.full_covariance);
+  v("cem.ridge", o.ridge);
+  v("cem.initial_std", o.initial_std);
+  v("cem.redraw_out_of_bounds", o.redraw_out_of_bounds);
+  v("cem.warm_start_std_scale", o.warm_start_std_scale);
+}
+
+/// @throws vmpc::Error naming the option that is out of range.
+void ValidateCemOptions(const CemOptions& options);
+
 struct CemResult {
   Eigen::VectorXd best;  ///< [D] the best sample seen (macro-actions, row-major)
   double best_cost = 0;

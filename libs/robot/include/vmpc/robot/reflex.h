@@ -16,6 +16,14 @@ struct ReflexOptions {
   bool reopen = true;
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, ReflexOptions& o) {
+  v("reflex.enabled", o.enabled);
+  v("reflex.zthresh", o.zthresh);
+  v("reflex.reopen", o.reopen);
+}
+
 class GraspReflex {
  public:
   GraspReflex() = default;

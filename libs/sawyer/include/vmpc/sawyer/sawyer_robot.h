@@ -87,6 +87,10 @@ struct SawyerOptions {
                                           "right_j4", "right_j5", "right_j6"};
   /// Intera's neutral pose (rad), the first move of every reset.
   std::vector<double> neutral_joints = {0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161};
+  /// The robot's own neutral pose (its named_poses parameter, the one
+  /// intera_interface's move_to_neutral reads): when the master has it, it
+  /// replaces neutral_joints at start-up; empty = neutral_joints only.
+  std::string neutral_parameter = "/named_poses/right/poses/neutral";
   /// IK is biased towards this posture (Intera's nullspace goal; empty = the
   /// neutral joints) so that the 7-DoF arm does not drift over an episode,
   /// with this gain (intera_sdk's example: 0.4; 0 = no bias).

@@ -38,6 +38,22 @@ struct ObjectOptions {
   double placement_margin = 0.04;
 };
 
+/// The config's keys, once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, ObjectOptions& o) {
+  v("sim.objects.count", o.count);
+  v("sim.objects.length_min", o.length_min);
+  v("sim.objects.length_max", o.length_max);
+  v("sim.objects.width", o.width);
+  v("sim.objects.height", o.height);
+  v("sim.objects.colour_min", o.colour_min);
+  v("sim.objects.colour_max", o.colour_max);
+  v("sim.objects.mass", o.mass);
+  v("sim.objects.friction", o.friction);
+  v("sim.objects.min_separation", o.min_separation);
+  v("sim.objects.placement_margin", o.placement_margin);
+}
+
 struct SceneOptions {
   std::vector<CameraSpec> cameras = {
       {"front", {0.0, -0.46, 0.46}, {0.0, 0.0, 0.0}, 42.0},
