@@ -190,7 +190,7 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
 // move_to_neutral reads it) replaces sawyer.neutral_joints: the reset's move
 // to neutral ends there; a pose of the wrong length is a start-up error.
 TEST(SawyerMotion, TheNeutralPoseIsTheRobotsNamedOne) {
-  RosGraph::Get().EnsureFake();
+  MakeFaked();  // the first robot of a process initialises ROS; the fake is up
   const std::string param = "/named_poses/right/poses/neutral";
   std::vector<double> fakes;
   ASSERT_TRUE(ros::param::get(param, fakes)) << "the fake sets " << param;
