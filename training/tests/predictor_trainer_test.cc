@@ -45,6 +45,17 @@ predictor::VideoPredictorOptions TinyModel() {
   return predictor::VideoPredictorOptions(1, 24, 32).encoder_widths({8, 16, 16}).decoder_widths({16, 8}).num_flows(1).nz(0);
 }
 
+/// A training loop into `dir` that only checkpoints at its end and evaluates never (short runs).
+TrainLoopOptions QuietLoop(const std::string& dir, std::int64_t steps) {
+  TrainLoopOptions lo;
+  lo.out_dir = dir;
+  lo.steps = steps;
+  lo.eval_every = 1000;
+  lo.checkpoint_every = 1000;
+  lo.show_progress = false;
+  return lo;
+}
+
 // A short training run on the synthetic squares beats copy-last on the
 // validation L1: 500 Adam steps at 2e-3, batch 8, horizon 4; the margin is asserted.
 TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
@@ -61,13 +72,7 @@ TEST(PredictorTrainer, ShortRunBeatsCopyLast) {
   o.validation_fraction = 0.25;
   PredictorTask task(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
   const auto before = task.ValidationL1();
-  TrainLoopOptions lo;
-  lo.out_dir = run.path();
-  lo.steps = 500;
-  lo.eval_every = 1000;
-  lo.checkpoint_every = 1000;
-  lo.show_progress = false;
-  RunTraining(task, lo);
+  RunTraining(task, QuietLoop(run.path(), 500));
   const auto after = task.ValidationL1();
   EXPECT_LT(after.first, after.second * 0.85) << "model " << after.first << " vs copy-last " << after.second
                                              << " (before training: " << before.first << ")";
@@ -150,25 +155,16 @@ TEST(PredictorTrainer, GanTermResumesExactly) {
   PredictorTrainOptions o = TinyRun();
   o.gan_weight = 0.1;
   o.discriminator_widths = {4, 8};
-  auto loop = [](const std::string& dir, std::int64_t steps) {
-    TrainLoopOptions lo;
-    lo.out_dir = dir;
-    lo.steps = steps;
-    lo.eval_every = 1000;
-    lo.checkpoint_every = 1000;
-    lo.show_progress = false;
-    return lo;
-  };
   auto model = TinyModel().nz(2).prior("learned");
   PredictorTask a(model, o, {{data.path(), 1.0}}, torch::kCPU);
   ASSERT_EQ(a.extra_modules().size(), 1u);
-  RunTraining(a, loop(straight.path(), 6));
+  RunTraining(a, QuietLoop(straight.path(), 6));
   {
     PredictorTask b(model, o, {{data.path(), 1.0}}, torch::kCPU);
-    RunTraining(b, loop(split.path(), 3));
+    RunTraining(b, QuietLoop(split.path(), 3));
   }
   PredictorTask c(model, o, {{data.path(), 1.0}}, torch::kCPU);
-  auto resume = loop(split.path(), 6);
+  auto resume = QuietLoop(split.path(), 6);
   resume.resume = true;
   RunTraining(c, resume);
   // the same weights, discriminator included, as the straight run
@@ -191,12 +187,7 @@ TEST(PredictorTrainer, TheLearningRateFollowsItsStepDecayAcrossAResume) {
   WriteSquares(data.path(), 8);
   PredictorTrainOptions o = TinyRun();
   o.learning_rate = 1e-3;
-  TrainLoopOptions lo;
-  lo.out_dir = run.path();
-  lo.steps = 2;
-  lo.eval_every = 1000;
-  lo.checkpoint_every = 1000;
-  lo.show_progress = false;
+  TrainLoopOptions lo = QuietLoop(run.path(), 2);
   {
     PredictorTask a(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
     RunTraining(a, lo);  // constant 1e-3, checkpointed at step 2
