@@ -14,10 +14,6 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg);
 /// The robot's name from `key` ("sim" or "sawyer").  @throws vmpc::Error naming the flag.
 std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
 
-/// A 4-value list (a workspace corner, action bounds, a quaternion).
-/// @throws vmpc::Error naming the key and the file if it has another length.
-std::array<double, 4> Get4(ConfigReader& cfg, const std::string& key, const std::array<double, 4>& fallback);
-
 /// Keys reflex.enabled, reflex.zthresh, reflex.reopen over `base`.
 robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions base);
 

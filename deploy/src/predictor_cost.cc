@@ -67,6 +67,7 @@ void PredictorCost::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, E
     in.actions = actions_.narrow(0, 0, b);
     in.distributions = distributions_.expand({b, -1, -1, -1, -1});
     in.seed = seed_;
+    in.want_frames = false;  // the cost reads distributions only
     auto t0 = Clock::now();
     const predictor::PredictorOutput out = predictor_.Predict(in);
     timings_.predict += Since(t0);

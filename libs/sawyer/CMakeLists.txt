@@ -98,7 +98,7 @@ target_link_libraries(fake_sawyer PRIVATE vmpc::sawyer PkgConfig::ROSCPP)
 
 vmpc_test(sawyer
   SOURCES tests/pieces_test.cc tests/sawyer_robot_test.cc
-  DEPS vmpc::sawyer vmpc::core PkgConfig::ROSCPP)
+  DEPS vmpc::sawyer vmpc::core vmpc::config PkgConfig::ROSCPP)
 if(TARGET sawyer_test)
   add_dependencies(sawyer_test vmpc_sawyer_msgs fake_sawyer)
   target_include_directories(sawyer_test PRIVATE ${gen_dir} ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -17,9 +17,11 @@ at::Tensor SamplingGrid(const at::Tensor& flow) {
   VMPC_CHECK(flow.dim() == 4 && flow.size(1) == 2, "SamplingGrid: flow must be [N, 2, H, W], got ", flow.sizes());
   const int64_t H = flow.size(2), W = flow.size(3);
   // p + F(p), normalised so that -1 and 1 are the centres of the border pixels;
-  // computed in [N, H, W, 2] order directly (no stack of the two channels)
+  // a [N, H, W, 2] view of [N, 2, H, W] memory: grid_sample reads strides, and
+  // making it contiguous is a transposing copy that cost 20 % of a planner call
+  // (issue "Throughput": 17 ms per 400 flows of 48x64 on one core)
   const auto scale = torch::tensor({2.0 / std::max<int64_t>(W - 1, 1), 2.0 / std::max<int64_t>(H - 1, 1)}, flow.options());
-  return ((PixelGrid(H, W, flow.options()).unsqueeze(0) + flow).permute({0, 2, 3, 1}) * scale - 1.0).contiguous();
+  return (PixelGrid(H, W, flow.options()).unsqueeze(0) + flow).permute({0, 2, 3, 1}) * scale - 1.0;
 }
 
 at::Tensor Sample(const at::Tensor& image, const at::Tensor& grid) {
@@ -82,8 +84,13 @@ at::Tensor ExpectedDistance(const at::Tensor& distributions, const at::Tensor& g
 at::Tensor Renormalize(const at::Tensor& d) {
   const int64_t H = d.size(-2), W = d.size(-1);
   auto sum = d.sum({-2, -1}, /*keepdim=*/true);
-  auto uniform = torch::full_like(d, 1.0 / static_cast<double>(H * W));
-  return torch::where(sum > 1e-12, d / sum.clamp_min(1e-12), uniform);
+  // d / sum where a map has mass and uniform where it has none, in one pass over
+  // the maps: d · scale + offset with the per-map scale and offset
+  const auto has_mass = sum > 1e-12;
+  const auto none = torch::zeros_like(sum);
+  const auto scale = torch::where(has_mass, sum.clamp_min(1e-12).reciprocal(), none);
+  const auto offset = torch::where(has_mass, none, torch::full_like(sum, 1.0 / static_cast<double>(H * W)));
+  return torch::addcmul(offset, d, scale);
 }
 
 }  // namespace vmpc::flow

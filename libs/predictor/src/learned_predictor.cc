@@ -119,9 +119,10 @@ PredictorOutput LearnedPredictor::Predict(const PredictorInput& in) {
   }
   r.seed = in.seed;
   r.keep_masks = false;  // not part of the interface's output
+  r.keep_frames = in.want_frames;
   RolloutOutput o = net_->forward(r);
   PredictorOutput out;
-  out.frames = o.frames.view({B, V, T, 3, H, W}).transpose(1, 2).clamp(0, 1);
+  if (o.frames.defined()) out.frames = o.frames.view({B, V, T, 3, H, W}).transpose(1, 2).clamp(0, 1);
   if (o.distributions.defined()) {
     const int64_t K = o.distributions.size(2);
     out.distributions = o.distributions.view({B, V, T, K, H, W}).transpose(1, 2);

@@ -273,6 +273,14 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   torch::Tensor kl = torch::zeros({}, in.context.options()), tv = torch::zeros({}, in.context.options());
 
   const torch::Tensor first = in.context.select(1, 1);  // background: the last real frame
+  // the flow transform's per-call constants: the first-frame background with its
+  // distributions, and the mask and flow heads' weights as one convolution
+  const torch::Tensor first_both = has_dist ? torch::cat({first, in.distributions}, 1) : first;
+  torch::Tensor head_weight, head_bias, prev_both;
+  if (flow_head) {
+    head_weight = torch::cat({mask_head->weight, flow_head->weight * 2.0}, 0);
+    head_bias = torch::cat({mask_head->bias, flow_head->bias * 2.0}, 0);
+  }
   torch::Tensor x_prev = in.context.select(1, 0), x = x_prev;
   torch::Tensor p_first = in.distributions, p_prev = in.distributions, p = in.distributions;
   torch::Tensor s = in.state;
@@ -311,6 +319,11 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       }
       skips.push_back(h);
     }
+    if (step == 0) {  // the context frame only primes the LSTM states: no decoder, no state head
+      x_prev = x;
+      x = in.context.select(1, 1);
+      continue;
+    }
     // decoder back to half resolution
     torch::Tensor d = skips.back();
     for (int64_t j = 0; j < levels - 1; ++j) {
@@ -319,61 +332,59 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     }
     const torch::Tensor bottleneck = skips.back().mean({2, 3});
     const torch::Tensor s_next = s + state_head(bottleneck);
-    if (step == 0) {
-      x_prev = x;
-      x = in.context.select(1, 1);
-      continue;
-    }
 
     // transformations of the last two input frames (and their distributions)
     const int64_t M = num_masks();
-    torch::Tensor mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
-    // y = Σ_c mask_c · candidate_c, accumulated without stacking the candidates
-    auto m = [&](int64_t c) { return mask.narrow(1, c, 1); };  // [N, 1, H, W]
-    torch::Tensor y = first * m(M - 2);
-    y.addcmul_(x, m(M - 1));
-    torch::Tensor pn;
-    if (has_dist) {
-      pn = p_first * m(M - 2);
-      pn.addcmul_(p, m(M - 1));
-    }
+    torch::Tensor mask, y, pn;
     if (o.transform() == "flow") {
       const int64_t nf = o.num_flows();
-      // flows predicted at half resolution, in half-resolution pixels: up and ×2
-      auto flows = Up2(flow_head(d), H, W).mul(2.0).view({N, 2 * nf, 2, H, W});
+      // the mask and flow heads as one convolution and one up-sampling; the flows
+      // are predicted at half resolution in half-resolution pixels, and the ×2
+      // that makes them full-resolution pixels is folded into the weights (exact)
+      const auto head_options = F::Conv2dFuncOptions().bias(head_bias).padding(o.kernel_size() / 2);
+      const auto heads = Up2(F::conv2d(d, head_weight, head_options), H, W);
+      const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
+      mask = torch::softmax(parts[0], 1);                // [N, M, H, W]
+      const auto flows = parts[1].view({N, 2 * nf, 2, H, W});
+      const auto flow_list = flows.unbind(1);
       if (train)  // a training loss term only
         tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
              (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
-      // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f;
-      // one sampling grid per (source, flow) serves the image and its distributions
-      for (int64_t j = 0; j < 2; ++j) {
-        const torch::Tensor& img = j == 0 ? x : x_prev;
-        const auto grid = flow::SamplingGrid(flows.narrow(1, j * nf, nf).reshape({N * nf, 2, H, W}));
-        auto expand = [&](const torch::Tensor& t) {
-          return nf == 1 ? t : t.unsqueeze(1).expand({N, nf, t.size(1), H, W}).reshape({N * nf, t.size(1), H, W});
-        };
-        // the image and its distributions in one sampling call
-        const int64_t K = has_dist ? p.size(1) : 0;
-        const torch::Tensor both = has_dist ? torch::cat({img, j == 0 ? p : p_prev}, 1) : img;
-        const auto moved = flow::Sample(expand(both), grid).view({N, nf, 3 + K, H, W});
-        const auto warped = moved.narrow(2, 0, 3);
-        const torch::Tensor warped_p = has_dist ? moved.narrow(2, 3, K) : torch::Tensor();
-        for (int64_t f = 0; f < nf; ++f) {
-          y.addcmul_(warped.select(1, f), m(j * nf + f));
-          if (has_dist) pn.addcmul_(warped_p.select(1, f), m(j * nf + f));
-        }
-      }
+      // y = Σ_c mask_c · candidate_c over the image and its distributions together
+      // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both),
+      // accumulated without stacking the candidates; one split node for the masks
+      const auto ms = mask.split(1, 1);
+      const torch::Tensor cur = has_dist ? torch::cat({x, p}, 1) : x;
+      if (!prev_both.defined()) prev_both = has_dist ? torch::cat({x_prev, p_prev}, 1) : x_prev;
+      torch::Tensor yp = first_both * ms[M - 2];
+      yp.addcmul_(cur, ms[M - 1]);
+      // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f
+      for (int64_t j = 0; j < 2; ++j)
+        for (int64_t f = 0; f < nf; ++f)
+          yp.addcmul_(flow::Sample(j == 0 ? cur : prev_both, flow::SamplingGrid(flow_list[j * nf + f])),
+                      ms[j * nf + f]);
+      prev_both = cur;
+      y = has_dist ? yp.narrow(1, 0, 3) : yp;
+      if (has_dist) pn = yp.narrow(1, 3, p.size(1));
     } else {
+      mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
+      const auto ms = mask.split(1, 1);
+      y = first * ms[M - 2];
+      y.addcmul_(x, ms[M - 1]);
+      if (has_dist) {
+        pn = p_first * ms[M - 2];
+        pn.addcmul_(p, ms[M - 1]);
+      }
       const int64_t nk = o.num_cdna_kernels(), ks = o.cdna_kernel_size();
       auto kernels = torch::softmax(cdna_head(bottleneck).view({N, nk, ks * ks}), 2).view({N, nk, ks, ks});
       auto moved = ApplyKernels(x, kernels);  // [N, nk, 3, H, W]
       torch::Tensor moved_p = has_dist ? ApplyKernels(p, kernels) : torch::Tensor();
       for (int64_t c = 0; c < nk; ++c) {
-        y.addcmul_(moved.select(1, c), m(c));
-        if (has_dist) pn.addcmul_(moved_p.select(1, c), m(c));
+        y.addcmul_(moved.select(1, c), ms[c]);
+        if (has_dist) pn.addcmul_(moved_p.select(1, c), ms[c]);
       }
     }
-    frames.push_back(y);
+    if (in.keep_frames) frames.push_back(y);
     if (in.keep_masks) masks.push_back(mask);
     states.push_back(s_next);
     if (has_dist) {
@@ -398,7 +409,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     }
   }
   RolloutOutput out;
-  out.frames = torch::stack(frames, 1);
+  if (in.keep_frames) out.frames = torch::stack(frames, 1);
   out.states = torch::stack(states, 1);
   if (in.keep_masks) out.masks = torch::stack(masks, 1);
   if (has_dist) out.distributions = torch::stack(dists, 1);

@@ -51,6 +51,22 @@ TEST(LearnedPredictor, SaveLoadGivesIdenticalOutputs) {
   EXPECT_EQ(b->camera_names(), Info().camera_names);
 }
 
+// The planner's cost asks for distributions only: no frames come back, and
+// the distributions and states are those of the full call.
+TEST(LearnedPredictor, WithoutFramesGivesTheSameDistributionsAndStates) {
+  for (bool shared : {true, false}) {
+    VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(2)
+                           .shared_views(shared));
+    LearnedPredictor p(net, Info(), torch::kCPU);
+    PredictorInput lean = Input(3);
+    lean.want_frames = false;
+    const auto full = p.Predict(Input(3)), part = p.Predict(lean);
+    EXPECT_FALSE(part.frames.defined()) << shared;
+    EXPECT_TRUE(torch::equal(full.distributions, part.distributions)) << shared;
+    EXPECT_TRUE(torch::equal(full.states, part.states)) << shared;
+  }
+}
+
 TEST(LearnedPredictor, SaveLoadKeepsTheLearnedPriorAndPerCameraNetworks) {
   vmpc::testing::TempDir dir;
   VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(2)

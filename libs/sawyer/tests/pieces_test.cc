@@ -5,11 +5,25 @@
 
 #include "vmpc/sawyer/sawyer_robot.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::sawyer {
 namespace {
 
 using vmpc::testing::ErrorOf;
+
+TEST(Options, TheSawyerOptionsRoundTripThroughTheirFieldList) {
+  SawyerOptions o;
+  o.move_duration = 1.5;
+  o.joint_names[0] = "left_j0";
+  o.ik_posture = {0, -1, 0, 2, 0, 0.5, 3};
+  o.workspace.low[0] = 0.5;
+  o.gripper.driver = "current";
+  o.max_frame_repeats = 0;
+  o.reflex.enabled = false;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "sawyer.gripper.driver", "sawyer.gripper.drivers");
+  vmpc::testing::ExpectFieldListRoundTrip(o, "sawyer.workspace.low", "sawyer.workspace.lo");
+}
 
 TEST(Orientation, YawRoundTripsForTheSawyersDownPose) {
   const std::array<double, 4> down{0, 0, 1, 0};  // 180 degrees about y

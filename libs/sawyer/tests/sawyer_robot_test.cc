@@ -346,6 +346,37 @@ TEST(SawyerSafety, ACollisionEndsTheStepAndTheArmHolds) {
   EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
 }
 
+// IK_IN_COLLISION (a target the arm would reach only through itself or the
+// table) is an IK failure named as such; the neutral-seed retry fails too, and
+// the arm holds.
+TEST(SawyerSafety, IkInCollisionEndsTheStepAndTheArmHolds) {
+  auto robot = MakeFaked();
+  const auto start = robot->Reset(10);
+  SetFault("/fake_sawyer/ik_in_collision", true);
+  const auto r = robot->Step({0.03, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kIkFailed);
+  EXPECT_NE(r.detail.find("result_type -2 (IK_IN_COLLISION)"), std::string::npos) << r.detail;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto held = robot->Observe();
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
+  SetFault("/fake_sawyer/ik_in_collision", false);
+  EXPECT_EQ(robot->Step({0.03, 0, 0, 0}).status, StepStatus::kOk);
+}
+
+// An endpoint state that Intera marks invalid ends the step: the pose it
+// carries is not where the arm is.
+TEST(SawyerSafety, AnInvalidEndpointEndsTheStep) {
+  auto robot = MakeFaked();
+  robot->Reset(11);
+  SetFault("/fake_sawyer/invalid_endpoint", true);
+  const auto r = robot->Step({0.02, 0, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kDisabled);
+  EXPECT_EQ(r.detail, "/robot/limb/right/endpoint_state reports an invalid pose");
+  SetFault("/fake_sawyer/invalid_endpoint", false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(robot->Step({0.02, 0, 0, 0}).status, StepStatus::kOk);
+}
+
 /// How often the fake's arm stopped following for lack of commands (-1: no answer).
 int CommandTimeouts() {
   static ros::NodeHandle nh;
@@ -372,6 +403,25 @@ TEST(SawyerMotion, CommandsKeepComingThroughEveryWait) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   EXPECT_EQ(CommandTimeouts(), 1) << "the fake's command timeout did not fire once the commands stopped";
+  RosGraph::Get().EnsureFake();
+}
+
+// A slow IK service (0.3 s a call, longer than Intera's 0.2 s command
+// timeout) holds up neither the command stream nor the step: every step
+// still arrives where it was sent.
+TEST(SawyerMotion, ASlowIkServiceDoesNotStarveTheArm) {
+  RosGraph::Get().KillFake();
+  {
+    auto robot = MakeFaked(FakeOptions(), {"_ik_latency:=0.3"});
+    const auto start = robot->Reset(14);
+    robot::StepResult r;
+    for (int i = 0; i < 2; ++i) {
+      r = robot->Step({0.02, 0, 0, 0});
+      ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+    }
+    EXPECT_NEAR(r.observation.state[0] - start.state[0], 0.04, 0.008);
+    EXPECT_EQ(CommandTimeouts(), 0);
+  }
   RosGraph::Get().EnsureFake();
 }
 

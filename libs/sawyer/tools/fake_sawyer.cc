@@ -4,6 +4,7 @@
 //
 //   fake_sawyer [_down_w:=0 _down_x:=0 _down_y:=1 _down_z:=0] [_joint_speed:=1.0]
 //               [_wsg_driver:=legacy|current] [_gripper_max_speed:=420] [_software_version:=<build's>.0]
+//               [_ik_latency:=0.02]
 //
 // Kinematics are made up: joints right_j0..right_j3 *are* x, y, z, yaw of
 // the end effector (j4..j6 stay 0), so IK and FK are exact and trivial.  What
@@ -24,8 +25,13 @@
 //   /fake_sawyer/ik_fail          every IK request fails (IK_FAILED)
 //   /fake_sawyer/ik_fail_measured_seed  IK seeded with the arm's current
 //                                 joints fails; any other seed works
+//   /fake_sawyer/ik_in_collision  every IK request fails with IK_IN_COLLISION
+//   /fake_sawyer/invalid_endpoint the endpoint state says valid = false (Intera's
+//                                 pose of an arm it cannot place)
 // IK: targets over 1.2 m from the base fail (IK_FAILED), and with a nullspace
-// goal the redundant joints j4..j6 of the solution are the goal's.
+// goal the redundant joints j4..j6 of the solution are the goal's; each call
+// answers after _ik_latency seconds (a stand-in figure, not one measured on a
+// robot), without holding up the arm's command stream.
 //   /fake_sawyer/disable          the robot disables itself (stays so while true)
 //   /fake_sawyer/freeze_cameras   the cameras stop publishing
 //   /fake_sawyer/repeat_frames    the cameras re-send their last image with new stamps
@@ -70,7 +76,8 @@ struct Fake {
   std::vector<double> target = joints;
   bool enabled = false, disabled_fault = false, ik_fail = false, freeze = false, ik_fail_measured_seed = false;
   bool estop = false, stopped = false, repeat_frames = false;  // button pressed; robot stopped (until reset)
-  bool collision = false;
+  bool collision = false, ik_in_collision = false, invalid_endpoint = false;
+  double ik_latency = 0.02;  // s per IK call
   double last_command = 0;  // wall time of the last position command
   bool timed_out = false;
   int command_timeouts = 0;
@@ -127,6 +134,7 @@ int main(int argc, char** argv) {
   pnh.param("down_y", f.down[2], 1.0);
   pnh.param("down_z", f.down[3], 0.0);
   pnh.param("joint_speed", f.joint_speed, 1.0);
+  pnh.param("ik_latency", f.ik_latency, 0.02);
   std::string wsg_driver;
   pnh.param<std::string>("wsg_driver", wsg_driver, "legacy");
   pnh.param("gripper_max_speed", f.width_max_speed, 420.f);
@@ -138,7 +146,7 @@ int main(int argc, char** argv) {
   // private parameters (_name:=value) live on the master after this node: a
   // fake restarted without them must start from the defaults, not from these
   for (const char* name : {"down_w", "down_x", "down_y", "down_z", "joint_speed", "wsg_driver", "gripper_max_speed",
-                           "software_version"})
+                           "software_version", "ik_latency"})
     pnh.deleteParam(name);
   if (wsg_driver != "legacy" && wsg_driver != "current") {
     ROS_FATAL("fake_sawyer: _wsg_driver must be legacy or current, not '%s'", wsg_driver.c_str());
@@ -148,6 +156,12 @@ int main(int argc, char** argv) {
   auto ik = nh.advertiseService<intera_core_msgs::SolvePositionIK::Request, intera_core_msgs::SolvePositionIK::Response>(
       "/ExternalTools/right/PositionKinematicsNode/IKService",
       [&](intera_core_msgs::SolvePositionIK::Request& req, intera_core_msgs::SolvePositionIK::Response& res) {
+        double latency = 0;
+        {
+          std::lock_guard<std::mutex> lock(f.mu);
+          latency = f.ik_latency;
+        }
+        ros::WallDuration(latency).sleep();  // the lock is free meanwhile: the arm keeps following commands
         std::lock_guard<std::mutex> lock(f.mu);
         for (size_t k = 0; k < req.pose_stamp.size(); ++k) {
           const auto& ps = req.pose_stamp[k];
@@ -172,7 +186,9 @@ int main(int argc, char** argv) {
           const double reach = std::hypot(ps.pose.position.x, ps.pose.position.y, ps.pose.position.z);
           const bool fail = f.ik_fail || reach > 1.2 || (f.ik_fail_measured_seed && measured_seed);
           res.joints.push_back(js);
-          res.result_type.push_back(fail ? intera_core_msgs::SolvePositionIKResponse::IK_FAILED : 1);
+          res.result_type.push_back(f.ik_in_collision ? intera_core_msgs::SolvePositionIKResponse::IK_IN_COLLISION
+                                    : fail              ? intera_core_msgs::SolvePositionIKResponse::IK_FAILED
+                                                        : 1);
         }
         return true;
       });
@@ -205,6 +221,8 @@ int main(int argc, char** argv) {
   auto s5 = flag("/fake_sawyer/ik_fail_measured_seed", &Fake::ik_fail_measured_seed);
   auto s6 = flag("/fake_sawyer/repeat_frames", &Fake::repeat_frames);
   auto s7 = flag("/fake_sawyer/collision", &Fake::collision);
+  auto s8 = flag("/fake_sawyer/ik_in_collision", &Fake::ik_in_collision);
+  auto s9 = flag("/fake_sawyer/invalid_endpoint", &Fake::invalid_endpoint);
   auto s4 = nh.subscribe<std_msgs::Bool>("/fake_sawyer/estop", 1, [&](const std_msgs::BoolConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.estop = m->data;
@@ -275,7 +293,7 @@ int main(int argc, char** argv) {
       ep.pose.position.z = f.joints[2];
       const auto q = vmpc::sawyer::YawToQuaternion(f.joints[3], f.down);
       ep.pose.orientation.w = q[0], ep.pose.orientation.x = q[1], ep.pose.orientation.y = q[2], ep.pose.orientation.z = q[3];
-      ep.valid = true;
+      ep.valid = !f.invalid_endpoint;
       collision.collision_state = f.collision;
       timeouts.data = f.command_timeouts;
       st.enabled = f.enabled;

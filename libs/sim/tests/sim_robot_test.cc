@@ -6,6 +6,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/robot/testing/conformance.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::sim {
 namespace {
@@ -85,6 +86,21 @@ TEST(SimRobot, ReflexClosesWhenLowAndReopensWhenEmpty) {
   EXPECT_EQ(obs.state[4], 1.0);
   for (int i = 0; i < 3; ++i) obs = robot->Step({0, 0, 0.2, 0}).observation;  // up, empty-handed
   EXPECT_FALSE(obs.gripper_closed);
+}
+
+TEST(SimRobot, TheOptionsRoundTripThroughTheirFieldList) {
+  SimRobotOptions o;
+  o.substeps = 12;
+  o.start_height = {0.0, 0.25};
+  o.image_width = 32;
+  o.reflex.enabled = false;
+  o.scene.finger_open = 0.02;
+  o.scene.workspace.high[2] = 0.2;
+  o.scene.objects.count = 2;
+  o.scene.shadows = true;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "sim.start_height", "sim.start_heights");
+  vmpc::testing::ExpectFieldListRoundTrip(o, "render.shadows", "render.shadow");
+  vmpc::testing::ExpectFieldListRoundTrip(o, "sim.workspace.action_high", "sim.workspace.action_hi");
 }
 
 // sim.start_height: the starts away from objects are drawn in that band of

@@ -26,6 +26,9 @@ struct PredictorInput {
   at::Tensor actions;
   at::Tensor distributions;  ///< may be undefined: no distributions moved
   std::uint64_t seed = 0;    ///< latent samples
+  /// false: the caller reads only distributions and states (the planner's cost),
+  /// and PredictorOutput::frames may stay undefined — no [B, T, V, 3, H, W] copy.
+  bool want_frames = true;
 };
 
 struct PredictorOutput {

@@ -109,13 +109,14 @@ struct RolloutInput {
   torch::Tensor target_states;  ///< [N, T, 5]
   double teacher_forcing = 0;   ///< probability of feeding the true frame back
   bool keep_masks = true;       ///< false: RolloutOutput::masks stays undefined (planning does not need them)
+  bool keep_frames = true;      ///< false: RolloutOutput::frames stays undefined (the planner's cost reads distributions)
   /// Latent noise [N, T, nz] (test time, prior) and teacher-forcing draws
   /// [N, T] come from this seed, on the CPU, so results do not depend on the device.
   std::uint64_t seed = 0;
 };
 
 struct RolloutOutput {
-  torch::Tensor frames;         ///< [N, T, 3, H, W]
+  torch::Tensor frames;         ///< [N, T, 3, H, W] (undefined unless keep_frames)
   torch::Tensor distributions;  ///< [N, T, K, H, W] (undefined without input distributions)
   torch::Tensor states;         ///< [N, T, 5]
   torch::Tensor masks;          ///< [N, T, M, H, W] (undefined unless keep_masks)

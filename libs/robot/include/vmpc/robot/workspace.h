@@ -6,6 +6,7 @@
 ///   Target next = ws.Apply(current, action);  // clipped target
 ///   double z_norm = ws.NormalizedHeight(z);   // 0 at z_lo, 1 at z_hi
 #include <array>
+#include <string>
 
 namespace vmpc::robot {
 
@@ -33,5 +34,15 @@ struct Workspace {
   /// Every coordinate mapped to [0, 1] over the box.
   Target Normalize(const Target& target) const;
 };
+
+/// The fields under a robot's key prefix, "sim.workspace" or
+/// "sawyer.workspace" (vmpc/config/fields.h): called from that robot's list.
+template <class V>
+void VisitWorkspaceFields(V& v, Workspace& w, const std::string& prefix) {
+  v((prefix + ".low").c_str(), w.low);
+  v((prefix + ".high").c_str(), w.high);
+  v((prefix + ".action_low").c_str(), w.action_low);
+  v((prefix + ".action_high").c_str(), w.action_high);
+}
 
 }  // namespace vmpc::robot

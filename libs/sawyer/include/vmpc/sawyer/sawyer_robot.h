@@ -137,6 +137,65 @@ struct SawyerOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
+/// The fields (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, GripperOptions& g) {
+  v("sawyer.gripper.type", g.type);
+  v("sawyer.gripper.driver", g.driver);
+  v("sawyer.gripper.command_topic", g.command_topic);
+  v("sawyer.gripper.status_topic", g.status_topic);
+  v("sawyer.gripper.open_width", g.open_width);
+  v("sawyer.gripper.closed_width", g.closed_width);
+  v("sawyer.gripper.speed", g.speed);
+  v("sawyer.gripper.width_tolerance", g.width_tolerance);
+  v("sawyer.gripper.wait_timeout", g.wait_timeout);
+  v("sawyer.gripper.grasp_min_width", g.grasp_min_width);
+  v("sawyer.gripper.grasp_min_force", g.grasp_min_force);
+}
+
+/// The fields but the cameras, a list of named tables that the app reads
+/// (sawyer.cameras, sawyer.camera.<name>.*), and `stop`; with the
+/// workspace's, the gripper's and the reflex's.
+template <class V>
+void VisitFields(V& v, SawyerOptions& o) {
+  v("sawyer.node_name", o.node_name);
+  v("sawyer.joint_command_topic", o.joint_command_topic);
+  v("sawyer.endpoint_topic", o.endpoint_topic);
+  v("sawyer.joint_states_topic", o.joint_states_topic);
+  v("sawyer.robot_state_topic", o.robot_state_topic);
+  v("sawyer.enable_topic", o.enable_topic);
+  v("sawyer.collision_topic", o.collision_topic);
+  v("sawyer.reset_topic", o.reset_topic);
+  v("sawyer.ik_service", o.ik_service);
+  v("sawyer.tip_name", o.tip_name);
+  v("sawyer.base_frame", o.base_frame);
+  v("sawyer.joint_names", o.joint_names);
+  v("sawyer.neutral_joints", o.neutral_joints);
+  v("sawyer.neutral_parameter", o.neutral_parameter);
+  v("sawyer.ik_posture", o.ik_posture);
+  v("sawyer.ik_nullspace_gain", o.ik_nullspace_gain);
+  v("sawyer.down_quaternion", o.down_quaternion);
+  robot::VisitWorkspaceFields(v, o.workspace, "sawyer.workspace");
+  v("sawyer.start_spread", o.start_spread);
+  v("sawyer.start_yaw", o.start_yaw);
+  v("sawyer.command_rate_hz", o.command_rate_hz);
+  v("sawyer.move_duration", o.move_duration);
+  v("sawyer.neutral_duration", o.neutral_duration);
+  v("sawyer.settle_timeout", o.settle_timeout);
+  v("sawyer.position_tolerance", o.position_tolerance);
+  v("sawyer.max_frame_age", o.max_frame_age);
+  v("sawyer.max_frame_skew", o.max_frame_skew);
+  v("sawyer.max_frame_repeats", o.max_frame_repeats);
+  v("sawyer.connection_timeout", o.connection_timeout);
+  v("sawyer.startup_timeout", o.startup_timeout);
+  v("sawyer.auto_enable", o.auto_enable);
+  v("sawyer.reset_when_stopped", o.reset_when_stopped);
+  VisitFields(v, o.gripper);
+  v("image.height", o.image_height);
+  v("image.width", o.image_width);
+  robot::VisitFields(v, o.reflex);
+}
+
 /// @throws vmpc::Error naming the option (empty camera list, bad crop, ...).
 void ValidateSawyerOptions(const SawyerOptions& options);
 

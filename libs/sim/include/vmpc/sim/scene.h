@@ -78,6 +78,25 @@ struct SceneOptions {
   int native_width = 128;
 };
 
+/// The fields (vmpc/config/fields.h) but the cameras, a list of named tables
+/// that the app reads (sim.cameras, sim.camera.<name>.*).
+template <class V>
+void VisitFields(V& v, SceneOptions& s) {
+  robot::VisitWorkspaceFields(v, s.workspace, "sim.workspace");
+  VisitFields(v, s.objects);
+  v("sim.timestep", s.timestep);
+  v("sim.gripper_kp", s.gripper_kp);
+  v("sim.yaw_kp", s.yaw_kp);
+  v("sim.finger_kp", s.finger_kp);
+  v("sim.table_friction", s.table_friction);
+  v("sim.finger_open", s.finger_open);
+  v("sim.finger_closed", s.finger_closed);
+  v("render.native_height", s.native_height);
+  v("render.native_width", s.native_width);
+  v("render.shadows", s.shadows);
+  v("render.multisamples", s.multisamples);
+}
+
 /// @throws vmpc::Error naming the option (zero objects, a camera with no
 /// name or looking straight down its up axis, lengths out of order, ...).
 void ValidateScene(const SceneOptions& options);

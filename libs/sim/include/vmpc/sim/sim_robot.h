@@ -45,6 +45,22 @@ struct SimRobotOptions {
   double touch_threshold = 0.05;    ///< N on both fingers = grasping
 };
 
+/// The fields (vmpc/config/fields.h) but the cameras (SceneOptions) and
+/// render.backend (a name the app parses), with the scene's and the reflex's.
+template <class V>
+void VisitFields(V& v, SimRobotOptions& o) {
+  VisitFields(v, o.scene);
+  v("sim.substeps", o.substeps);
+  v("sim.settle_steps", o.settle_steps);
+  v("sim.start_near_object", o.start_near_object);
+  v("sim.start_near_spread", o.start_near_spread);
+  v("sim.start_height", o.start_height);
+  v("sim.touch_threshold", o.touch_threshold);
+  v("image.height", o.image_height);
+  v("image.width", o.image_width);
+  robot::VisitFields(v, o.reflex);
+}
+
 /// The live simulation behind a SimRobot, for planning with the simulator as
 /// the model (SimPredictor): the model and the data to copy, and the robot's
 /// own step applied to a copy.  Read-only on the robot; thread-safe for
