@@ -75,21 +75,30 @@ void PublishOnce(const std::string& topic, bool value) {
   PublishWhenHeard(p, topic, value);
 }
 
+/// With `fault` on, a step of +3 cm in x ends with `status` and the arm holds
+/// where `start` left it; with it off again the next step moves the 3 cm.
+/// Returns the failed step's detail for the caller's checks.
+std::string ExpectTheFaultHoldsTheArm(robot::Robot& robot, const robot::Observation& start, const std::string& fault,
+                                      StepStatus status) {
+  SetFault(fault, true);
+  const auto r = robot.Step({0.03, 0, 0, 0});
+  EXPECT_EQ(r.status, status) << fault << ": " << r.detail;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto held = robot.Observe();
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << fault << ", axis " << d;
+  SetFault(fault, false);
+  const auto again = robot.Step({0.03, 0, 0, 0});
+  EXPECT_EQ(again.status, StepStatus::kOk) << fault << ": " << again.detail;
+  EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006) << fault;
+  return r.detail;
+}
+
 TEST(SawyerSafety, IkFailureEndsTheStepAndTheArmHolds) {
   auto robot = MakeFaked();
   const auto start = robot->Reset(4);
-  SetFault("/fake_sawyer/ik_fail", true);
-  const auto r = robot->Step({0.03, 0, 0, 0});
-  EXPECT_EQ(r.status, StepStatus::kIkFailed);
-  EXPECT_NE(r.detail.find("IK failed for ("), std::string::npos) << r.detail;
-  EXPECT_NE(r.detail.find("result_type -1 (IK_FAILED)"), std::string::npos) << r.detail;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto held = robot->Observe();
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
-  SetFault("/fake_sawyer/ik_fail", false);
-  const auto again = robot->Step({0.03, 0, 0, 0});
-  EXPECT_EQ(again.status, StepStatus::kOk) << again.detail;
-  EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
+  const std::string detail = ExpectTheFaultHoldsTheArm(*robot, start, "/fake_sawyer/ik_fail", StepStatus::kIkFailed);
+  EXPECT_NE(detail.find("IK failed for ("), std::string::npos) << detail;
+  EXPECT_NE(detail.find("result_type -1 (IK_FAILED)"), std::string::npos) << detail;
 }
 
 /// The fake's latest joint positions (right_j0..right_j6).
@@ -332,18 +341,9 @@ TEST(SawyerSafety, StopFlagEndsTheStep) {
 TEST(SawyerSafety, ACollisionEndsTheStepAndTheArmHolds) {
   auto robot = MakeFaked();
   const auto start = robot->Reset(9);
-  SetFault("/fake_sawyer/collision", true);
-  const auto r = robot->Step({0.03, 0, 0, 0});
-  EXPECT_EQ(r.status, StepStatus::kCollision);
-  EXPECT_EQ(r.detail, "the robot detected a collision (/robot/limb/right/collision_detection_state): clear what the arm "
-                      "ran into and rerun");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto held = robot->Observe();
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
-  SetFault("/fake_sawyer/collision", false);
-  const auto again = robot->Step({0.03, 0, 0, 0});
-  EXPECT_EQ(again.status, StepStatus::kOk) << again.detail;
-  EXPECT_NEAR(again.observation.state[0] - start.state[0], 0.03, 0.006);
+  EXPECT_EQ(ExpectTheFaultHoldsTheArm(*robot, start, "/fake_sawyer/collision", StepStatus::kCollision),
+            "the robot detected a collision (/robot/limb/right/collision_detection_state): clear what the arm "
+            "ran into and rerun");
 }
 
 // IK_IN_COLLISION (a target the arm would reach only through itself or the
@@ -352,15 +352,9 @@ TEST(SawyerSafety, ACollisionEndsTheStepAndTheArmHolds) {
 TEST(SawyerSafety, IkInCollisionEndsTheStepAndTheArmHolds) {
   auto robot = MakeFaked();
   const auto start = robot->Reset(10);
-  SetFault("/fake_sawyer/ik_in_collision", true);
-  const auto r = robot->Step({0.03, 0, 0, 0});
-  EXPECT_EQ(r.status, StepStatus::kIkFailed);
-  EXPECT_NE(r.detail.find("result_type -2 (IK_IN_COLLISION)"), std::string::npos) << r.detail;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto held = robot->Observe();
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(held.state[d], start.state[d], 0.003) << "axis " << d;
-  SetFault("/fake_sawyer/ik_in_collision", false);
-  EXPECT_EQ(robot->Step({0.03, 0, 0, 0}).status, StepStatus::kOk);
+  const std::string detail =
+      ExpectTheFaultHoldsTheArm(*robot, start, "/fake_sawyer/ik_in_collision", StepStatus::kIkFailed);
+  EXPECT_NE(detail.find("result_type -2 (IK_IN_COLLISION)"), std::string::npos) << detail;
 }
 
 // An endpoint state that Intera marks invalid ends the step: the pose it
