@@ -275,7 +275,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   const torch::Tensor first = in.context.select(1, 1);  // background: the last real frame
   // the flow transform's per-call constants: the first-frame background with its
   // distributions, and the mask and flow heads' weights as one convolution
-  const torch::Tensor first_both = has_dist ? torch::cat({first, in.distributions}, 1) : first;
+  const torch::Tensor first_both = flow_head && has_dist ? torch::cat({first, in.distributions}, 1) : first;
   torch::Tensor head_weight, head_bias, prev_both;
   if (flow_head) {
     head_weight = torch::cat({mask_head->weight, flow_head->weight * 2.0}, 0);
