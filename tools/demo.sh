@@ -51,7 +51,7 @@ fi
 if ((quick && full)); then echo "demo.sh: --quick and --full contradict each other; pick one" >&2; exit 2; fi
 
 # The README's table: 10 short tasks, an episode ends once the estimate stays
-# under the threshold for 3 steps, one intra-op thread per episode and two
+# under the threshold in 3 frames in a row, one intra-op thread per episode and two
 # episodes side by side (the results do not depend on the number of workers)
 bench_config=configs/benchmark/sim_push_cpu.toml
 common=(--workers "$jobs" --threads 1 --set deploy.early_stop_steps=3 --set deploy.write_frames=false)

@@ -82,7 +82,8 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
   robot::Observation obs = run.first;
   at::Tensor prev = ObservationTensor(obs), now = prev;
   Eigen::MatrixXd plan;
-  int plan_pos = 0, under = 0;
+  int plan_pos = 0, under = 0;  // under: estimates in a row under success_px, the current one included
+  std::optional<Estimates> last;
   double plan_total = 0, est_total = 0, predict_total = 0, cost_total = 0, est_s = 0;
 
   for (int t = 0; t < o.steps; ++t) {
@@ -97,6 +98,14 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
       est_s = Since(t0);
     }
     est_total += est_s;
+    // the early stop is decided on the frame the arm would act from, so that
+    // no action follows the estimates that ended the episode
+    under = EstimatedDistance(e, 0) < o.success_px ? under + 1 : 0;
+    if (o.early_stop_steps > 0 && under >= o.early_stop_steps) {
+      res.end = EpisodeEnd::kEarlyStop;
+      last = e;
+      break;
+    }
     StepTiming timing;
     timing.estimate_s = est_s;
     timing.replanned = !o.do_nothing && (t == 0 || o.replan_every_step || plan_pos >= R);
@@ -127,7 +136,6 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
       const Eigen::RowVectorXd a_row = plan.row(plan_pos++);
       action = {a_row[0], a_row[1], a_row[2], a_row[3]};
     }
-    const double est_dist = EstimatedDistance(e, 0);
     record.Step(t, obs, e, action, timing, true_px(obs));  // the frame the estimate was made at
     if (o.dry_run) {
       record.Plan(plan);
@@ -147,15 +155,11 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
       break;
     }
     est.Executed(action, obs);
-    under = est_dist < o.success_px ? under + 1 : 0;
-    if (o.early_stop_steps > 0 && under >= o.early_stop_steps) {
-      res.end = EpisodeEnd::kEarlyStop;
-      break;
-    }
   }
 
-  // the end: one more estimate on the final frame, and the truth where there is one
-  const Estimates last = est.Estimate(obs);
+  // the end: the estimate on the final frame (made already when it stopped the
+  // episode), and the truth where there is one
+  if (!last) last = est.Estimate(obs);
   if (run.truth) {
     const auto truth = run.truth(obs);
     for (int v = 0; v < V; ++v) {
@@ -164,7 +168,7 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     }
     res.final_px_true = true;
   } else {
-    for (int v = 0; v < V; ++v) res.final_px.push_back(EstimatedDistance(last, v));
+    for (int v = 0; v < V; ++v) res.final_px.push_back(EstimatedDistance(*last, v));
   }
   if (run.truth_position) {
     const auto p = run.truth_position();
@@ -179,7 +183,7 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     res.sampling_s = std::max(0.0, res.plan_seconds_mean - res.predict_s - res.cost_s);
   }
   res.estimate_s = res.steps > 0 ? est_total / res.steps : 0;
-  record.Finish(obs, last, res);
+  record.Finish(obs, *last, res);
   log->info("episode: {} steps ({}), final distance {:.1f} px{} ({}), {}", res.steps, res.EndName(), res.final_px[0],
             res.final_cm >= 0 ? Fixed(res.final_cm, 1).insert(0, " / ").append(" cm") : std::string(),
             res.final_px_true ? "simulator" : "estimated", res.success ? "success" : "failure");

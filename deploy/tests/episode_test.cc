@@ -180,6 +180,65 @@ TEST(Episode, PlansInTheRobotsActionSpace) {
   EXPECT_EQ(rows, 3);
 }
 
+// A robot that counts its steps (the simulated arm underneath).
+class CountingRobot : public robot::Robot {
+ public:
+  explicit CountingRobot(robot::Robot& inner) : inner_(inner) {}
+  robot::Observation Reset(std::uint64_t seed) override { return inner_.Reset(seed); }
+  robot::Observation Observe() override { return inner_.Observe(); }
+  robot::StepResult Step(const robot::Action& a) override {
+    ++steps;
+    return inner_.Step(a);
+  }
+  const robot::Workspace& workspace() const override { return inner_.workspace(); }
+  std::vector<std::string> camera_names() const override { return inner_.camera_names(); }
+  int image_height() const override { return inner_.image_height(); }
+  int image_width() const override { return inner_.image_width(); }
+  std::string name() const override { return "counting"; }
+  int steps = 0;
+
+ private:
+  robot::Robot& inner_;
+};
+
+// The early stop is decided on the frame the arm would act from: the object
+// is 2 px from the goal after steps 1, 2 and 3 and knocked 20 px away by any
+// later step, so with early_stop_steps = 3 the episode ends after 3 steps,
+// before a 4th action could undo it (it once acted once more and failed).
+TEST(Episode, EarlyStopActsOnNoFrameAfterTheOnesThatStoppedIt) {
+  sim::SimRobotOptions so;
+  so.start_near_object = 0;
+  auto sim = sim::MakeSimRobot(so);
+  CountingRobot robot(*sim);
+  const robot::Observation first = robot.Reset(2);
+  const task::Task task = FirstFrameTask(first);
+  testing::KnownDynamicsPredictor model(*sim);
+  auto truth = [&robot](const robot::Observation&) {
+    const double d = robot.steps >= 1 && robot.steps <= 3 ? 2 : 20;
+    return std::vector<std::vector<Point>>{{{30 + d, 20}}, {{30 + d, 20}}};
+  };
+  auto est = MakeOracleEstimator(truth);
+  vmpc::testing::TempDir dir;
+  EpisodeRun run{&robot, &model, est.get(), &task, first, dir.path(), truth, {}};
+  EpisodeOptions o = SmallEpisode(10);
+  o.success_px = 5;
+  o.early_stop_steps = 3;
+  const EpisodeResult r = RunEpisode(run, o);
+  EXPECT_EQ(r.end, EpisodeEnd::kEarlyStop);
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_EQ(robot.steps, 3);
+  EXPECT_NEAR(r.final_px[0], 2, 1e-9);
+  EXPECT_TRUE(r.success);
+  // the first frame counts: a start under the threshold needs two more frames
+  robot.steps = 1;  // every estimate from now on reads 2 px until the 3rd step
+  const robot::Observation again = robot.Reset(2);
+  run.first = again;
+  const EpisodeResult r2 = RunEpisode(run, o);
+  EXPECT_EQ(r2.end, EpisodeEnd::kEarlyStop);
+  EXPECT_EQ(r2.steps, 2);
+  EXPECT_TRUE(r2.success);
+}
+
 INSTANTIATE_TEST_SUITE_P(Costs, ClosedLoop, ::testing::Values("oracle", "registration"),
                          [](const auto& info) { return info.param; });
 

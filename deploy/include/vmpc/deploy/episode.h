@@ -31,8 +31,9 @@ struct EpisodeOptions {
   int steps = 50;                  ///< real steps (120 in the sim benchmark)
   bool replan_every_step = false;  ///< false: at every macro-action (the authors' code)
   double success_px = 15;          ///< at 48×64, first camera (SPEC section 9)
-  /// Stop once the estimated distance has stayed under success_px this many
-  /// steps in a row; 0 = never stop early.
+  /// Stop once the estimated distance has stayed under success_px in this
+  /// many observations in a row (the first frame's included), before acting
+  /// on the last of them; 0 = never stop early.
   int early_stop_steps = 0;
   planning::CemOptions cem;
   PredictorCostOptions cost;
@@ -83,7 +84,7 @@ struct EpisodeRun {
 /// How an episode ended.
 enum class EpisodeEnd {
   kSteps,         ///< every step of deploy.steps was taken
-  kEarlyStop,     ///< the estimate stayed under success_px for early_stop_steps
+  kEarlyStop,     ///< the estimate stayed under success_px in early_stop_steps frames in a row
   kInterrupted,   ///< the stop flag (Ctrl-C)
   kDryRun,        ///< planned once, the arm did not move
   kRobotStopped,  ///< the robot ended a step with a status other than ok (robot_status)
