@@ -22,13 +22,15 @@ namespace vmpc::deploy {
 namespace fs = std::filesystem;
 namespace {
 
-const char* kHeader = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end";
+// one-draw files written before benchmark.planner_draws have no draw column
+const char* kHeaderNoDraw = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end";
+const char* kHeader = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end,draw";
 
 std::string RowLine(const EpisodeRow& r) {
   char buf[512];
-  std::snprintf(buf, sizeof(buf), "%s,%d,%llu,%s,%.3f,%.3f,%.3f,%.3f,%d,%d,%.3f,%s", r.task_set.c_str(), r.task,
+  std::snprintf(buf, sizeof(buf), "%s,%d,%llu,%s,%.3f,%.3f,%.3f,%.3f,%d,%d,%.3f,%s,%d", r.task_set.c_str(), r.task,
                 static_cast<unsigned long long>(r.task_seed), r.cost.c_str(), r.start_px, r.start_cm, r.final_px,
-                r.final_cm, r.success ? 1 : 0, r.steps, r.plan_s, r.end.c_str());
+                r.final_cm, r.success ? 1 : 0, r.steps, r.plan_s, r.end.c_str(), r.draw);
   return buf;
 }
 
@@ -41,9 +43,11 @@ std::vector<std::string> Split(const std::string& line) {
   return out;
 }
 
-EpisodeRow ParseRow(const std::string& line, const std::string& path, int lineno) {
+EpisodeRow ParseRow(const std::string& line, const std::string& path, int lineno, bool with_draw) {
   const auto f = Split(line);
-  VMPC_CHECK(f.size() == 12, path, ":", lineno, ": expected 12 columns (", kHeader, "), got ", f.size());
+  const size_t columns = with_draw ? 13 : 12;
+  VMPC_CHECK(f.size() == columns, path, ":", lineno, ": expected ", columns, " columns (",
+             with_draw ? kHeader : kHeaderNoDraw, "), got ", f.size());
   auto num = [&](int i) {
     char* end = nullptr;
     const double v = std::strtod(f[i].c_str(), &end);
@@ -64,6 +68,12 @@ EpisodeRow ParseRow(const std::string& line, const std::string& path, int lineno
   r.steps = static_cast<int>(num(9));
   r.plan_s = num(10);
   r.end = f[11];
+  if (with_draw) {
+    const double d = num(12);
+    VMPC_CHECK(d >= 0 && d == std::floor(d), path, ":", lineno, ": column 13 (draw) must be a whole number >= 0, got ",
+               f[12]);
+    r.draw = static_cast<int>(d);
+  }
   return r;
 }
 
@@ -79,6 +89,12 @@ std::uint64_t BenchmarkTaskSeed(std::uint64_t seed, const std::string& task_set,
   return DeriveSeed(seed, {Fnv1a64(task_set), static_cast<std::uint64_t>(index)});
 }
 
+std::uint64_t BenchmarkPlannerSeed(std::uint64_t task_seed, int draw) {
+  // draw 0 keeps the seed of the benchmarks run before there were draws
+  if (draw == 0) return DeriveSeed(task_seed, {0xe9});
+  return DeriveSeed(task_seed, {0xe9, static_cast<std::uint64_t>(draw)});
+}
+
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeRow>& rows) {
   std::string text = std::string(kHeader) + "\n";
   for (const auto& r : rows) text += RowLine(r) + "\n";
@@ -90,25 +106,32 @@ std::vector<EpisodeRow> ReadEpisodesCsv(const std::string& path) {
   std::stringstream ss(ReadTextFile(path));
   std::string line;
   std::getline(ss, line);
-  VMPC_CHECK(line == kHeader, path, ":1: expected the header '", kHeader, "'");
+  VMPC_CHECK(line == kHeader || line == kHeaderNoDraw, path, ":1: expected the header '", kHeader, "'");
+  const bool with_draw = line == kHeader;
   std::vector<EpisodeRow> rows;
   for (int n = 2; std::getline(ss, line); ++n)
-    if (!line.empty()) rows.push_back(ParseRow(line, path, n));
+    if (!line.empty()) rows.push_back(ParseRow(line, path, n, with_draw));
   return rows;
 }
 
 std::string SummaryMarkdown(const std::vector<EpisodeRow>& rows, double success_px) {
   std::vector<std::string> sets, costs;
+  int draws = 1;
   bool all_true = true;  // simulated rows know the true distance; a real robot's are marked by the operator
   for (const auto& r : rows) {
     if (std::find(sets.begin(), sets.end(), r.task_set) == sets.end()) sets.push_back(r.task_set);
     if (std::find(costs.begin(), costs.end(), r.cost) == costs.end()) costs.push_back(r.cost);
     all_true = all_true && r.final_cm >= 0;
+    draws = std::max(draws, r.draw + 1);
   }
   std::ostringstream os;
   os << "Success rate (object's " << (all_true ? "true final distance" : "final distance (true in sim, marked by the operator on a real robot)")
      << " to the goal under " << success_px
-     << " px at 48x64 in the first camera), per cost and task set; (successes/tasks).\n\n| cost |";
+     << " px at 48x64 in the first camera), per cost and task set; ";
+  if (draws > 1)
+    os << "(successes/episodes), " << draws << " planner draws per task.\n\n| cost |";
+  else
+    os << "(successes/tasks).\n\n| cost |";
   for (const auto& s : sets) os << " " << s << " |";
   os << " all | mean final distance (cm) | mean start distance (cm) |\n|---|";
   for (size_t i = 0; i < sets.size() + 3; ++i) os << "---:|";
@@ -148,6 +171,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   VMPC_CHECK(o.tasks_per_set > 0, "benchmark.tasks_per_set must be > 0, got ", o.tasks_per_set);
   VMPC_CHECK(!o.task_sets.empty() && !o.costs.empty(), "benchmark: give at least one task set and one cost");
   VMPC_CHECK(o.workers >= 1, "benchmark.workers must be >= 1, got ", o.workers);
+  VMPC_CHECK(o.planner_draws >= 1, "benchmark.planner_draws must be >= 1, got ", o.planner_draws);
   VMPC_CHECK(o.make_robot && o.load_models, "benchmark: make_robot and load_models must be set");
   for (const auto& s : o.task_sets) task::TaskSetByName(s, o.runner.episode.success_px);
   for (const auto& c : o.costs) CheckCostName(c);
@@ -157,14 +181,16 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   struct Item {
     std::string set;
     int index;
+    int draw;
   };
   std::vector<Item> items;
   for (const auto& s : o.task_sets)
-    for (int i = 0; i < o.tasks_per_set; ++i) items.push_back({s, i});
+    for (int i = 0; i < o.tasks_per_set; ++i)
+      for (int d = 0; d < o.planner_draws; ++d) items.push_back({s, i, d});
   const size_t total = items.size() * o.costs.size();
 
   std::mutex mu;
-  std::map<std::tuple<std::string, int, std::string>, EpisodeRow> done;
+  std::map<std::tuple<std::string, int, int, std::string>, EpisodeRow> done;
   BenchmarkReport report;
   std::atomic<size_t> next{0};
   std::atomic<int> finished{0};
@@ -173,7 +199,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   auto folder = [&](const Item& it, const std::string& cost) {
     char name[64];
     std::snprintf(name, sizeof(name), "%s_%02d", it.set.c_str(), it.index);
-    return o.out_dir + "/episodes/" + name + "/" + cost;
+    return o.out_dir + "/episodes/" + name + "/" + cost + (it.draw > 0 ? "_draw" + std::to_string(it.draw) : "");
   };
   // finished episodes are read back, not re-run
   for (const auto& it : items)
@@ -182,7 +208,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
       if (!fs::exists(row)) continue;
       const auto rows = ReadEpisodesCsv(row);
       VMPC_CHECK(rows.size() == 1, row, ": expected one episode row");
-      done[{it.set, it.index, c}] = rows[0];
+      done[{it.set, it.index, it.draw, c}] = rows[0];
       ++report.reused;
     }
   if (report.reused > 0) log->info("resuming: {} of {} episodes already done", report.reused, total);
@@ -200,7 +226,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
         {
           std::lock_guard<std::mutex> lock(mu);
           for (const auto& c : o.costs)
-            if (!done.count({it.set, it.index, c})) todo.push_back(c);
+            if (!done.count({it.set, it.index, it.draw, c})) todo.push_back(c);
         }
         if (todo.empty()) continue;
         if (!robot) {
@@ -212,7 +238,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
         for (const auto& cost : todo) {
           if (o.stop && o.stop->load()) return;
           RunnerOptions ro = o.runner;
-          ro.episode.seed = DeriveSeed(seed, {0xe9});
+          ro.episode.seed = BenchmarkPlannerSeed(seed, it.draw);
           ro.episode.stop = o.stop;
           const std::string dir = folder(it, cost);
           const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, ro, dir);
@@ -232,13 +258,15 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
           row.steps = r.steps;
           row.plan_s = r.plan_seconds_mean;
           row.end = r.EndName();
+          row.draw = it.draw;
           WriteEpisodesCsv(dir + "/row.csv", {row});
           std::lock_guard<std::mutex> lock(mu);
-          done[{it.set, it.index, cost}] = row;
+          done[{it.set, it.index, it.draw, cost}] = row;
           ++report.ran;
           const int n = ++finished + report.reused;
-          log->info("[{}/{}] {} task {} ({:.0f} cm) with {}: {:.1f} px / {:.1f} cm at the end, {}", n, total, it.set,
-                    it.index, row.start_cm, cost, row.final_px, row.final_cm, row.success ? "success" : "failure");
+          log->info("[{}/{}] {} task {}{} ({:.0f} cm) with {}: {:.1f} px / {:.1f} cm at the end, {}", n, total, it.set,
+                    it.index, o.planner_draws > 1 ? " draw " + std::to_string(it.draw) : std::string(), row.start_cm,
+                    cost, row.final_px, row.final_cm, row.success ? "success" : "failure");
         }
       }
     } catch (...) {
@@ -256,7 +284,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
 
   for (const auto& it : items)
     for (const auto& c : o.costs) {
-      auto f = done.find({it.set, it.index, c});
+      auto f = done.find({it.set, it.index, it.draw, c});
       if (f != done.end()) report.rows.push_back(f->second);
     }
   report.interrupted = report.rows.size() < total;

@@ -8,6 +8,7 @@
 
 #include "test_doubles.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/core/random.h"
 #include "vmpc/sim/sim_robot.h"
 #include "vmpc/testing/error_of.h"
 #include "vmpc/testing/field_list.h"
@@ -41,6 +42,7 @@ TEST(Benchmark, TheOptionsRoundTripThroughTheirFieldList) {
   o.seed = 3;
   o.costs = {"oracle", "do-nothing"};
   o.workers = 2;
+  o.planner_draws = 3;
   vmpc::testing::ExpectFieldListRoundTrip(o, "benchmark.costs", "benchmark.worker");
 }
 
@@ -49,6 +51,27 @@ TEST(Benchmark, TaskSeedsDependOnlyOnSetAndIndex) {
   EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(0, "short", 3));
   EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(0, "long", 4));
   EXPECT_NE(BenchmarkTaskSeed(0, "long", 3), BenchmarkTaskSeed(1, "long", 3));
+}
+
+// Draw 0 keeps the planner seed of the benchmarks run before there were
+// draws; the others differ from it and from each other.
+TEST(Benchmark, PlannerSeedsDependOnTheTaskAndTheDraw) {
+  const std::uint64_t task = BenchmarkTaskSeed(0, "short", 1);
+  EXPECT_EQ(BenchmarkPlannerSeed(task, 0), DeriveSeed(task, {0xe9}));
+  EXPECT_NE(BenchmarkPlannerSeed(task, 1), BenchmarkPlannerSeed(task, 0));
+  EXPECT_NE(BenchmarkPlannerSeed(task, 2), BenchmarkPlannerSeed(task, 1));
+  EXPECT_NE(BenchmarkPlannerSeed(task, 1), BenchmarkPlannerSeed(BenchmarkTaskSeed(0, "short", 2), 1));
+}
+
+TEST(Benchmark, SummaryCountsEpisodesWhenThereAreSeveralDraws) {
+  EpisodeRow a = Row("short", 0, "oracle", 3, 2), b = Row("short", 0, "oracle", 20, 12);
+  b.draw = 1;
+  EXPECT_EQ(SummaryMarkdown({a, b}, 15),
+            "Success rate (object's true final distance to the goal under 15 px at 48x64 in the first camera), per "
+            "cost and task set; (successes/episodes), 2 planner draws per task.\n\n"
+            "| cost | short | all | mean final distance (cm) | mean start distance (cm) |\n"
+            "|---|---:|---:|---:|---:|\n"
+            "| oracle | 50 % (1/2) | 50 % (1/2) | 7.0 | 15.0 |\n");
 }
 
 TEST(Benchmark, SummaryIsThePapersTable) {
@@ -90,6 +113,21 @@ TEST(Benchmark, EpisodesCsvRoundTripAndErrors) {
   text.replace(text.find("1.250"), 5, "abc");
   WriteTextFile(path, text);
   EXPECT_EQ(ErrorOf([&] { ReadEpisodesCsv(path); }), path + ":2: column 7 ('abc') is not a number");
+  // the draw column round-trips; files written before it read as draw 0
+  EpisodeRow d = Row("short", 1, "oracle", 2, 1);
+  d.draw = 4;
+  WriteEpisodesCsv(path, {d});
+  EXPECT_EQ(ReadEpisodesCsv(path).at(0).draw, 4);
+  WriteTextFile(path, "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end\n"
+                      "short,1,7,oracle,12.000,15.000,2.000,1.000,1,9,0.500,early_stop\n");
+  const auto old = ReadEpisodesCsv(path);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].draw, 0);
+  EXPECT_EQ(old[0].end, "early_stop");
+  WriteTextFile(path, std::string("task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,") +
+                          "plan_s,end,draw\nshort,1,7,oracle,12.000,15.000,2.000,1.000,1,9,0.500,steps,1.5\n");
+  EXPECT_EQ(ErrorOf([&] { ReadEpisodesCsv(path); }),
+            path + ":2: column 13 (draw) must be a whole number >= 0, got 1.5");
 }
 
 // A tiny benchmark with tiny models: all episodes run, a rerun re-runs none,
@@ -150,6 +188,22 @@ TEST(Benchmark, ResumesWithoutRerunningFinishedEpisodes) {
     EXPECT_DOUBLE_EQ(d.rows[i].start_cm, a.rows[2 * i].start_cm);
     EXPECT_DOUBLE_EQ(d.rows[i].start_px, a.rows[2 * i].start_px);
   }
+  // two planner draws: each task twice, draw 0 as the one-draw run, draw 1 in
+  // its own folder with another planner seed
+  o.planner_draws = 2;
+  o.out_dir = dir.path() + "/bench3";
+  o.tasks_per_set = 1;
+  const BenchmarkReport e = RunBenchmark(o);
+  ASSERT_EQ(e.rows.size(), 2u);
+  EXPECT_EQ(e.rows[0].draw, 0);
+  EXPECT_EQ(e.rows[1].draw, 1);
+  EXPECT_EQ(e.rows[1].task_seed, e.rows[0].task_seed);
+  EXPECT_DOUBLE_EQ(e.rows[0].final_px, d.rows[0].final_px);
+  EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/episodes/short_00/oracle_draw1/row.csv"));
+  EXPECT_NE(ReadTextFile(o.out_dir + "/summary.md").find("2 planner draws per task"), std::string::npos);
+  o.planner_draws = 0;
+  EXPECT_EQ(ErrorOf([&] { RunBenchmark(o); }), "benchmark.planner_draws must be >= 1, got 0");
+  o.planner_draws = 1;
   o.costs = {"sift"};
   EXPECT_EQ(ErrorOf([&] { RunBenchmark(o); }),
             "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing");

@@ -2,10 +2,13 @@
 /// The pushing benchmark (SPEC section 9): seeded simulated tasks of each
 /// task set, every task run with every cost, resumable, in parallel workers.
 /// Each task's seed depends only on (benchmark seed, set, index), and each
-/// episode's planner seed only on the task, so results do not depend on the
-/// worker count or on which episodes were resumed.
+/// episode's planner seed only on the task and the draw, so results do not
+/// depend on the worker count or on which episodes were resumed.  With
+/// benchmark.planner_draws = D every (task, cost) is run D times with D planner
+/// seeds (draw 0 is the seed of a one-draw benchmark): a success *rate* per
+/// task rather than one Bernoulli draw.
 ///
-///   out/episodes/<set>_<NN>/<cost>/   the `vmpc deploy` folder of one episode (+ row.csv)
+///   out/episodes/<set>_<NN>/<cost>/   the `vmpc deploy` folder of one episode (+ row.csv); draw d >= 1: <cost>_draw<d>/
 ///   out/episodes.csv                  one row per episode
 ///   out/summary.md                    success rate per cost and task set (the paper's table)
 ///
@@ -34,6 +37,7 @@ struct EpisodeRow {
   int steps = 0;
   double plan_s = 0;  ///< mean per replan
   std::string end;
+  int draw = 0;  ///< the planner draw (benchmark.planner_draws); files without the column: 0
 };
 
 struct BenchmarkOptions {
@@ -42,6 +46,7 @@ struct BenchmarkOptions {
   std::uint64_t seed = 0;
   std::vector<std::string> costs = CostNames();
   int workers = 1;
+  int planner_draws = 1;  ///< episodes per (task, cost), each with its own planner seed
   RunnerOptions runner;
   std::string out_dir;
   /// Called once per worker thread (a simulated robot owns a GL context).
@@ -59,16 +64,19 @@ void VisitFields(V& v, BenchmarkOptions& o) {
   v("benchmark.seed", o.seed);
   v("benchmark.costs", o.costs);
   v("benchmark.workers", o.workers);
+  v("benchmark.planner_draws", o.planner_draws);
 }
 
 struct BenchmarkReport {
-  std::vector<EpisodeRow> rows;  ///< every finished episode, in (set, task, cost) order
+  std::vector<EpisodeRow> rows;  ///< every finished episode, in (set, task, draw, cost) order
   int ran = 0, reused = 0;
   bool interrupted = false;
 };
 
 /// The seed of task `index` of `task_set`.
 std::uint64_t BenchmarkTaskSeed(std::uint64_t seed, const std::string& task_set, int index);
+/// The planner's seed (deploy.seed) for draw `draw` of the task with `task_seed`.
+std::uint64_t BenchmarkPlannerSeed(std::uint64_t task_seed, int draw);
 
 /// @throws vmpc::Error on bad options (unknown set or cost, no tasks).
 BenchmarkReport RunBenchmark(const BenchmarkOptions& options);
