@@ -108,6 +108,28 @@ double MinimumJerk(double t) {
   return t * t * t * (10 + t * (-15 + 6 * t));
 }
 
+std::vector<double> InterpolatePath(const std::vector<std::vector<double>>& path, double u) {
+  VMPC_CHECK(!path.empty(), "InterpolatePath: the path has no waypoints");
+  const int segments = static_cast<int>(path.size()) - 1;
+  if (segments == 0) return path[0];
+  const double x = std::clamp(u, 0.0, 1.0) * segments;
+  const int i = std::min(static_cast<int>(x), segments - 1);
+  return InterpolateJoints(path[i], path[i + 1], x - i);
+}
+
+std::vector<robot::Target> StraightLine(const robot::Target& from, const robot::Target& to, int n) {
+  VMPC_CHECK(n >= 1, "StraightLine: n must be >= 1, got ", n);
+  const double turn = std::remainder(to[3] - from[3], 2 * M_PI);
+  std::vector<robot::Target> line;
+  for (int k = 1; k < n; ++k) {
+    const double a = static_cast<double>(k) / n;
+    line.push_back({from[0] + a * (to[0] - from[0]), from[1] + a * (to[1] - from[1]), from[2] + a * (to[2] - from[2]),
+                    std::remainder(from[3] + a * turn, 2 * M_PI)});
+  }
+  line.push_back(to);
+  return line;
+}
+
 void ValidateSawyerOptions(const SawyerOptions& o) {
   o.workspace.Validate();
   VMPC_CHECK(!o.cameras.empty(), "sawyer.cameras: at least one camera is needed");
@@ -128,6 +150,8 @@ void ValidateSawyerOptions(const SawyerOptions& o) {
   VMPC_CHECK(o.command_rate_hz >= 5 && o.command_rate_hz <= 2000, "sawyer.command_rate_hz must be in [5, 2000], got ",
              o.command_rate_hz);
   VMPC_CHECK(o.move_duration > 0 && o.neutral_duration > 0, "sawyer.move_duration and sawyer.neutral_duration must be > 0");
+  VMPC_CHECK(o.path_waypoints >= 1 && o.path_waypoints <= 100, "sawyer.path_waypoints must be in [1, 100], got ",
+             o.path_waypoints);
   VMPC_CHECK(o.max_frame_age > 0 && o.max_frame_skew > 0, "sawyer.max_frame_age and sawyer.max_frame_skew must be > 0");
   VMPC_CHECK(o.max_frame_repeats >= 0, "sawyer.max_frame_repeats must be >= 0 (0 = no check), got ", o.max_frame_repeats);
   VMPC_CHECK(o.connection_timeout > 0 && o.startup_timeout > 0, "sawyer.connection_timeout and sawyer.startup_timeout must be > 0");

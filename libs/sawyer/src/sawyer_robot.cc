@@ -150,7 +150,7 @@ class SawyerRobot : public robot::Robot {
     if (o_.auto_enable) Enable();
     {
       std::lock_guard<std::mutex> lock(mu_);
-      from_ = to_ = CurrentJointsLocked();  // hold where the arm is
+      path_ = {CurrentJointsLocked()};  // hold where the arm is
       segment_start_ = WallNow();
       segment_duration_ = 1e-3;
     }
@@ -228,9 +228,9 @@ class SawyerRobot : public robot::Robot {
     };
     if (Problem p = Health()) return fail(p);
     const Target target = o_.workspace.Apply(commanded_, action);
-    std::vector<double> joints;
-    if (Problem p = SolveIk(target, joints)) return fail(p);
-    if (Problem p = MoveJoints(joints, o_.move_duration)) return fail(p);
+    std::vector<std::vector<double>> path;
+    if (Problem p = SolveLine(target, path)) return fail(p);
+    if (Problem p = MovePath(std::move(path), o_.move_duration)) return fail(p);
     commanded_ = target;
     if (Problem p = Settle(target)) return fail(p);
     if (o_.gripper.type != "none") {
@@ -349,10 +349,10 @@ class SawyerRobot : public robot::Robot {
     return q;
   }
 
-  /// The joint target streamed now: the segment from_ -> to_ on a
-  /// minimum-jerk profile over segment_duration_.
+  /// The joint target streamed now: along path_ on a minimum-jerk profile
+  /// over segment_duration_.
   std::vector<double> StreamedLocked() const {
-    return InterpolateJoints(from_, to_, MinimumJerk((WallNow() - segment_start_) / segment_duration_));
+    return InterpolatePath(path_, MinimumJerk((WallNow() - segment_start_) / segment_duration_));
   }
 
   /// Streams the interpolated joint target at command_rate_hz, also while
@@ -378,17 +378,21 @@ class SawyerRobot : public robot::Robot {
   /// Keeps the arm where the streamed target is now.
   void Hold() {
     std::lock_guard<std::mutex> lock(mu_);
-    const std::vector<double> here = StreamedLocked();
-    from_ = to_ = here;
+    path_ = {StreamedLocked()};
   }
 
-  Problem MoveJoints(const std::vector<double>& target, double duration) {
+  /// A joint-space move to `target` (the resets' moves).
+  Problem MoveJoints(const std::vector<double>& target, double duration) { return MovePath({target}, duration); }
+
+  /// Streams the joints from the measured ones through `path` (the
+  /// waypoints after the start) over `duration`, and waits for it.
+  Problem MovePath(std::vector<std::vector<double>> path, double duration) {
     {
       std::lock_guard<std::mutex> lock(mu_);
       // from where the arm is, not from where it was told to be: an arm that
       // lags (blocked, slow) is not sent a jump back to the old path
-      from_ = CurrentJointsLocked();
-      to_ = target;
+      path.insert(path.begin(), CurrentJointsLocked());
+      path_ = std::move(path);
       segment_start_ = WallNow();
       segment_duration_ = duration;
     }
@@ -433,53 +437,95 @@ class SawyerRobot : public robot::Robot {
   }
 
   Problem SolveIkFrom(const Target& target, const std::vector<double>& seed_joints, std::vector<double>& joints) {
+    std::vector<std::vector<double>> solutions;
+    Problem p = SolveIkBatch({target}, seed_joints, solutions);
+    if (!p) joints = solutions[0];
+    return p;
+  }
+
+  /// The joint path of a move along the straight line from the measured pose
+  /// to `target`: its path_waypoints poses in one IK request seeded with the
+  /// measured joints.  The target's own solution is SolveIk's (with its retry);
+  /// a line whose intermediate poses have no solution becomes a joint-space move.
+  Problem SolveLine(const Target& target, std::vector<std::vector<double>>& path) {
+    path.clear();
+    std::vector<double> last;
+    if (o_.path_waypoints > 1) {
+      std::vector<double> measured;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        measured = CurrentJointsLocked();
+      }
+      const std::vector<Target> line = StraightLine(MeasuredTarget(), target, o_.path_waypoints);
+      Problem p = SolveIkBatch(line, measured, path);
+      if (!p) return {};
+      if (p.status != StepStatus::kIkFailed) return p;
+      log_->debug("IK along the straight line failed ({}); moving in joint space", p.detail);
+      path.clear();
+    }
+    if (Problem p = SolveIk(target, last)) return p;
+    path.push_back(last);
+    return {};
+  }
+
+  /// One IK request for several poses, each seeded with `seed_joints` and
+  /// biased towards the posture; any pose without a solution fails it.
+  Problem SolveIkBatch(const std::vector<Target>& targets, const std::vector<double>& seed_joints,
+                       std::vector<std::vector<double>>& solutions) {
     intera_core_msgs::SolvePositionIK srv;
-    geometry_msgs::PoseStamped pose;
-    pose.header.stamp = ros::Time::now();
-    pose.header.frame_id = o_.base_frame;
-    pose.pose.position.x = target[0];
-    pose.pose.position.y = target[1];
-    pose.pose.position.z = target[2];
-    const auto q = YawToQuaternion(target[3], o_.down_quaternion);
-    pose.pose.orientation.w = q[0];
-    pose.pose.orientation.x = q[1];
-    pose.pose.orientation.y = q[2];
-    pose.pose.orientation.z = q[3];
-    srv.request.pose_stamp.push_back(pose);
-    sensor_msgs::JointState seed;
-    seed.name = o_.joint_names;
-    seed.position = seed_joints;
-    srv.request.seed_angles.push_back(seed);
     srv.request.seed_mode = intera_core_msgs::SolvePositionIKRequest::SEED_USER;
     const bool bias = o_.ik_nullspace_gain > 0;
-    srv.request.use_nullspace_goal.push_back(bias);
-    sensor_msgs::JointState posture;
+    sensor_msgs::JointState seed, posture;
+    seed.name = o_.joint_names;
+    seed.position = seed_joints;
     if (bias) {
       posture.name = o_.joint_names;
       posture.position = o_.ik_posture.empty() ? o_.neutral_joints : o_.ik_posture;
     }
-    srv.request.nullspace_goal.push_back(posture);
-    srv.request.nullspace_gain.push_back(o_.ik_nullspace_gain);
-    srv.request.tip_names.push_back(o_.tip_name);
-    const std::string where = StrCat("(", target[0], ", ", target[1], ", ", target[2], ", yaw ", target[3], ")");
+    for (const Target& target : targets) {
+      geometry_msgs::PoseStamped pose;
+      pose.header.stamp = ros::Time::now();
+      pose.header.frame_id = o_.base_frame;
+      pose.pose.position.x = target[0];
+      pose.pose.position.y = target[1];
+      pose.pose.position.z = target[2];
+      const auto q = YawToQuaternion(target[3], o_.down_quaternion);
+      pose.pose.orientation.w = q[0];
+      pose.pose.orientation.x = q[1];
+      pose.pose.orientation.y = q[2];
+      pose.pose.orientation.z = q[3];
+      srv.request.pose_stamp.push_back(pose);
+      srv.request.seed_angles.push_back(seed);
+      srv.request.use_nullspace_goal.push_back(bias);
+      srv.request.nullspace_goal.push_back(posture);
+      srv.request.nullspace_gain.push_back(o_.ik_nullspace_gain);
+      srv.request.tip_names.push_back(o_.tip_name);
+    }
     if (!ik_.call(srv))
       return {StepStatus::kConnectionLost,
               StrCat("IK service ", o_.ik_service, " did not answer (a service of another Intera version than ",
                      VMPC_INTERA_VERSION, " refuses every call: its checksum differs)")};
-    if (srv.response.result_type.empty() || srv.response.joints.empty())
-      return {StepStatus::kIkFailed, StrCat("IK returned no solution for ", where)};
-    const int code = srv.response.result_type[0];
-    if (code <= 0)
-      return {StepStatus::kIkFailed,
-              StrCat("IK failed for ", where, ": result_type ", code,
-                     code == -1 ? " (IK_FAILED)" : code == -2 ? " (IK_IN_COLLISION)" : code == -3 ? " (IK_ENDPOINT_DOES_NOT_EXIST)" : "")};
-    const sensor_msgs::JointState& sol = srv.response.joints[0];
-    joints.clear();
-    for (const auto& n : o_.joint_names) {
-      auto it = std::find(sol.name.begin(), sol.name.end(), n);
-      if (it == sol.name.end() || static_cast<size_t>(it - sol.name.begin()) >= sol.position.size())
-        return {StepStatus::kIkFailed, StrCat("IK solution for ", where, " lacks joint '", n, "'")};
-      joints.push_back(sol.position[it - sol.name.begin()]);
+    solutions.clear();
+    for (size_t k = 0; k < targets.size(); ++k) {
+      const Target& target = targets[k];
+      const std::string where = StrCat("(", target[0], ", ", target[1], ", ", target[2], ", yaw ", target[3], ")",
+                                       targets.size() > 1 ? StrCat(", pose ", k + 1, " of ", targets.size(), " on the line") : "");
+      if (srv.response.result_type.size() <= k || srv.response.joints.size() <= k)
+        return {StepStatus::kIkFailed, StrCat("IK returned no solution for ", where)};
+      const int code = srv.response.result_type[k];
+      if (code <= 0)
+        return {StepStatus::kIkFailed,
+                StrCat("IK failed for ", where, ": result_type ", code,
+                       code == -1 ? " (IK_FAILED)" : code == -2 ? " (IK_IN_COLLISION)" : code == -3 ? " (IK_ENDPOINT_DOES_NOT_EXIST)" : "")};
+      const sensor_msgs::JointState& sol = srv.response.joints[k];
+      std::vector<double> joints;
+      for (const auto& n : o_.joint_names) {
+        auto it = std::find(sol.name.begin(), sol.name.end(), n);
+        if (it == sol.name.end() || static_cast<size_t>(it - sol.name.begin()) >= sol.position.size())
+          return {StepStatus::kIkFailed, StrCat("IK solution for ", where, " lacks joint '", n, "'")};
+        joints.push_back(sol.position[it - sol.name.begin()]);
+      }
+      solutions.push_back(std::move(joints));
     }
     return {};
   }
@@ -747,7 +793,7 @@ class SawyerRobot : public robot::Robot {
   double gripper_commanded_ = -1;  ///< wall time of the last gripper command
   std::vector<Frame> frames_;
   // the streamed segment
-  std::vector<double> from_, to_;
+  std::vector<std::vector<double>> path_;  ///< the streamed move's joints, path_[0] its start
   double segment_start_ = 0, segment_duration_ = 1e-3;
 
   std::atomic<bool> quit_{false};

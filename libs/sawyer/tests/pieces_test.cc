@@ -88,6 +88,31 @@ TEST(Joints, InterpolationIsClampedToTheSegment) {
 }
 
 // Moves follow it: at rest at both ends, half way at half time, clamped.
+TEST(Joints, APathIsLinearBetweenItsWaypoints) {
+  const std::vector<std::vector<double>> path = {{0, 0}, {1, 2}, {3, 2}};
+  EXPECT_EQ(InterpolatePath(path, 0), (std::vector<double>{0, 0}));
+  EXPECT_EQ(InterpolatePath(path, 0.25), (std::vector<double>{0.5, 1}));
+  EXPECT_EQ(InterpolatePath(path, 0.5), (std::vector<double>{1, 2}));
+  EXPECT_EQ(InterpolatePath(path, 0.75), (std::vector<double>{2, 2}));
+  EXPECT_EQ(InterpolatePath(path, 1), (std::vector<double>{3, 2}));
+  EXPECT_EQ(InterpolatePath(path, 1.5), (std::vector<double>{3, 2}));
+  EXPECT_EQ(InterpolatePath({{4, 5}}, 0.3), (std::vector<double>{4, 5}));
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { InterpolatePath({}, 0.5); }), "InterpolatePath: the path has no waypoints");
+}
+
+TEST(Joints, AStraightLineEndsAtItsTargetAndTurnsTheShortWay) {
+  const auto line = StraightLine({0, 0, 0.2, 3.0}, {0.1, -0.2, 0.3, -3.0}, 4);
+  ASSERT_EQ(line.size(), 4u);
+  EXPECT_EQ(line.back(), (robot::Target{0.1, -0.2, 0.3, -3.0}));
+  EXPECT_NEAR(line[1][0], 0.05, 1e-12);
+  EXPECT_NEAR(line[1][1], -0.1, 1e-12);
+  EXPECT_NEAR(line[1][2], 0.25, 1e-12);
+  // from 3.0 to -3.0 through pi (0.28 rad), not through 0 (6 rad)
+  EXPECT_NEAR(line[0][3], 3.0 + 0.25 * (2 * M_PI - 6), 1e-12);
+  EXPECT_NEAR(std::remainder(line[2][3] - (3.0 + 0.75 * (2 * M_PI - 6)), 2 * M_PI), 0, 1e-12);
+  EXPECT_EQ(StraightLine({0, 0, 0, 0}, {1, 1, 1, 0}, 1).size(), 1u);
+}
+
 TEST(Joints, TheMinimumJerkProfileStartsAndEndsAtRest) {
   EXPECT_EQ(MinimumJerk(0), 0);
   EXPECT_EQ(MinimumJerk(1), 1);

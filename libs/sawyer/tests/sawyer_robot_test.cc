@@ -2,7 +2,10 @@
 // robot conformance suite, and every safety stop.
 #include "vmpc/sawyer/sawyer_robot.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -17,6 +20,7 @@
 
 #include "ros_graph.h"
 #include "ros_msgs.h"
+#include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include "vmpc/core/error.h"
 #include "vmpc/robot/testing/conformance.h"
@@ -193,6 +197,77 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   double nearest = 1e9;
   for (const auto& c : commands) nearest = std::min(nearest, off(c));
   EXPECT_LT(nearest, 0.01) << "no command of the move started at the measured joints";
+}
+
+/// Records the endpoint positions the robot reports, on a queue of its own.
+class EndpointRecorder {
+ public:
+  EndpointRecorder() {
+    nh_.setCallbackQueue(&queue_);
+    sub_ = nh_.subscribe<intera_core_msgs::EndpointState>(
+        "/robot/limb/right/endpoint_state", 1000, [this](const intera_core_msgs::EndpointStateConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mu_);
+          positions_.push_back({m->pose.position.x, m->pose.position.y, m->pose.position.z});
+        });
+    spinner_.start();
+  }
+  ~EndpointRecorder() { spinner_.stop(); }
+  std::vector<std::array<double, 3>> positions() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return positions_;
+  }
+
+ private:
+  ros::NodeHandle nh_;
+  ros::CallbackQueue queue_;
+  ros::Subscriber sub_;
+  ros::AsyncSpinner spinner_{1, &queue_};
+  std::mutex mu_;
+  std::vector<std::array<double, 3>> positions_;
+};
+
+/// The largest distance of the endpoint from the straight line of a 20 cm
+/// move in y from the workspace centre, with sawyer.path_waypoints = n, on
+/// the fake whose joints turn about the base.
+double LargestDeviationFromTheLine(int n) {
+  SawyerOptions o = FakeOptions();
+  o.path_waypoints = n;
+  o.move_duration = 0.6;
+  o.start_spread = 1e-3;  // the start at the workspace centre, x 0.625, y 0
+  o.workspace.low[1] = -0.3;
+  o.workspace.high[1] = 0.3;
+  o.workspace.action_low[1] = -0.25;
+  o.workspace.action_high[1] = 0.25;
+  auto robot = MakeFaked(o, {"_kinematics:=polar", "_joint_speed:=5"});
+  const auto start = robot->Reset(4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EndpointRecorder recorder;
+  const auto r = robot->Step({0, 0.2, 0, 0});
+  EXPECT_EQ(r.status, StepStatus::kOk) << r.detail;
+  EXPECT_NEAR(r.observation.state[1] - start.state[1], 0.2, 0.01);
+  const std::array<double, 3> a = {start.state[0], start.state[1], start.state[2]};
+  const std::array<double, 3> d = {0, 0.2, 0};
+  double largest = 0;
+  const auto positions = recorder.positions();
+  EXPECT_GT(positions.size(), 30u);
+  for (const auto& p : positions) {
+    const double s = std::clamp(((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1] + (p[2] - a[2]) * d[2]) / 0.04, 0.0, 1.0);
+    largest = std::max(largest, std::hypot(p[0] - a[0] - s * d[0], p[1] - a[1] - s * d[1], p[2] - a[2] - s * d[2]));
+  }
+  return largest;
+}
+
+// A move follows the straight line between the measured pose and the
+// target, the arm turning about its base: joint-space interpolation (the old
+// move, path_waypoints = 1) bows ~8 mm off a 20 cm line; through the line's
+// IK waypoints the arm stays within 1.5 mm of it.
+TEST(SawyerMotion, AMoveFollowsTheStraightLine) {
+  const double joint_space = LargestDeviationFromTheLine(1);
+  const double line = LargestDeviationFromTheLine(10);
+  RosGraph::Get().EnsureFake();
+  EXPECT_GT(joint_space, 0.005) << "the joint-space move no longer bows: the test cannot tell the two apart";
+  EXPECT_LT(line, 0.0015) << "joint space " << joint_space << " m";
+  RecordProperty("deviation_mm", std::to_string(1000 * joint_space) + " joint space, " + std::to_string(1000 * line) + " line");
 }
 
 // Intera's named neutral pose (the robot's parameter, as intera_interface's

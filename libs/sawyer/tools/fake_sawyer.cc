@@ -4,10 +4,14 @@
 //
 //   fake_sawyer [_down_w:=0 _down_x:=0 _down_y:=1 _down_z:=0] [_joint_speed:=1.0]
 //               [_wsg_driver:=legacy|current] [_gripper_max_speed:=420] [_software_version:=<build's>.0]
-//               [_ik_latency:=0.02]
+//               [_ik_latency:=0.02] [_kinematics:=cartesian|polar]
 //
 // Kinematics are made up: joints right_j0..right_j3 *are* x, y, z, yaw of
-// the end effector (j4..j6 stay 0), so IK and FK are exact and trivial.  What
+// the end effector (j4..j6 stay 0), so IK and FK are exact and trivial.
+// With _kinematics:=polar, j0 and j1 are the radius and the base angle of
+// (x, y) instead (j2, j3 still z and yaw): the arm then turns about its base
+// as a real one does, and joint-space interpolation bows away from the
+// straight line between two poses (x 0.62, y 0 is the same joints in both).  What
 // is real is the ROS side: the topic names and message types (generated from
 // vmpc's .msg files, whose MD5s tools/check_msgs.py holds to the robot's: the
 // fake talks only to a client with the real definitions), the IK service with
@@ -78,6 +82,7 @@ struct Fake {
   bool estop = false, stopped = false, repeat_frames = false;  // button pressed; robot stopped (until reset)
   bool collision = false, ik_in_collision = false, invalid_endpoint = false;
   double ik_latency = 0.02;  // s per IK call
+  bool polar = false;        // _kinematics:=polar
   double last_command = 0;  // wall time of the last position command
   bool timed_out = false;
   int command_timeouts = 0;
@@ -85,6 +90,16 @@ struct Fake {
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
   int commands = 0;
 };
+
+/// The end effector's x, y of the joints, and back.
+std::array<double, 2> ForwardXy(const Fake& f, const std::vector<double>& q) {
+  if (!f.polar) return {q[0], q[1]};
+  return {q[0] * std::cos(q[1]), q[0] * std::sin(q[1])};
+}
+std::array<double, 2> InverseXy(const Fake& f, double x, double y) {
+  if (!f.polar) return {x, y};
+  return {std::hypot(x, y), std::atan2(y, x)};
+}
 
 /// A camera: table, a fixed object, the gripper as a disk whose size shows z,
 /// and sensor noise (no two frames of a real camera are the same image).
@@ -105,7 +120,8 @@ sensor_msgs::Image Render(const Fake& f, int camera, const ros::Time& stamp, lon
     return {u * W, v * H};
   };
   const auto obj = project(0.62, 0.05);
-  const auto grip = project(f.joints[0], f.joints[1]);
+  const auto xy = ForwardXy(f, f.joints);
+  const auto grip = project(xy[0], xy[1]);
   const double radius = 4 + 20 * std::clamp(0.4 - f.joints[2], 0.0, 0.4);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -135,6 +151,9 @@ int main(int argc, char** argv) {
   pnh.param("down_z", f.down[3], 0.0);
   pnh.param("joint_speed", f.joint_speed, 1.0);
   pnh.param("ik_latency", f.ik_latency, 0.02);
+  std::string kinematics;
+  pnh.param<std::string>("kinematics", kinematics, "cartesian");
+  f.polar = kinematics == "polar";
   std::string wsg_driver;
   pnh.param<std::string>("wsg_driver", wsg_driver, "legacy");
   pnh.param("gripper_max_speed", f.width_max_speed, 420.f);
@@ -146,8 +165,12 @@ int main(int argc, char** argv) {
   // private parameters (_name:=value) live on the master after this node: a
   // fake restarted without them must start from the defaults, not from these
   for (const char* name : {"down_w", "down_x", "down_y", "down_z", "joint_speed", "wsg_driver", "gripper_max_speed",
-                           "software_version", "ik_latency"})
+                           "software_version", "ik_latency", "kinematics"})
     pnh.deleteParam(name);
+  if (kinematics != "cartesian" && kinematics != "polar") {
+    ROS_FATAL("fake_sawyer: _kinematics must be cartesian or polar, not '%s'", kinematics.c_str());
+    return 2;
+  }
   if (wsg_driver != "legacy" && wsg_driver != "current") {
     ROS_FATAL("fake_sawyer: _wsg_driver must be legacy or current, not '%s'", wsg_driver.c_str());
     return 2;
@@ -169,7 +192,8 @@ int main(int argc, char** argv) {
           js.name = kJoints;
           const auto& o = ps.pose.orientation;
           const double yaw = vmpc::sawyer::QuaternionToYaw({o.w, o.x, o.y, o.z}, f.down);
-          js.position = {ps.pose.position.x, ps.pose.position.y, ps.pose.position.z, yaw, 0, 0, 0};
+          const auto q01 = InverseXy(f, ps.pose.position.x, ps.pose.position.y);
+          js.position = {q01[0], q01[1], ps.pose.position.z, yaw, 0, 0, 0};
           auto joint_of = [](const sensor_msgs::JointState& s, const std::string& name, double& v) {
             auto it = std::find(s.name.begin(), s.name.end(), name);
             if (it == s.name.end() || static_cast<size_t>(it - s.name.begin()) >= s.position.size()) return false;
@@ -288,8 +312,9 @@ int main(int argc, char** argv) {
       f.width += std::clamp(f.width_target - f.width, -dw, dw);
       js.name = kJoints;
       js.position = f.joints;
-      ep.pose.position.x = f.joints[0];
-      ep.pose.position.y = f.joints[1];
+      const auto xy = ForwardXy(f, f.joints);
+      ep.pose.position.x = xy[0];
+      ep.pose.position.y = xy[1];
       ep.pose.position.z = f.joints[2];
       const auto q = vmpc::sawyer::YawToQuaternion(f.joints[3], f.down);
       ep.pose.orientation.w = q[0], ep.pose.orientation.x = q[1], ep.pose.orientation.y = q[2], ep.pose.orientation.z = q[3];
@@ -308,7 +333,7 @@ int main(int argc, char** argv) {
       current.grasping_state_id = wsg_50_common_current::Status::IDLE;
       current.grasping_state = "IDLE";
       cameras = !f.freeze && tick % 7 == 0;  // ~29 Hz
-      if (cameras) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames;
+      if (cameras) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames, snapshot.polar = f.polar;
     }
     const ros::Time now = ros::Time::now();
     js.header.stamp = ep.header.stamp = collision.header.stamp = now;

@@ -11,9 +11,11 @@
 ///   if (r.status != StepStatus::kOk) ...   // ik_failed, stale_camera, disabled, ...: the arm holds
 ///
 /// The arm: each action is one blocking Cartesian move of `move_duration`
-/// seconds.  The target (clipped to the workspace) goes through Intera's IK
-/// service seeded with the current joints; the joint targets are linearly
-/// interpolated and streamed as JointCommand POSITION_MODE at
+/// seconds along the straight line from the measured pose to the target
+/// (clipped to the workspace), the orientation held (yaw turning evenly): the
+/// line's `path_waypoints` poses go to Intera's IK service in one request
+/// seeded with the measured joints, and the joint targets along them are
+/// streamed on a minimum-jerk profile as JointCommand POSITION_MODE at
 /// `command_rate_hz`, also between actions (holding the last target).
 /// Cameras: sensor_msgs/Image topics or V4L2 devices, cropped and
 /// area-resized to the stored size; frames older than `max_frame_age` or
@@ -110,6 +112,10 @@ struct SawyerOptions {
 
   double command_rate_hz = 200;
   double move_duration = 1.0;       ///< s per action (authors: 0.75-1.5)
+  /// IK solutions along each move's straight line (the last at the target);
+  /// 1 = joint-space interpolation to the target, whose Cartesian path bows
+  /// (on a Sawyer by millimetres to centimetres, growing with the base turn).
+  int path_waypoints = 10;
   double neutral_duration = 3.0;    ///< s for the move to neutral
   double settle_timeout = 1.0;      ///< s to wait for the endpoint to reach the target
   double position_tolerance = 0.01; ///< m
@@ -180,6 +186,7 @@ void VisitFields(V& v, SawyerOptions& o) {
   v("sawyer.start_yaw", o.start_yaw);
   v("sawyer.command_rate_hz", o.command_rate_hz);
   v("sawyer.move_duration", o.move_duration);
+  v("sawyer.path_waypoints", o.path_waypoints);
   v("sawyer.neutral_duration", o.neutral_duration);
   v("sawyer.settle_timeout", o.settle_timeout);
   v("sawyer.position_tolerance", o.position_tolerance);
@@ -238,5 +245,14 @@ std::vector<double> InterpolateJoints(const std::vector<double>& a, const std::v
 /// The minimum-jerk profile 10t³ − 15t⁴ + 6t⁵ of a move's time fraction t
 /// (clamped to [0, 1]): starts and ends at rest, no velocity steps.
 double MinimumJerk(double t);
+
+/// The joint targets at the fraction u in [0, 1] (clamped) of a path of
+/// waypoints (path[0] the start, equal spacing in u): linear between
+/// neighbours.  One waypoint: that one.
+std::vector<double> InterpolatePath(const std::vector<std::vector<double>>& path, double u);
+
+/// n poses evenly spaced on the straight line from `from` to `to`, `to` the
+/// last of them, the yaw turning the shorter way round (n >= 1).
+std::vector<robot::Target> StraightLine(const robot::Target& from, const robot::Target& to, int n);
 
 }  // namespace vmpc::sawyer
