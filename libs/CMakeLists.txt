@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(runtime)
 add_subdirectory(config)
 add_subdirectory(testing)
 add_subdirectory(viz)

@@ -3,7 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include "vmpc/core/process.h"
+#include "vmpc/runtime/runtime.h"
 
 namespace vmpc::app {
 namespace {

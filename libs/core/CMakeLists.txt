@@ -1,10 +1,7 @@
 vmpc_library(core
   SOURCES src/error.cc src/log.cc src/random.cc src/process.cc src/fs.cc src/hash.cc
-  PUBLIC_DEPS spdlog::spdlog
-  PRIVATE_DEPS mujoco::mujoco ${TORCH_LIBRARIES})
-# at::set_num_threads is the only LibTorch symbol core needs.
-target_include_directories(vmpc_core PRIVATE ${TORCH_INCLUDE_DIRS})
+  PUBLIC_DEPS spdlog::spdlog)
 
 vmpc_test(core
   SOURCES tests/error_test.cc tests/log_test.cc tests/random_test.cc tests/process_test.cc tests/fs_test.cc tests/hash_test.cc tests/text_test.cc
-  DEPS vmpc::core mujoco::mujoco)
+  DEPS vmpc::core)

@@ -9,10 +9,10 @@
 #include <cstring>
 #include <filesystem>
 
-#include "vmpc/core/process.h"
 #include "vmpc/data_collection/collector.h"
 #include "vmpc/data_collection/recorder.h"
 #include "vmpc/dataset/io.h"
+#include "vmpc/runtime/runtime.h"
 #include "vmpc/sim/sim_robot.h"
 
 using namespace vmpc;

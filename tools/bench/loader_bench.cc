@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "vmpc/core/fs.h"
-#include "vmpc/core/process.h"
 #include "vmpc/dataset/loader.h"
 #include "vmpc/dataset/synth.h"
+#include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
 

@@ -20,11 +20,11 @@
 #include <cstdio>
 #include <cstring>
 
-#include "vmpc/core/process.h"
 #include "vmpc/deploy/estimators.h"
 #include "vmpc/deploy/predictor_cost.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
+#include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
 using Clock = std::chrono::steady_clock;

@@ -18,8 +18,8 @@
 #include <filesystem>
 #include <string>
 
-#include "vmpc/core/process.h"
 #include "vmpc/predictor/video_predictor.h"
+#include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
 using namespace vmpc::predictor;

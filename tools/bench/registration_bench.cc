@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <cstring>
 
-#include "vmpc/core/process.h"
 #include "vmpc/registration/loss.h"
 #include "vmpc/registration/registration_net.h"
+#include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
 using namespace vmpc::registration;

@@ -13,9 +13,9 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "vmpc/core/process.h"
 #include "vmpc/core/random.h"
 #include "vmpc/flow/warp.h"
+#include "vmpc/runtime/runtime.h"
 #include "vmpc/sim/sim_predictor.h"
 #include "vmpc/sim/sim_robot.h"
 

@@ -30,9 +30,9 @@
 #include <string>
 #include <vector>
 
-#include "vmpc/core/process.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/predictor/learned_predictor.h"
+#include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
 using namespace vmpc::predictor;

@@ -12,20 +12,9 @@
 
 #include <thread>
 
-#include <ATen/Parallel.h>
-#include <mujoco/mujoco.h>
-
 #include "vmpc/core/error.h"
-#include "vmpc/core/log.h"
 
 namespace vmpc {
-namespace {
-
-void MujocoError(const char* message) { Fail("MuJoCo error: ", message); }
-
-void MujocoWarning(const char* message) { Logger("mujoco")->warn("{}", message); }
-
-}  // namespace
 
 int CoreCount() {
   cpu_set_t set;
@@ -58,25 +47,10 @@ std::string ExecutableDir() {
   return ec ? std::string() : exe.parent_path().string();
 }
 
-void InstallMujocoHandlers() {
-  mju_user_error = MujocoError;
-  mju_user_warning = MujocoWarning;
-}
-
-int SetUpProcess(const ProcessOptions& options) {
-  SetLogLevel(options.log_level);
-  VMPC_CHECK(options.num_threads >= 0 && options.num_threads <= 256, "threads must be in [0, 256] (0 = one per core), got ",
-             options.num_threads);
-  if (options.tune_allocator) {
-    mallopt(M_MMAP_MAX, 0);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    mallopt(M_TOP_PAD, 256 << 20);
-  }
-  const int threads = options.num_threads > 0 ? options.num_threads : CoreCount();
-  at::set_num_threads(threads);
-  InstallMujocoHandlers();
-  Logger("core")->debug("intra-op threads: {}", threads);
-  return threads;
+void KeepFreedMemory() {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
 }
 
 }  // namespace vmpc

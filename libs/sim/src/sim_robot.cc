@@ -7,7 +7,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
-#include "vmpc/core/process.h"
+#include "vmpc/sim/mujoco_errors.h"
 #include "vmpc/core/random.h"
 
 namespace vmpc::sim {

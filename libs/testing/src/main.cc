@@ -1,12 +1,12 @@
-// GoogleTest main for vmpc's test binaries: quiet logs, MuJoCo handlers that throw,
-// one intra-op thread.  ctest runs one test per core (`-j $(nproc)`): a test
-// process with a thread per core besides it oversubscribes the machine, and
+// GoogleTest main for vmpc's test binaries: quiet logs, one intra-op thread.
+// ctest runs one test per core (`-j $(nproc)`): a test process with a
+// thread per core besides it oversubscribes the machine, and
 // OpenMP's spinning workers then slow LibTorch's training tests ~10x (the CI
 // run of 2026-12-17 timed out PredictorTrainer.ShortRunBeatsCopyLast at 600 s).
 #include <gtest/gtest.h>
 
 #include "vmpc/core/log.h"
-#include "vmpc/core/process.h"
+#include "vmpc/runtime/runtime.h"
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
