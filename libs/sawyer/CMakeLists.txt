@@ -81,7 +81,7 @@ add_custom_target(vmpc_sawyer_msgs DEPENDS ${gen_headers})
 
 vmpc_library(sawyer
   SOURCES src/pieces.cc src/sawyer_robot.cc
-  PUBLIC_DEPS vmpc::robot
+  PUBLIC_DEPS vmpc::robot vmpc::viz
   PRIVATE_DEPS vmpc::core PkgConfig::ROSCPP ${OpenCV_LIBS})
 add_dependencies(vmpc_sawyer vmpc_sawyer_msgs)
 target_include_directories(vmpc_sawyer PRIVATE ${gen_dir})

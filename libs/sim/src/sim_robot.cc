@@ -7,8 +7,9 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
-#include "vmpc/sim/mujoco_errors.h"
 #include "vmpc/core/random.h"
+#include "vmpc/sim/mujoco_errors.h"
+#include "vmpc/viz/image.h"
 
 namespace vmpc::sim {
 namespace {

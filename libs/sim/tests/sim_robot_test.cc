@@ -7,6 +7,7 @@
 #include "vmpc/core/error.h"
 #include "vmpc/robot/testing/conformance.h"
 #include "vmpc/testing/field_list.h"
+#include "vmpc/viz/image.h"
 
 namespace vmpc::sim {
 namespace {

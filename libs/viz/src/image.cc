@@ -18,20 +18,6 @@ cv::Mat AsMat(Image& image) { return cv::Mat(image.height, image.width, CV_8UC3,
 
 }  // namespace
 
-Image::Image(int h, int w, std::array<std::uint8_t, 3> fill) : height(h), width(w) {
-  VMPC_CHECK(h >= 0 && w >= 0, "image size must be >= 0, got ", h, "×", w);
-  rgb.resize(static_cast<std::size_t>(h) * w * 3);
-  for (std::size_t i = 0; i < rgb.size(); i += 3) std::copy(fill.begin(), fill.end(), rgb.begin() + i);
-}
-
-Image Image::FromRgb(int h, int w, const std::uint8_t* data) {
-  Image img;
-  img.height = h;
-  img.width = w;
-  img.rgb.assign(data, data + static_cast<std::size_t>(h) * w * 3);
-  return img;
-}
-
 Image Tile(const std::vector<std::vector<Image>>& rows, const TileOptions& o) {
   VMPC_CHECK(o.scale >= 1 && o.pad >= 0, "Tile: scale must be >= 1 and pad >= 0");
   int cell_h = 0, cell_w = 0;

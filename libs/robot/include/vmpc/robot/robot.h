@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "vmpc/robot/workspace.h"
-#include "vmpc/viz/image.h"
+#include "vmpc/core/image.h"
 
 namespace vmpc::robot {
 
@@ -25,8 +25,8 @@ using State = std::array<double, 5>;
 
 struct CameraFrame {
   std::string name;
-  viz::Image image;   ///< at the stored size (48×64), area-resized
-  viz::Image native;  ///< as captured / rendered
+  Image image;   ///< at the stored size (48×64), area-resized
+  Image native;  ///< as captured / rendered
   double stamp = 0;   ///< seconds (robot clock; simulated time in sim)
 };
 

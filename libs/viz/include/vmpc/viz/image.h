@@ -11,21 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
+
 namespace vmpc::viz {
 
-/// An 8-bit RGB image, row-major H×W×3.
-struct Image {
-  int height = 0;
-  int width = 0;
-  std::vector<std::uint8_t> rgb;
-
-  Image() = default;
-  Image(int h, int w, std::array<std::uint8_t, 3> fill = {0, 0, 0});
-  /// Copies an H×W×3 buffer.
-  static Image FromRgb(int h, int w, const std::uint8_t* data);
-  std::uint8_t* at(int y, int x) { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
-  const std::uint8_t* at(int y, int x) const { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
-};
+/// The image type is core's (vmpc/core/image.h): the robot interface carries it
+/// without this library.
+using Image = vmpc::Image;
 
 struct TileOptions {
   int scale = 1;  ///< nearest-neighbour upscaling of every tile
