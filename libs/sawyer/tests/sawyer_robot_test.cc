@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -126,24 +127,30 @@ TEST(SawyerIk, BiasesTowardsThePosture) {
   for (int j = 4; j < 7; ++j) EXPECT_NEAR(q[j], o.ik_posture[j], 0.01) << "right_j" << j;
 }
 
-/// Records the joint commands the backend streams, on a queue of its own:
-/// before Arm() the latest one (what the arm holds), after it every one.
-class CommandRecorder {
+/// A subscription served on a queue and spinner of its own (nothing else
+/// of the test's node is spun); callbacks stop before it goes.
+template <class M>
+class OwnQueueSubscriber {
  public:
-  explicit CommandRecorder(bool armed = false) : armed_(armed) {
+  OwnQueueSubscriber(const std::string& topic, std::function<void(const typename M::ConstPtr&)> on) {
     nh_.setCallbackQueue(&queue_);
-    sub_ = nh_.subscribe<intera_core_msgs::JointCommand>(
-        "/robot/limb/right/joint_command", 1000, [this](const intera_core_msgs::JointCommandConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mu_);
-          ++received_;
-          if (armed_)
-            commands_.push_back(m->position);
-          else
-            held_ = m->position;
-        });
+    sub_ = nh_.subscribe<M>(topic, 1000, std::move(on));
     spinner_.start();
   }
-  ~CommandRecorder() { spinner_.stop(); }
+  ~OwnQueueSubscriber() { spinner_.stop(); }
+
+ private:
+  ros::NodeHandle nh_;
+  ros::CallbackQueue queue_;
+  ros::Subscriber sub_;
+  ros::AsyncSpinner spinner_{1, &queue_};
+};
+
+/// Records the joint commands the backend streams: before Arm() the latest
+/// one (what the arm holds), after it every one.
+class CommandRecorder {
+ public:
+  explicit CommandRecorder(bool armed = false) : armed_(armed) {}
   bool WaitForFirst() {
     for (int i = 0; i < 1000 && received_ == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     return received_ > 0;
@@ -159,15 +166,20 @@ class CommandRecorder {
   }
 
  private:
-  ros::NodeHandle nh_;
-  ros::CallbackQueue queue_;
-  ros::Subscriber sub_;
-  ros::AsyncSpinner spinner_{1, &queue_};
   std::mutex mu_;
   std::vector<std::vector<double>> commands_;
   std::vector<double> held_;
   std::atomic<bool> armed_;
   std::atomic<int> received_{0};
+  OwnQueueSubscriber<intera_core_msgs::JointCommand> sub_{  // last: it calls into the members above
+      "/robot/limb/right/joint_command", [this](const intera_core_msgs::JointCommandConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mu_);
+        ++received_;
+        if (armed_)
+          commands_.push_back(m->position);
+        else
+          held_ = m->position;
+      }};
 };
 
 // A move starts from the measured joints: an arm that lags behind its last
@@ -199,31 +211,22 @@ TEST(SawyerMotion, AMoveStartsFromTheMeasuredJoints) {
   EXPECT_LT(nearest, 0.01) << "no command of the move started at the measured joints";
 }
 
-/// Records the endpoint positions the robot reports, on a queue of its own.
+/// Records the endpoint positions the robot reports.
 class EndpointRecorder {
  public:
-  EndpointRecorder() {
-    nh_.setCallbackQueue(&queue_);
-    sub_ = nh_.subscribe<intera_core_msgs::EndpointState>(
-        "/robot/limb/right/endpoint_state", 1000, [this](const intera_core_msgs::EndpointStateConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mu_);
-          positions_.push_back({m->pose.position.x, m->pose.position.y, m->pose.position.z});
-        });
-    spinner_.start();
-  }
-  ~EndpointRecorder() { spinner_.stop(); }
   std::vector<std::array<double, 3>> positions() {
     std::lock_guard<std::mutex> lock(mu_);
     return positions_;
   }
 
  private:
-  ros::NodeHandle nh_;
-  ros::CallbackQueue queue_;
-  ros::Subscriber sub_;
-  ros::AsyncSpinner spinner_{1, &queue_};
   std::mutex mu_;
   std::vector<std::array<double, 3>> positions_;
+  OwnQueueSubscriber<intera_core_msgs::EndpointState> sub_{  // last: it calls into the members above
+      "/robot/limb/right/endpoint_state", [this](const intera_core_msgs::EndpointStateConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mu_);
+        positions_.push_back({m->pose.position.x, m->pose.position.y, m->pose.position.z});
+      }};
 };
 
 /// The largest distance of the endpoint from the straight line of a 20 cm
