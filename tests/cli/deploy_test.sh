@@ -119,4 +119,24 @@ check "plot png" test -s "$tmp/ep.png"
 out=$(/usr/bin/python3 tools/plot_benchmark.py "$tmp/ep/steps.csv" -o "$tmp/x.png" 2>&1)
 check "plot wrong file" contains "$out" "missing columns task_set, task, cost"
 
+# the registration estimates binned by the true distance: two hand-made steps,
+# one estimate on the goal with the object 10 px away, one following it
+mkdir -p "$tmp/re/episodes/short_00/registration"
+cat > "$tmp/re/episodes/short_00/registration/task.toml" <<'TOML'
+cameras = ["front"]
+[camera.front]
+goal_points = [[30.0, 20.0]]
+start_points = [[10.0, 20.0]]
+TOML
+cat > "$tmp/re/episodes/short_00/registration/steps.csv" <<'CSV'
+step,front_start0_x,front_start0_y,front_start0_lambda,front_goal0_x,front_goal0_y,front_goal0_lambda,true_px
+0,10.0,20.0,0.5,30.0,20.0,0.5,10.0
+1,28.0,20.0,0.2,28.0,20.0,0.8,2.0
+CSV
+out=$(/usr/bin/python3 tools/registration_estimates.py "$tmp/re")
+check "registration estimates, near bin" contains "$out" "| 0-3 px | 1 | 2.0 | 100 % | 18.0 | 0.20 |"
+check "registration estimates, far bin" contains "$out" "| 9-12 px | 1 | 0.0 | 100 % | 0.0 | 0.50 |"
+out=$(/usr/bin/python3 tools/registration_estimates.py "$tmp/b" 2>&1)
+check "registration estimates need registration episodes" contains "$out" "no episodes/*/registration*/steps.csv"
+
 finish
