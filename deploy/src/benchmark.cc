@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // one-draw files written before benchmark.planner_draws have no draw column
-const char* kHeaderNoDraw = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end";
-const char* kHeader = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end,draw";
+const std::string kHeaderNoDraw = "task_set,task,task_seed,cost,start_px,start_cm,final_px,final_cm,success,steps,plan_s,end";
+const std::string kHeader = kHeaderNoDraw + ",draw";
 
 std::string RowLine(const EpisodeRow& r) {
   char buf[512];
@@ -96,7 +96,7 @@ std::uint64_t BenchmarkPlannerSeed(std::uint64_t task_seed, int draw) {
 }
 
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeRow>& rows) {
-  std::string text = std::string(kHeader) + "\n";
+  std::string text = kHeader + "\n";
   for (const auto& r : rows) text += RowLine(r) + "\n";
   WriteTextFile(path, text);
 }

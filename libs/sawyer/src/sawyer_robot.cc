@@ -449,7 +449,6 @@ class SawyerRobot : public robot::Robot {
   /// a line whose intermediate poses have no solution becomes a joint-space move.
   Problem SolveLine(const Target& target, std::vector<std::vector<double>>& path) {
     path.clear();
-    std::vector<double> last;
     if (o_.path_waypoints > 1) {
       std::vector<double> measured;
       {
@@ -463,8 +462,9 @@ class SawyerRobot : public robot::Robot {
       log_->debug("IK along the straight line failed ({}); moving in joint space", p.detail);
       path.clear();
     }
-    if (Problem p = SolveIk(target, last)) return p;
-    path.push_back(last);
+    std::vector<double> joints;
+    if (Problem p = SolveIk(target, joints)) return p;
+    path.push_back(std::move(joints));
     return {};
   }
 
