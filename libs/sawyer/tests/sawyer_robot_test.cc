@@ -17,6 +17,7 @@
 #include <ros/topic.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Float32.h>
 #include <std_msgs/Int32.h>
 
 #include "ros_graph.h"
@@ -603,6 +604,48 @@ TEST(SawyerGripper, ReadsTheCurrentDriversStatusInMetres) {
   RosGraph::Get().EnsureFake();
 }
 
+/// Puts an object of `width_mm` between the fake's fingers (0: none), latched.
+void ObjectInGripper(float width_mm) {
+  static ros::NodeHandle nh;
+  static ros::Publisher p = nh.advertise<std_msgs::Float32>("/fake_sawyer/object_in_gripper", 1, /*latch=*/true);
+  for (int i = 0; i < 1000 && p.getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT(p.getNumSubscribers(), 0u) << "/fake_sawyer/object_in_gripper";
+  std_msgs::Float32 m;
+  m.data = width_mm;
+  p.publish(m);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+// Closing on a 40 mm object, the fingers stop on it and the driver reports
+// the grip force (legacy) or HOLDING (current): the closing step ends on the
+// force, not on a width it never reaches nor on the 20 s timeout, the
+// observation says grasping, and the reflex keeps the gripper closed on the
+// way up (with nothing in hand it reopens: TheReflexClosesLowAndReopensHigh).
+TEST(SawyerGripper, AGripOnAnObjectStopsOnItAndHoldsIt) {
+  for (const std::string driver : {"legacy", "current"}) {
+    SawyerOptions o = FakeOptions();
+    o.reflex.enabled = true;
+    o.gripper.driver = driver;
+    o.gripper.wait_timeout = 20;
+    auto robot = MakeFaked(o, {"_wsg_driver:=" + driver});
+    ObjectInGripper(40);
+    robot->Reset(13);
+    const auto t0 = std::chrono::steady_clock::now();
+    robot::StepResult r;
+    for (int i = 0; i < 3 && !r.observation.gripper_closed; ++i) r = robot->Step({0, 0, -0.2, 0});
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.status, StepStatus::kOk) << driver << ": " << r.detail;
+    EXPECT_TRUE(r.observation.gripper_closed) << driver;
+    EXPECT_TRUE(r.observation.grasping) << driver;
+    EXPECT_LT(secs, 10.0) << driver;
+    for (int i = 0; i < 2; ++i) r = robot->Step({0, 0, 0.2, 0});
+    ASSERT_EQ(r.status, StepStatus::kOk) << driver << ": " << r.detail;
+    EXPECT_TRUE(r.observation.gripper_closed) << driver << ": the reflex dropped what it held";
+    ObjectInGripper(0);
+  }
+  RosGraph::Get().EnsureFake();
+}
+
 // A client of the other Status version never gets a status (roscpp drops
 // the connection on the MD5): start-up says which setting to check.
 TEST(SawyerGripper, AnotherDriverVersionIsAClearStartupError) {
@@ -624,6 +667,27 @@ TEST(SawyerCameras, FramesFollowTheArm) {
   EXPECT_EQ(a.cameras[0].native.width, 160);
   EXPECT_NE(a.cameras[0].image.rgb, r.observation.cameras[0].image.rgb) << "the gripper moved, the image did not";
   EXPECT_GT(r.observation.cameras[0].stamp, a.cameras[0].stamp);
+}
+
+// The fake's cameras run on clocks of their own (as two webcams do): an
+// observation's frames carry different stamps, each from after the move
+// began and within sawyer.max_frame_skew of the other.
+TEST(SawyerCameras, EachCameraKeepsItsOwnStamps) {
+  const SawyerOptions o = FakeOptions();
+  auto robot = MakeFaked(o);
+  robot->Reset(14);
+  int differ = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double before = ros::Time::now().toSec();
+    const auto r = robot->Step({0, i % 2 ? 0.03 : -0.03, 0, 0});
+    ASSERT_EQ(r.status, StepStatus::kOk) << r.detail;
+    const auto& c = r.observation.cameras;
+    ASSERT_EQ(c.size(), 2u);
+    for (const auto& cam : c) EXPECT_GT(cam.stamp, before);
+    EXPECT_LE(std::abs(c[0].stamp - c[1].stamp), o.max_frame_skew);
+    differ += c[0].stamp != c[1].stamp;
+  }
+  EXPECT_EQ(differ, 4) << "the two cameras' frames were stamped together";
 }
 
 }  // namespace

@@ -19,7 +19,9 @@
 // limited speed, /robot/state of the build's Intera version, the
 // set_super_enable handshake, sensor_msgs/Image cameras, and a WSG-50 driver
 // of either Status version (_wsg_driver) whose fingers move at the commanded
-// speed, at most the WSG-50's 420 mm/s (_gripper_max_speed).
+// speed, at most the WSG-50's 420 mm/s (_gripper_max_speed).  The two cameras
+// run on clocks of their own: the front at ~29 Hz, the side at ~25 Hz, so the
+// frames of one observation never carry the same stamp.
 //
 // As Intera does, the arm stops following position commands that arrive
 // slower than 5 Hz (it holds where it is); /fake_sawyer/command_timeouts
@@ -42,6 +44,11 @@
 //   /fake_sawyer/collision        the collision detection fires and the arm
 //                                 holds (ignores commands) while true, as
 //                                 Intera's collision reaction does
+//   /fake_sawyer/object_in_gripper  std_msgs/Float32: an object of this width
+//                                 (mm; 0 = none) stands between the fingers: a
+//                                 close stops on it and the driver reports the
+//                                 grip force (legacy: force; current:
+//                                 current_force and HOLDING), as a WSG-50 does
 //   /fake_sawyer/estop            true: the e-stop is pressed (disabled, stopped);
 //                                 false: released, the robot stays stopped until
 //                                 /robot/set_super_reset, as Intera does
@@ -64,6 +71,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/Float32.h>
 #include <std_msgs/Int32.h>
 
 #include "ros_msgs.h"
@@ -88,6 +96,7 @@ struct Fake {
   int command_timeouts = 0;
   double joint_speed = 1.0;  // units/s for every joint
   float width = 100, width_target = 100, width_speed = 100, width_max_speed = 420;  // mm, mm/s
+  float object_width = 0;  // mm between the fingers; 0 = nothing
   int commands = 0;
 };
 
@@ -256,6 +265,10 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(f.mu);
     if (!f.estop) f.stopped = false;
   });
+  auto object_sub = nh.subscribe<std_msgs::Float32>("/fake_sawyer/object_in_gripper", 1, [&](const std_msgs::Float32ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(f.mu);
+    f.object_width = std::max(0.f, m->data);
+  });
   auto grip_sub = nh.subscribe<wsg_50_common::Cmd>("/wsg_50_driver/goal_position", 1, [&](const wsg_50_common::CmdConstPtr& m) {
     std::lock_guard<std::mutex> lock(f.mu);
     f.width_target = std::clamp(m->pos, 0.f, 110.f);
@@ -278,6 +291,7 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / 200;
   ros::WallRate rate(1.0 / dt);
   sensor_msgs::Image last_front, last_side;
+  bool side_due = false;
   double last_tick = ros::WallTime::now().toSec();
   for (long tick = 0; ros::ok(); ++tick) {
     sensor_msgs::JointState js;
@@ -287,7 +301,7 @@ int main(int argc, char** argv) {
     std_msgs::Int32 timeouts;
     wsg_50_common_legacy::Status legacy;
     wsg_50_common_current::Status current;
-    bool cameras = false;
+    bool front = false, side = false;
     Fake snapshot;
     {
       std::lock_guard<std::mutex> lock(f.mu);
@@ -310,6 +324,10 @@ int main(int argc, char** argv) {
         }
       const float dw = f.width_speed * static_cast<float>(dt);
       f.width += std::clamp(f.width_target - f.width, -dw, dw);
+      // closing on an object: the fingers stop at its width and press on it
+      const bool gripping = f.object_width > 0 && f.width_target < f.object_width && f.width <= f.object_width;
+      if (gripping) f.width = f.object_width;
+      constexpr float kGripForce = 20;  // N: a stand-in for the driver's configured grasping force
       js.name = kJoints;
       js.position = f.joints;
       const auto xy = ForwardXy(f, f.joints);
@@ -327,13 +345,20 @@ int main(int argc, char** argv) {
       st.estop_button = f.estop ? 1 : f.stopped ? 3 : 0;  // PRESSED, RELEASED, UNPRESSED
       st.estop_source = f.stopped ? 1 : 0;                 // USER
       legacy.width = f.width;  // mm
-      legacy.status = "idle";
+      legacy.force = gripping ? kGripForce : 0;
+      legacy.status = gripping ? "holding" : "idle";
       current.width = f.width / 1000.0;  // m
+      current.current_force = gripping ? kGripForce : 0;
       current.connection_state = wsg_50_common_current::Status::CONNECTED;
-      current.grasping_state_id = wsg_50_common_current::Status::IDLE;
-      current.grasping_state = "IDLE";
-      cameras = !f.freeze && tick % 7 == 0;  // ~29 Hz
-      if (cameras) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames, snapshot.polar = f.polar;
+      current.grasping_state_id = gripping ? wsg_50_common_current::Status::HOLDING : wsg_50_common_current::Status::IDLE;
+      current.grasping_state = gripping ? "HOLDING" : "IDLE";
+      front = !f.freeze && tick % 7 == 0;  // ~29 Hz
+      // ~25 Hz, on another clock (a frame due with the front's goes out a tick
+      // later: no two frames of the fake share a stamp)
+      side_due = side_due || tick % 8 == 3;
+      side = !f.freeze && side_due && !front;
+      if (side || f.freeze) side_due = false;
+      if (front || side) snapshot.joints = f.joints, snapshot.repeat_frames = f.repeat_frames, snapshot.polar = f.polar;
     }
     const ros::Time now = ros::Time::now();
     js.header.stamp = ep.header.stamp = collision.header.stamp = now;
@@ -350,15 +375,13 @@ int main(int argc, char** argv) {
       else
         grip_pub.publish(current);
     }
-    if (cameras) {
-      if (!snapshot.repeat_frames || last_front.data.empty()) {
-        last_front = Render(snapshot, 0, now, tick);
-        last_side = Render(snapshot, 1, now, tick);
-      }
-      last_front.header.stamp = last_side.header.stamp = now;
-      front_pub.publish(last_front);
-      side_pub.publish(last_side);
-    }
+    auto publish_camera = [&](int camera, sensor_msgs::Image& last, ros::Publisher& pub) {
+      if (!snapshot.repeat_frames || last.data.empty()) last = Render(snapshot, camera, now, tick);
+      last.header.stamp = now;
+      pub.publish(last);
+    };
+    if (front) publish_camera(0, last_front, front_pub);
+    if (side) publish_camera(1, last_side, side_pub);
     rate.sleep();
   }
   return 0;
