@@ -77,6 +77,10 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
              "train.photometric_levels = ", options_.photometric_levels, ": the coarsest level (",
              info_.image_height / coarsest, "x", info_.image_width / coarsest, ") is too small for census windows of radius ",
              options_.census_radius, "; use fewer levels or a smaller train.census_radius");
+  VMPC_CHECK(options_.object_flow_weight >= 0, "train.object_flow_weight must be >= 0, got ", options_.object_flow_weight);
+  VMPC_CHECK(options_.object_flow_weight == 0 || first.dims.N > 0,
+             "train.object_flow_weight > 0 needs obj_pixels in the data (simulated datasets record them); these ",
+             "trajectories have none: set train.object_flow_weight = 0");
   VMPC_CHECK(options_.pair_sampling != "object_motion" || first.dims.N > 0,
              "train.pair_sampling = object_motion needs obj_pixels in the data (simulated datasets record them); ",
              "these trajectories have none: use pair_sampling = \"uniform\"");
@@ -109,6 +113,38 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
 }
 
 RegistrationTask::~RegistrationTask() = default;
+
+namespace {
+
+/// train.object_flow_weight's term: the mean end-point error (px) of the flows
+/// at the recorded object centres of the batch's pairs, both directions.
+torch::Tensor ObjectFlowError(const torch::Tensor& a, const torch::Tensor& c, const torch::Tensor& f_ac,
+                               const torch::Tensor& f_ca, const dataset::Batch& batch) {
+  // the pairs' object centres, rows in the order of a and c: example-major, then camera
+  const int64_t B = batch.obj_pixels.size(0), V = batch.obj_pixels.size(2);
+  VMPC_CHECK(static_cast<int64_t>(batch.picked.size()) == B, "ObjectFlowError: the batch has no picked frames");
+  std::vector<torch::Tensor> src, dst;
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t v = 0; v < V; ++v) {
+      src.push_back(batch.obj_pixels[b][batch.picked[b][2 * v]][v]);
+      dst.push_back(batch.obj_pixels[b][batch.picked[b][2 * v + 1]][v]);
+    }
+  const auto p_a = torch::stack(src).to(a.device(), torch::kFloat32), p_c = torch::stack(dst).to(a.device(), torch::kFloat32);
+  const int64_t H = a.size(2), W = a.size(3);
+  auto inside = [&](const torch::Tensor& p) {
+    const auto x = p.select(-1, 0), y = p.select(-1, 1);
+    return (x >= 0) & (x <= W - 1) & (y >= 0) & (y <= H - 1);
+  };
+  constexpr double kSameColour = 0.1;  // as the validation's objects "in sight"
+  const auto seen = (flow::SampleAt(a, p_a) - flow::SampleAt(c, p_c)).abs().mean(-1) < kSameColour;
+  const auto weight = (inside(p_a) & inside(p_c) & seen).to(torch::kFloat32);
+  // f_ac lives on c's grid (a point d of c is at d + f_ac(d) in a), f_ca on a's
+  auto epe = [](const torch::Tensor& e) { return (e.pow(2).sum(-1) + 1e-6).sqrt(); };
+  const auto e = epe(p_c + flow::SampleAt(f_ac, p_c) - p_a) + epe(p_a + flow::SampleAt(f_ca, p_a) - p_c);
+  return (e * weight).sum() / weight.sum().clamp_min(1.0);
+}
+
+}  // namespace
 
 Metrics RegistrationTask::TrainStep(std::int64_t step) {
   // the rate from the step, not from the optimiser's saved state: a resumed
@@ -181,10 +217,17 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
                     ? SecondOrderSmoothness(flows, torch::cat({c, a}), options_.smoothness_edge_weight)
                     : SecondOrderSmoothness(flows);
   auto loss = photo + options_.smoothness_weight * smooth + options_.forward_backward_weight * fb;
+  Metrics out;
+  if (options_.object_flow_weight > 0) {
+    const auto object = ObjectFlowError(a, c, f_ac, f_ca, batch);
+    loss = loss + options_.object_flow_weight * object;
+    out.emplace_back("object_flow", object.item<double>());
+  }
   if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
-  return {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()}, {"smoothness", smooth.item<double>()},
-          {"forward_backward", fb.item<double>()}, {"h_max", static_cast<double>(h_max)},
-          {"learning_rate", lr}};
+  out.insert(out.begin(), {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()},
+                           {"smoothness", smooth.item<double>()}, {"forward_backward", fb.item<double>()},
+                           {"h_max", static_cast<double>(h_max)}, {"learning_rate", lr}});
+  return out;
 }
 
 Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir) {

@@ -314,6 +314,51 @@ TEST(RegistrationTrainer, ObjectMotionSamplingNeedsObjects) {
             "train.object_motion_share must be in [0, 1], got 1.5");
 }
 
+// train.object_flow_weight: the same short run on squares the gripper pushes,
+// with the objects' recorded motion added to the loss, tracks the pushed
+// squares better than without it (a wrong sign or direction would track them
+// worse); the term is logged, and its errors name the key.
+TEST(RegistrationTrainer, ObjectFlowTermTeachesTheObjectsMotion) {
+  vmpc::testing::TempDir data, without, run_a, run_b;
+  auto s = Squares();
+  s.num_objects = 2;
+  s.square_size_px = 6;
+  const std::string objects = SquaresData(data, s);
+  const auto net = registration::RegistrationNetOptions().down_widths({8, 8, 8}).up_widths({8, 8, 8});
+  RegistrationTrainOptions o = ShortRun();
+  o.pair_sampling = "object_motion";
+  o.object_motion_share = 1.0;
+  o.track_horizons = {2};
+  auto tracked = [&](double weight, const std::string& out) {
+    RegistrationTrainOptions w = o;
+    w.object_flow_weight = weight;
+    RegistrationTask task(net, w, {{objects, 1.0}}, torch::kCPU);
+    const Metrics first = task.TrainStep(0);
+    bool logged = false;
+    for (const auto& kv : first) logged |= kv.first == "object_flow";
+    EXPECT_EQ(logged, weight > 0);
+    Train(task, out, 250);
+    torch::NoGradGuard g;
+    const Metrics m = task.Evaluate(250, out);
+    std::printf("object_flow_weight %.1f: h=2 tracking %.2f px (zero flow %.2f) over %.0f moved pairs\n", weight,
+                MetricOf(m, "track_err_h02"), MetricOf(m, "zero_flow_track_err_h02"), MetricOf(m, "moving_pairs_h02"));
+    return MetricOf(m, "track_err_h02");
+  };
+  const double plain = tracked(0.0, run_a.path()), taught = tracked(1.0, run_b.path());
+  EXPECT_LT(taught, 0.8 * plain);
+
+  o.object_flow_weight = -1;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{objects, 1.0}}, torch::kCPU); }),
+            "train.object_flow_weight must be >= 0, got -1");
+  o.object_flow_weight = 0.5;
+  o.pair_sampling = "uniform";
+  s.num_objects = 0;
+  const std::string plain_data = SquaresData(without, s);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { RegistrationTask(net, o, {{plain_data, 1.0}}, torch::kCPU); }),
+            "train.object_flow_weight > 0 needs obj_pixels in the data (simulated datasets record them); these "
+            "trajectories have none: set train.object_flow_weight = 0");
+}
+
 // train.init_from: the task starts from a saved run's weights (here adding
 // skip connections, which leaves the flow unchanged); another image size is
 // refused, naming the key.
@@ -364,6 +409,7 @@ TEST(RegistrationTrainer, TheOptionsRoundTripThroughTheirFieldList) {
   o.curriculum.h_cap = 12;
   o.curriculum.ramp_steps = 5000;
   o.init_from = "runs/r";
+  o.object_flow_weight = 0.25;
   o.seed = 3;
   const std::string toml = FieldsToml(o);
   EXPECT_NE(toml.find("[curriculum]\nh_start = 1\nh_max = 12\nramp_steps = 5000\n"), std::string::npos) << toml;

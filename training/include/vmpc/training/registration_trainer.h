@@ -48,6 +48,15 @@ struct RegistrationTrainOptions {
   /// dataset's obj_pixels choose the pair; the loss never sees them).
   std::string pair_sampling = "uniform";
   double object_motion_share = 0.5;
+  /// > 0 (ours, simulated data only; 0 = the paper's self-supervised loss):
+  /// adds this weight × the end-point error, in pixels, of the flow at each
+  /// recorded object centre (obj_pixels) against where the simulator put that
+  /// object in the other frame, in both directions, over the objects inside
+  /// the image and in sight in both frames (the centre shows the same colour).
+  /// A training aid of the simulated benchmark: the photometric term rewards
+  /// the large, always-moving gripper and lets a pushed ~4 px object keep the
+  /// zero flow; data without objects (the Sawyer's) cannot use it.
+  double object_flow_weight = 0;
   /// A registration run folder to warm-start the weights from (ours; empty:
   /// the seeded initialisation): the same widths and kernel size, with or
   /// without skip connections (registration::WarmStart).  A resumed run's
@@ -80,6 +89,7 @@ void VisitFields(V& v, RegistrationTrainOptions& o) {
   v("curriculum.ramp_steps", o.curriculum.ramp_steps);
   v("train.pair_sampling", o.pair_sampling);
   v("train.object_motion_share", o.object_motion_share);
+  v("train.object_flow_weight", o.object_flow_weight);
   v("train.init_from", o.init_from);
   v("train.window", o.window);
   v("train.seed", o.seed);
