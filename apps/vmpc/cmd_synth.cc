@@ -6,6 +6,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/core/log.h"
@@ -19,22 +20,7 @@ using dataset::SynthOptions;
 
 SynthOptions ReadSynthOptions(ConfigReader& cfg) {
   SynthOptions o;
-  o.seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("synth.seed", static_cast<std::int64_t>(o.seed)));
-  o.num_cameras = cfg.Get("synth.num_cameras", o.num_cameras);
-  o.image_height = cfg.Get("synth.image_height", o.image_height);
-  o.image_width = cfg.Get("synth.image_width", o.image_width);
-  o.macro_actions = cfg.Get("synth.macro_actions", o.macro_actions);
-  o.action_repeat = cfg.Get("synth.action_repeat", o.action_repeat);
-  o.num_objects = cfg.Get("synth.num_objects", o.num_objects);
-  o.square_size_px = cfg.Get("synth.square_size_px", o.square_size_px);
-  o.pixels_per_meter = cfg.Get("synth.pixels_per_meter", o.pixels_per_meter);
-  o.sigma_xy = cfg.Get("synth.sigma_xy", o.sigma_xy);
-  o.sigma_z = cfg.Get("synth.sigma_z", o.sigma_z);
-  o.sigma_yaw = cfg.Get("synth.sigma_yaw", o.sigma_yaw);
-  o.max_xy = cfg.Get("synth.max_xy", o.max_xy);
-  o.max_yaw = cfg.Get("synth.max_yaw", o.max_yaw);
-  o.workspace_x = cfg.Get("synth.workspace_x", o.workspace_x);
-  o.workspace_y = cfg.Get("synth.workspace_y", o.workspace_y);
+  ReadFields(cfg, o);
   dataset::ValidateSynthOptions(o);
   return o;
 }

@@ -6,4 +6,4 @@ target_include_directories(vmpc_dataset PUBLIC ${TORCH_INCLUDE_DIRS})
 
 vmpc_test(dataset
   SOURCES tests/schema_test.cc tests/io_test.cc tests/io_fuzz_test.cc tests/index_test.cc tests/loader_test.cc tests/synth_test.cc
-  DEPS vmpc::dataset HDF5::HDF5)
+  DEPS vmpc::dataset vmpc::config HDF5::HDF5)

@@ -6,6 +6,7 @@
 
 #include "fixtures.h"
 #include "vmpc/core/error.h"
+#include "vmpc/testing/field_list.h"
 
 namespace vmpc::dataset {
 namespace {
@@ -71,6 +72,16 @@ TEST(Synth, BadOptionsNameTheOption) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "synth.num_cameras must be 1 or 2, got 3");
   }
+}
+
+// `vmpc synth` reads its [synth] table through this one list.
+TEST(Synth, TheOptionsRoundTripThroughTheirFieldList) {
+  SynthOptions o;
+  o.seed = 7;
+  o.num_cameras = 2;
+  o.square_size_px = 5;
+  o.workspace_y = 0.11;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "synth.workspace_y", "synth.square_size");
 }
 
 }  // namespace

@@ -34,6 +34,27 @@ struct SynthOptions {
   double workspace_y = 0.09;
 };
 
+/// The config's keys (`vmpc synth`'s [synth] table), once (vmpc/config/fields.h).
+template <class V>
+void VisitFields(V& v, SynthOptions& o) {
+  v("synth.seed", o.seed);
+  v("synth.num_cameras", o.num_cameras);
+  v("synth.image_height", o.image_height);
+  v("synth.image_width", o.image_width);
+  v("synth.macro_actions", o.macro_actions);
+  v("synth.action_repeat", o.action_repeat);
+  v("synth.num_objects", o.num_objects);
+  v("synth.square_size_px", o.square_size_px);
+  v("synth.pixels_per_meter", o.pixels_per_meter);
+  v("synth.sigma_xy", o.sigma_xy);
+  v("synth.sigma_z", o.sigma_z);
+  v("synth.sigma_yaw", o.sigma_yaw);
+  v("synth.max_xy", o.max_xy);
+  v("synth.max_yaw", o.max_yaw);
+  v("synth.workspace_x", o.workspace_x);
+  v("synth.workspace_y", o.workspace_y);
+}
+
 /// Throws vmpc::Error naming the option when out of range.
 void ValidateSynthOptions(const SynthOptions& options);
 
