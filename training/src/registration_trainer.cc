@@ -116,6 +116,15 @@ RegistrationTask::~RegistrationTask() = default;
 
 namespace {
 
+/// Objects in sight in both frames: the centre p_a in a and p_c in c shows the
+/// same colour (mean absolute RGB difference under 0.1 in [0, 1]); the gripper
+/// hides most pushed objects at some point, and there nothing can find them.
+torch::Tensor InSight(const torch::Tensor& a, const torch::Tensor& p_a, const torch::Tensor& c,
+                      const torch::Tensor& p_c) {
+  constexpr double kSameColour = 0.1;
+  return (flow::SampleAt(a, p_a) - flow::SampleAt(c, p_c)).abs().mean(-1) < kSameColour;
+}
+
 /// train.object_flow_weight's term: the mean end-point error (px) of the flows
 /// at the recorded object centres of the batch's pairs, both directions.
 torch::Tensor ObjectFlowError(const torch::Tensor& a, const torch::Tensor& c, const torch::Tensor& f_ac,
@@ -135,9 +144,7 @@ torch::Tensor ObjectFlowError(const torch::Tensor& a, const torch::Tensor& c, co
     const auto x = p.select(-1, 0), y = p.select(-1, 1);
     return (x >= 0) & (x <= W - 1) & (y >= 0) & (y <= H - 1);
   };
-  constexpr double kSameColour = 0.1;  // as the validation's objects "in sight"
-  const auto seen = (flow::SampleAt(a, p_a) - flow::SampleAt(c, p_c)).abs().mean(-1) < kSameColour;
-  const auto weight = (inside(p_a) & inside(p_c) & seen).to(torch::kFloat32);
+  const auto weight = (inside(p_a) & inside(p_c) & InSight(a, p_a, c, p_c)).to(torch::kFloat32);
   // f_ac lives on c's grid (a point d of c is at d + f_ac(d) in a), f_ca on a's
   auto epe = [](const torch::Tensor& e) { return (e.pow(2).sum(-1) + 1e-6).sqrt(); };
   const auto e = epe(p_c + flow::SampleAt(f_ac, p_c) - p_a) + epe(p_a + flow::SampleAt(f_ca, p_a) - p_c);
@@ -259,7 +266,6 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
   std::vector<Tally> moved_tally(options_.track_horizons.size()), seen_tally(options_.track_horizons.size()),
       patch_tally(options_.track_horizons.size());
   const int patch = flow::PatchSize(H);
-  constexpr double kSameColour = 0.1;  // mean absolute RGB difference in [0, 1]
   std::vector<std::vector<viz::Image>> strip(3);
   const auto to_image = TensorToImage;
   for (int k = 0; k < options_.val_batches; ++k) {
@@ -302,10 +308,8 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
           const auto e_patch = (patch_found.to(p_src.device(), torch::kFloat32) - p_src).norm(2, -1);
           patch_tally[hi].Add(e_patch, z, moved);
         }
-        // and of those, the ones in sight in both frames: the object's centre
-        // shows the same colour (the gripper hides most pushed objects at
-        // some point, and there no registration can find them)
-        auto same = (flow::SampleAt(a, p_src) - flow::SampleAt(c, p_dst)).abs().mean(-1) < kSameColour;
+        // and of those, the ones in sight in both frames
+        auto same = InSight(a, p_src, c, p_dst);
         seen_tally[hi].Add(e, z, moved * same.to(torch::kFloat32));
       }
     }
