@@ -26,16 +26,9 @@ sawyer::SawyerOptions ReadSawyerOptions(ConfigReader& cfg) {
     c.name = name;
     for (const auto& d : o.cameras)
       if (d.name == name) c = d;
-    c.topic = cfg.Get<std::string>(p + ".topic", c.topic);
-    c.device = cfg.Get(p + ".device", c.device);
-    if (cfg.Has(p + ".device") && !cfg.Has(p + ".topic")) c.topic.clear();
-    c.flip = cfg.Get<std::string>(p + ".flip", c.flip);
-    c.capture_width = cfg.Get(p + ".capture_width", c.capture_width);
-    c.capture_height = cfg.Get(p + ".capture_height", c.capture_height);
-    const auto crop = cfg.Get<std::vector<std::int64_t>>(p + ".crop", {c.crop[0], c.crop[1], c.crop[2], c.crop[3]});
-    VMPC_CHECK(crop.size() == 4, cfg.source(), ": key '", p, ".crop' must be [x, y, width, height], got ", crop.size(),
-               " values");
-    for (int i = 0; i < 4; ++i) c.crop[i] = static_cast<int>(crop[i]);
+    const bool v4l2 = cfg.Has(p + ".device") && !cfg.Has(p + ".topic");
+    ReadFieldsAt(cfg, p, c);
+    if (v4l2) c.topic.clear();
     cams.push_back(c);
   }
   o.cameras = cams;

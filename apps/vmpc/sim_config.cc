@@ -6,15 +6,6 @@
 #include "vmpc/core/error.h"
 
 namespace vmpc::app {
-namespace {
-
-std::array<double, 3> Get3(ConfigReader& cfg, const std::string& key, const std::array<double, 3>& fallback) {
-  const auto v = cfg.Get<std::vector<double>>(key, {fallback.begin(), fallback.end()});
-  VMPC_CHECK(v.size() == 3, cfg.source(), ": key '", key, "' must have 3 values (x, y, z), got ", v.size());
-  return {v[0], v[1], v[2]};
-}
-
-}  // namespace
 
 sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
   sim::SimRobotOptions o;
@@ -34,9 +25,7 @@ sim::SimRobotOptions ReadSimRobotOptions(ConfigReader& cfg) {
                ": unknown camera name '", name, "' in sim.cameras; define ", prefix, ".position and ", prefix,
                ".lookat, or use one of: front, side");
     sim::CameraSpec c = builtin ? known[name] : sim::CameraSpec{name, {}, {}, 45.0};
-    c.position = Get3(cfg, prefix + ".position", c.position);
-    c.lookat = Get3(cfg, prefix + ".lookat", c.lookat);
-    c.fovy_deg = cfg.Get(prefix + ".fovy", c.fovy_deg);
+    ReadFieldsAt(cfg, prefix, c);
     s.cameras.push_back(c);
   }
 

@@ -143,5 +143,38 @@ TEST(Fields, UnknownKeysWrongTypesAndMissingKeysAreNamed) {
             "run.toml: required key 'model.big' is missing (an integer)");
 }
 
+// one entry of a table of named entries ([cam.<name>]): keys relative to it
+struct Entry {
+  std::array<double, 3> position{1, 2, 3};
+  double fovy = 45;
+  int rows = 0;  // from the data
+};
+
+template <class V>
+void VisitFields(V& v, Entry& e) {
+  v("position", e.position);
+  v("fovy", e.fovy);
+  v("rows", e.rows, kFromData);
+}
+
+TEST(Fields, AnEntryOfANamedTableReadsItsKeysUnderItsPrefix) {
+  auto cfg = ConfigReader::FromString("[cam.front]\nfovy = 30\n[cam.top]\nposition = [0, 0, 2]\nrows = 4\n", "c.toml");
+  Entry front, top;
+  ReadFieldsAt(cfg, "cam.front", front);
+  ReadFieldsAt(cfg, "cam.top", top);
+  EXPECT_EQ(front.fovy, 30);
+  EXPECT_EQ(front.position, (std::array<double, 3>{1, 2, 3}));  // absent: the default
+  EXPECT_EQ(top.position, (std::array<double, 3>{0, 0, 2}));
+  EXPECT_EQ(top.fovy, 45);
+  EXPECT_EQ(top.rows, 0);  // data-derived keys are never read from a config ...
+  EXPECT_NE(ErrorOf([&] { cfg.CheckAllUsed(); }).find("c.toml: unknown key 'cam.top.rows'"), std::string::npos);
+  auto type = ConfigReader::FromString("[cam.front]\nfovy = \"wide\"\n", "c.toml");
+  EXPECT_EQ(ErrorOf([&] { ReadFieldsAt(type, "cam.front", front); }),
+            "c.toml: key 'cam.front.fovy' must be a number, got a string 'wide'");
+  auto count = ConfigReader::FromString("[cam.front]\nposition = [1, 2]\n", "c.toml");
+  EXPECT_EQ(ErrorOf([&] { ReadFieldsAt(count, "cam.front", front); }),
+            "c.toml: key 'cam.front.position' must have 3 values, got 2");
+}
+
 }  // namespace
 }  // namespace vmpc

@@ -12,6 +12,7 @@
 ///
 ///   ReadFields(cfg, o);                       // a config: strict keys and types, o's values the defaults
 ///   ReadFields(cfg, o, FieldUse::kRunFolder); // a run folder: every saved key required (but kAddedLater)
+///   ReadFieldsAt(cfg, "sim.camera.front", c);  // one entry of a table of named entries
 ///   WriteTextFile(dir + "/x.toml", FieldsToml(o));   // a run folder's TOML, in declaration order
 ///
 /// Keys are dotted (`section.key`) as users write them; the effective config
@@ -128,6 +129,19 @@ void ReadFields(ConfigReader& cfg, Options& o, FieldUse use = FieldUse::kConfig)
     if (use == FieldUse::kConfig && (flags & kFromData)) return;
     if (use == FieldUse::kRunFolder && (flags & kNotSaved)) return;
     fields_detail::Read(cfg, key, field, use == FieldUse::kRunFolder && !(flags & kAddedLater));
+  };
+  VisitFields(visit, o);
+}
+
+/// Reads the fields of one entry of a table of named entries (a camera:
+/// `sim.camera.<name>`, `sawyer.camera.<name>`) from a config: the entry's
+/// VisitFields names its keys relative to the entry (`"fovy"`), `prefix`
+/// (`"sim.camera.front"`) goes in front of each.  Absent keys keep o's values.
+template <typename Entry>
+void ReadFieldsAt(ConfigReader& cfg, const std::string& prefix, Entry& o) {
+  auto visit = [&](const char* key, auto& field, unsigned flags = kFieldDefault) {
+    if (flags & kFromData) return;
+    fields_detail::Read(cfg, prefix + "." + key, field, false);
   };
   VisitFields(visit, o);
 }

@@ -47,6 +47,19 @@ struct CameraSource {
   std::string flip = "none";
 };
 
+/// The keys of one `[sawyer.camera.<name>]` table (ReadFieldsAt); the name
+/// is the table's.  A table that sets `device` and no `topic` reads V4L2
+/// (the app clears a built-in topic then).
+template <class V>
+void VisitFields(V& v, CameraSource& c) {
+  v("topic", c.topic);
+  v("device", c.device);
+  v("flip", c.flip);
+  v("capture_width", c.capture_width);
+  v("capture_height", c.capture_height);
+  v("crop", c.crop);
+}
+
 /// The WSG-50 through its ROS driver (nalt/wsg50-ros-pkg: wsg_50_common Cmd
 /// on goal_position, which the driver reads in script and auto_update mode
 /// only, and Status), or none (pushing only: the reflex must be off).

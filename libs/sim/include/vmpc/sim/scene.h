@@ -23,6 +23,15 @@ struct CameraSpec {
   double fovy_deg = 45;
 };
 
+/// The keys of one `[sim.camera.<name>]` table (ReadFieldsAt); the name is
+/// the table's.
+template <class V>
+void VisitFields(V& v, CameraSpec& c) {
+  v("position", c.position);
+  v("lookat", c.lookat);
+  v("fovy", c.fovy_deg);
+}
+
 struct ObjectOptions {
   int count = 2;
   double length_min = 0.03;   ///< each box of the L: 0.03–0.1 m (SPEC)
