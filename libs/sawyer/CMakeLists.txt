@@ -80,7 +80,7 @@ endforeach()
 add_custom_target(vmpc_sawyer_msgs DEPENDS ${gen_headers})
 
 vmpc_library(sawyer
-  SOURCES src/pieces.cc src/sawyer_robot.cc
+  SOURCES src/pieces.cc src/sawyer_cameras.cc src/sawyer_gripper.cc src/sawyer_robot.cc
   PUBLIC_DEPS vmpc::robot vmpc::viz
   PRIVATE_DEPS vmpc::core PkgConfig::ROSCPP ${OpenCV_LIBS})
 add_dependencies(vmpc_sawyer vmpc_sawyer_msgs)

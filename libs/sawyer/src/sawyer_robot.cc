@@ -1,12 +1,11 @@
-// The Sawyer over ROS 1: Intera's IK service, JointCommand streaming,
-// endpoint / joint / robot state, WSG-50 gripper, cameras.
+// The Sawyer over ROS 1: the arm (Intera's IK service, JointCommand
+// streaming, endpoint / joint / robot state, enabling); the gripper and the
+// cameras are parts of their own (sawyer_gripper.h, sawyer_cameras.h).
 #include "vmpc/sawyer/sawyer_robot.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -15,22 +14,20 @@
 #include <intera_core_msgs/EndpointState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/SolvePositionIK.h>
-#include <string_view>
 
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
-#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
 
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
-
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "ros_common.h"
 #include "ros_msgs.h"
+#include "sawyer_cameras.h"
+#include "sawyer_gripper.h"
 
 namespace vmpc::sawyer {
 namespace {
@@ -40,66 +37,11 @@ using robot::StepResult;
 using robot::StepStatus;
 using robot::Target;
 
-double WallNow() { return ros::WallTime::now().toSec(); }
-
 constexpr const char* kVersionParameter = "/manifest/robot_software/version/HLR_VERSION_STRING";
-
-std::string MasterUri() {
-  const char* uri = std::getenv("ROS_MASTER_URI");
-  return uri ? uri : "(unset: ROS_MASTER_URI is not set)";
-}
-
-/// A failed check: what happened, for StepResult.
-struct Problem {
-  StepStatus status = StepStatus::kOk;
-  std::string detail;
-  explicit operator bool() const { return status != StepStatus::kOk; }
-};
-
-struct Frame {
-  viz::Image native;  // cropped, RGB
-  double stamp = -1;  // ROS time, s
-  std::string error;  // e.g. an unsupported encoding
-  std::size_t hash = 0;  // of the native image, to tell a frozen driver
-  int repeats = 0;       // frames in a row equal to the one before
-};
-
-/// sensor_msgs/Image (rgb8, bgr8, mono8) -> RGB.  Empty + error otherwise.
-viz::Image ToRgb(const sensor_msgs::Image& m, std::string& error) {
-  const int h = static_cast<int>(m.height), w = static_cast<int>(m.width);
-  int channels = 0;
-  if (m.encoding == "rgb8" || m.encoding == "bgr8") channels = 3;
-  if (m.encoding == "mono8") channels = 1;
-  if (channels == 0) {
-    error = StrCat("unsupported image encoding '", m.encoding, "'; publish rgb8, bgr8 or mono8");
-    return {};
-  }
-  if (h <= 0 || w <= 0 || m.step < static_cast<unsigned>(w * channels) || m.data.size() < m.step * m.height) {
-    error = StrCat("malformed image (", w, "x", h, ", step ", m.step, ", ", m.data.size(), " bytes)");
-    return {};
-  }
-  viz::Image img(h, w);
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* row = m.data.data() + static_cast<size_t>(y) * m.step;
-    std::uint8_t* out = img.at(y, 0);
-    for (int x = 0; x < w; ++x) {
-      if (channels == 1) {
-        out[3 * x] = out[3 * x + 1] = out[3 * x + 2] = row[x];
-      } else if (m.encoding == "rgb8") {
-        std::copy_n(row + 3 * x, 3, out + 3 * x);
-      } else {
-        out[3 * x] = row[3 * x + 2], out[3 * x + 1] = row[3 * x + 1], out[3 * x + 2] = row[3 * x];
-      }
-    }
-  }
-  error.clear();
-  return img;
-}
 
 class SawyerRobot : public robot::Robot {
  public:
-  explicit SawyerRobot(const SawyerOptions& options)
-      : o_(options), reflex_(options.reflex), frames_(options.cameras.size()) {
+  explicit SawyerRobot(const SawyerOptions& options) : o_(options), reflex_(options.reflex) {
     ValidateSawyerOptions(o_);
     StartRos(o_.node_name);
     nh_ = std::make_unique<ros::NodeHandle>();
@@ -114,30 +56,8 @@ class SawyerRobot : public robot::Robot {
     // operator-disabled arm whenever it (re)connects
     enable_pub_ = nh_->advertise<std_msgs::Bool>(o_.enable_topic, 1);
     reset_pub_ = nh_->advertise<std_msgs::Empty>(o_.reset_topic, 1);
-    if (o_.gripper.type == "wsg50") {
-      gripper_pub_ = nh_->advertise<wsg_50_common::Cmd>(o_.gripper.command_topic, 1, /*latch=*/true);
-      // the two driver versions' Status differ in fields and units (m or mm)
-      if (o_.gripper.driver == "legacy")
-        gripper_sub_ = nh_->subscribe<wsg_50_common_legacy::Status>(
-            o_.gripper.status_topic, 1, [this](const wsg_50_common_legacy::StatusConstPtr& m) {
-              OnGripper(m->width, m->force, false);
-            });
-      else
-        gripper_sub_ = nh_->subscribe<wsg_50_common_current::Status>(
-            o_.gripper.status_topic, 1, [this](const wsg_50_common_current::StatusConstPtr& m) {
-              OnGripper(1000.0 * m->width, m->current_force,
-                        m->grasping_state_id == wsg_50_common_current::Status::HOLDING);
-            });
-    }
-    for (size_t i = 0; i < o_.cameras.size(); ++i) {
-      const CameraSource& c = o_.cameras[i];
-      if (!c.topic.empty()) {
-        camera_subs_.push_back(nh_->subscribe<sensor_msgs::Image>(
-            c.topic, 1, [this, i](const sensor_msgs::ImageConstPtr& m) { OnImage(i, *m); }));
-      } else {
-        v4l2_.emplace_back([this, i] { CaptureV4l2(i); });
-      }
-    }
+    gripper_ = std::make_unique<SawyerGripper>(*nh_, o_.gripper);
+    cameras_ = std::make_unique<SawyerCameras>(*nh_, o_);
     ik_ = nh_->serviceClient<intera_core_msgs::SolvePositionIK>(o_.ik_service);
     spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
     spinner_->start();
@@ -167,15 +87,13 @@ class SawyerRobot : public robot::Robot {
   void Shutdown() {
     quit_ = true;
     if (streamer_.joinable()) streamer_.join();
-    for (auto& t : v4l2_)
-      if (t.joinable()) t.join();
     if (spinner_) spinner_->stop();
+    if (cameras_) cameras_->Shutdown();
     endpoint_sub_.shutdown();
     joints_sub_.shutdown();
     state_sub_.shutdown();
-    gripper_sub_.shutdown();
     collision_sub_.shutdown();
-    for (auto& s : camera_subs_) s.shutdown();
+    if (gripper_) gripper_->Shutdown();
   }
 
   Observation Reset(std::uint64_t seed) override {
@@ -186,8 +104,8 @@ class SawyerRobot : public robot::Robot {
     if (Problem p = Health()) fail("before moving", p);
     // drop what is held, move to neutral, then to a random start pose
     reflex_.Reset();
-    SetGripper(false);
-    if (Problem p = WaitForGripper()) fail("opening the gripper", p);
+    gripper_->Set(false);
+    if (Problem p = gripper_->Wait()) fail("opening the gripper", p);
     if (Problem p = MoveJoints(o_.neutral_joints, o_.neutral_duration)) fail("moving to neutral", p);
     Rng rng(seed);
     const robot::Workspace& ws = o_.workspace;
@@ -234,10 +152,10 @@ class SawyerRobot : public robot::Robot {
     commanded_ = target;
     if (Problem p = Settle(target)) return fail(p);
     if (o_.gripper.type != "none") {
-      const bool close = reflex_.Update(o_.workspace.NormalizedHeight(MeasuredTarget()[2]), Grasping());
-      if (close != gripper_closed_) {
-        SetGripper(close);
-        if (Problem p = WaitForGripper()) return fail(p);
+      const bool close = reflex_.Update(o_.workspace.NormalizedHeight(MeasuredTarget()[2]), gripper_->Grasping());
+      if (close != gripper_->closed()) {
+        gripper_->Set(close);
+        if (Problem p = gripper_->Wait()) return fail(p);
       }
     }
     if (Problem p = FreshObservation(ros::Time::now().toSec(), r.observation)) return fail(p);
@@ -278,65 +196,6 @@ class SawyerRobot : public robot::Robot {
     have_state_ = true;
     enabled_ = m.enabled;
     estop_ = m.stopped;
-  }
-  /// width in mm, force in N
-  void OnGripper(double width, double force, bool holding) {
-    std::lock_guard<std::mutex> lock(mu_);
-    gripper_width_ = width;
-    gripper_force_ = force;
-    gripper_holding_ = holding;
-    gripper_received_ = WallNow();
-  }
-  void OnImage(size_t i, const sensor_msgs::Image& m) {
-    std::string error;
-    const viz::Image rgb = ToRgb(m, error);
-    StoreFrame(i, rgb, m.header.stamp.toSec(), error);
-  }
-  /// Crops a new frame of camera i and makes it the latest (or records why not).
-  void StoreFrame(size_t i, const viz::Image& rgb, double stamp, std::string error) {
-    viz::Image cropped;
-    if (error.empty()) {
-      try {
-        cropped = CropFrame(FlipFrame(rgb, o_.cameras[i].flip), o_.cameras[i].crop);
-      } catch (const Error& e) {
-        error = e.what();
-      }
-    }
-    const std::size_t hash = error.empty() ? std::hash<std::string_view>()(std::string_view(
-                                                 reinterpret_cast<const char*>(cropped.rgb.data()), cropped.rgb.size()))
-                                           : 0;
-    std::lock_guard<std::mutex> lock(mu_);
-    frames_[i].error = error;
-    if (error.empty()) {
-      frames_[i].repeats = frames_[i].stamp >= 0 && hash == frames_[i].hash ? frames_[i].repeats + 1 : 0;
-      frames_[i].hash = hash;
-      frames_[i].native = std::move(cropped);
-      frames_[i].stamp = stamp;
-    }
-    frame_cv_.notify_all();
-  }
-  void CaptureV4l2(size_t i) {
-    const CameraSource& c = o_.cameras[i];
-    cv::VideoCapture cap(c.device, cv::CAP_V4L2);
-    if (cap.isOpened()) {
-      cap.set(cv::CAP_PROP_FRAME_WIDTH, c.capture_width);
-      cap.set(cv::CAP_PROP_FRAME_HEIGHT, c.capture_height);
-      cap.set(cv::CAP_PROP_BUFFERSIZE, 1);
-    } else {
-      std::lock_guard<std::mutex> lock(mu_);
-      frames_[i].error = StrCat("cannot open /dev/video", c.device, " (V4L2); check `v4l2-ctl --list-devices`");
-      return;
-    }
-    cv::Mat bgr, rgb;
-    while (!quit_) {
-      if (!cap.read(bgr) || bgr.empty()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        continue;
-      }
-      const double stamp = ros::Time::now().toSec();
-      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-      StoreFrame(i, viz::Image::FromRgb(rgb.rows, rgb.cols, rgb.data), stamp, "");
-    }
   }
 
   // --- arm ---
@@ -597,111 +456,26 @@ class SawyerRobot : public robot::Robot {
     return {};
   }
 
-  void SetGripper(bool closed) {
-    gripper_closed_ = closed;
-    if (o_.gripper.type == "none") return;
-    wsg_50_common::Cmd cmd;
-    cmd.mode = "move";
-    cmd.pos = static_cast<float>(closed ? o_.gripper.closed_width : o_.gripper.open_width);
-    cmd.speed = static_cast<float>(o_.gripper.speed);
-    gripper_pub_.publish(cmd);
-    gripper_commanded_ = WallNow();
-  }
-
-  /// Waits until the fingers reach the commanded width, or (closing) report
-  /// gripper.grasp_min_force on something, or gripper.wait_timeout passes (as
-  /// the authors' wsg50_gripper.py does: the next move starts with the gripper
-  /// where it was told to be).  Statuses older than the command do not count.
-  /// No status at all in that time is a lost connection; fingers still short
-  /// of the width (blocked, slow) are a warning and the step goes on.
-  Problem WaitForGripper() {
-    if (o_.gripper.type == "none") return {};
-    const GripperOptions& g = o_.gripper;
-    const double target = gripper_closed_ ? g.closed_width : g.open_width;
-    const double end = gripper_commanded_ + g.wait_timeout;
-    double width = 0, force = 0, received = -1;
-    for (;;) {
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        width = gripper_width_, force = gripper_force_, received = gripper_received_;
-      }
-      if (received > gripper_commanded_ &&
-          (std::abs(width - target) <= g.width_tolerance || (gripper_closed_ && force >= g.grasp_min_force)))
-        return {};
-      if (WallNow() >= end) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    if (received <= gripper_commanded_)
-      return {StepStatus::kConnectionLost, StrCat("no gripper status on ", g.status_topic, " for ", g.wait_timeout,
-                                                  " s after a command (is the wsg_50_driver running, and is "
-                                                  "sawyer.gripper.driver = \"", g.driver, "\" its version?)")};
-    log_->warn("gripper at {:.1f} mm ({:.1f} N) {} s after the command to {} mm; going on", width, force,
-               g.wait_timeout, target);
-    return {};
-  }
-
-  bool Grasping() const {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (!gripper_closed_ || gripper_received_ < 0) return false;
-    return gripper_holding_ ||
-           (gripper_width_ > o_.gripper.grasp_min_width && gripper_force_ >= o_.gripper.grasp_min_force);
-  }
-
-  Observation BuildLocked() const {
+  /// The cameras' frames with the arm's and the gripper's state.
+  Observation Build(std::vector<robot::CameraFrame> frames) const {
     Observation obs;
-    for (size_t i = 0; i < o_.cameras.size(); ++i) {
-      robot::CameraFrame f;
-      f.name = o_.cameras[i].name;
-      f.native = frames_[i].native;
-      f.stamp = frames_[i].stamp;
-      f.image = f.native.height > 0 ? viz::ResizeArea(f.native, o_.image_height, o_.image_width)
-                                    : viz::Image(o_.image_height, o_.image_width);
-      obs.cameras.push_back(std::move(f));
-    }
-    obs.state = {position_[0], position_[1], position_[2], QuaternionToYaw(orientation_, o_.down_quaternion),
-                 gripper_closed_ ? 1.0 : 0.0};
-    obs.gripper_closed = gripper_closed_;
-    obs.grasping = gripper_closed_ && (gripper_holding_ || (gripper_width_ > o_.gripper.grasp_min_width &&
-                                                            gripper_force_ >= o_.gripper.grasp_min_force));
+    obs.cameras = std::move(frames);
+    const Target at = MeasuredTarget();
+    obs.gripper_closed = gripper_->closed();
+    obs.state = {at[0], at[1], at[2], at[3], obs.gripper_closed ? 1.0 : 0.0};
+    obs.grasping = gripper_->Grasping();
     return obs;
   }
 
-  Observation LatestObservation() const {
-    std::lock_guard<std::mutex> lock(mu_);
-    return BuildLocked();
-  }
+  Observation LatestObservation() const { return Build(cameras_->Latest()); }
 
-  /// Waits for a frame stamped at or after `since` from every camera (at most
-  /// max_frame_age), then checks age and synchronisation.
+  /// Frames stamped at or after `since` from every camera, checked
+  /// (SawyerCameras::Fresh), with the arm's state.
   Problem FreshObservation(double since, Observation& obs) {
-    std::unique_lock<std::mutex> lock(mu_);
-    auto fresh = [&] {
-      for (const Frame& f : frames_)
-        if (f.stamp < since) return false;
-      return true;
-    };
-    frame_cv_.wait_for(lock, std::chrono::duration<double>(o_.max_frame_age), fresh);
-    std::vector<std::string> names;
-    std::vector<double> stamps;
-    for (size_t i = 0; i < frames_.size(); ++i) {
-      if (!frames_[i].error.empty())
-        return {StepStatus::kStaleCamera, StrCat("camera '", o_.cameras[i].name, "' (", CameraWhere(i), "): ", frames_[i].error)};
-      names.push_back(o_.cameras[i].name);
-      stamps.push_back(frames_[i].stamp);
-    }
-    std::string why = CheckFrames(names, stamps, ros::Time::now().toSec(), o_.max_frame_age, o_.max_frame_skew);
-    for (size_t i = 0; i < frames_.size() && why.empty() && o_.max_frame_repeats > 0; ++i)
-      if (frames_[i].repeats >= o_.max_frame_repeats)
-        why = StrCat("camera '", o_.cameras[i].name, "' sent the same image ", frames_[i].repeats + 1,
-                     " times in a row (a frozen camera or driver; sawyer.max_frame_repeats = ", o_.max_frame_repeats, ")");
-    obs = BuildLocked();
-    if (!why.empty()) return {StepStatus::kStaleCamera, why};
-    return {};
-  }
-
-  std::string CameraWhere(size_t i) const {
-    const CameraSource& c = o_.cameras[i];
-    return c.topic.empty() ? StrCat("/dev/video", c.device) : StrCat("topic ", c.topic);
+    std::vector<robot::CameraFrame> frames;
+    Problem p = cameras_->Fresh(since, frames);
+    if (!frames.empty()) obs = Build(std::move(frames));
+    return p;
   }
 
   /// Everything the robot needs has answered once, or a clear error.
@@ -713,15 +487,8 @@ class SawyerRobot : public robot::Robot {
       if (joints_received_ < 0) return StrCat("no joint states on ", o_.joint_states_topic);
       for (const auto& n : o_.joint_names)
         if (!joints_.count(n)) return StrCat(o_.joint_states_topic, " has no joint '", n, "'");
-      for (size_t i = 0; i < frames_.size(); ++i) {
-        if (!frames_[i].error.empty()) return StrCat("camera '", o_.cameras[i].name, "' (", CameraWhere(i), "): ", frames_[i].error);
-        if (frames_[i].stamp < 0) return StrCat("no frame from camera '", o_.cameras[i].name, "' (", CameraWhere(i), ")");
-      }
-      if (o_.gripper.type == "wsg50" && gripper_received_ < 0)
-        return StrCat("no gripper status on ", o_.gripper.status_topic, " (is the wsg_50_driver running, and does ",
-                      "`rosmsg md5 wsg_50_common/Status` on the robot give the MD5 of sawyer.gripper.driver = \"",
-                      o_.gripper.driver, "\"? see libs/sawyer/msg/wsg_50_common/README.md)");
-      return "";
+      if (std::string why = cameras_->StartupProblem(); !why.empty()) return why;
+      return gripper_->StartupProblem();
     };
     std::string why;
     while (!(why = missing()).empty() && WallNow() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -772,13 +539,13 @@ class SawyerRobot : public robot::Robot {
   std::unique_ptr<ros::NodeHandle> nh_;
   ros::CallbackQueue queue_;
   std::unique_ptr<ros::AsyncSpinner> spinner_;
-  ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, gripper_sub_, collision_sub_;
-  std::vector<ros::Subscriber> camera_subs_;
-  ros::Publisher command_pub_, enable_pub_, reset_pub_, gripper_pub_;
+  std::unique_ptr<SawyerGripper> gripper_;
+  std::unique_ptr<SawyerCameras> cameras_;
+  ros::Subscriber endpoint_sub_, joints_sub_, state_sub_, collision_sub_;
+  ros::Publisher command_pub_, enable_pub_, reset_pub_;
   ros::ServiceClient ik_;
 
-  mutable std::mutex mu_;
-  std::condition_variable frame_cv_;
+  mutable std::mutex mu_;  ///< the arm's state below
   std::array<double, 3> position_{};
   std::array<double, 4> orientation_{1, 0, 0, 0};
   bool endpoint_valid_ = false;
@@ -788,19 +555,13 @@ class SawyerRobot : public robot::Robot {
   std::map<std::string, double> joints_;
   double joints_received_ = -1;
   bool have_state_ = false, enabled_ = false, estop_ = false;
-  double gripper_width_ = 0, gripper_force_ = 0, gripper_received_ = -1;
-  bool gripper_holding_ = false;
-  double gripper_commanded_ = -1;  ///< wall time of the last gripper command
-  std::vector<Frame> frames_;
   // the streamed segment
   std::vector<std::vector<double>> path_;  ///< the streamed move's joints, path_[0] its start
   double segment_start_ = 0, segment_duration_ = 1e-3;
 
   std::atomic<bool> quit_{false};
   std::thread streamer_;
-  std::vector<std::thread> v4l2_;
   Target commanded_{};
-  bool gripper_closed_ = false;
 };
 
 }  // namespace
