@@ -20,6 +20,92 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+/// The planner of an episode: CEM in the robot's action space over the
+/// predictor's rollouts, warm-started from its last plan, and the time it took.
+class Replanner {
+ public:
+  Replanner(const EpisodeRun& run, const EpisodeOptions& o)
+      : o_(o), cem_(CemFor(run, o)), cost_(*run.predictor, cem_options_, o.cost) {}
+
+  /// A new plan from the last two frames and the estimates at step t.
+  void Plan(int t, const at::Tensor& prev, const at::Tensor& now, const robot::Observation& obs, const Estimates& e,
+            StepTiming& timing) {
+    if (t > 0) o_.replan_every_step ? cem_.ShiftWarmStartByStep() : cem_.ShiftWarmStart();
+    cost_.Set(torch::stack({prev, now}), obs.state, e, DeriveSeed(o_.seed, {static_cast<std::uint64_t>(t)}));
+    cost_.timings().Clear();
+    const auto t0 = Clock::now();
+    best_ = cem_.Plan(cost_);
+    timing.plan_s = Since(t0);
+    timing.predict_s = cost_.timings().predict;
+    timing.cost_s = cost_.timings().cost;
+    timing.best_cost = best_.best_cost;
+    plan_ = cem_.Expand(best_.best);
+    ++replans;
+    plan_total += timing.plan_s;
+    predict_total += timing.predict_s;
+    cost_total += timing.cost_s;
+  }
+  /// The best plan's rollout (the plan previews).
+  predictor::PredictorOutput BestRollout() { return cost_.Rollout(best_.best); }
+  /// Row `i` of the expanded plan (one action per real step).
+  robot::Action Action(int i) const { return {plan_(i, 0), plan_(i, 1), plan_(i, 2), plan_(i, 3)}; }
+  const Eigen::MatrixXd& plan() const { return plan_; }
+  int repeat() const { return cem_options_.repeat; }
+
+  int replans = 0;
+  double plan_total = 0, predict_total = 0, cost_total = 0;
+
+ private:
+  planning::CemPlanner CemFor(const EpisodeRun& run, const EpisodeOptions& o) {
+    cem_options_ = o.cem;
+    cem_options_.seed = DeriveSeed(o.seed, {0xce});
+    // the planner samples in the robot's action space: one source, robot.workspace()
+    const robot::Workspace& ws = run.robot->workspace();
+    cem_options_.action_low.assign(ws.action_low.begin(), ws.action_low.end());
+    cem_options_.action_high.assign(ws.action_high.begin(), ws.action_high.end());
+    return planning::CemPlanner(cem_options_);
+  }
+
+  const EpisodeOptions& o_;
+  planning::CemOptions cem_options_;  // set by CemFor, before cost_ reads it
+  planning::CemPlanner cem_;
+  PredictorCost cost_;
+  planning::CemResult best_;
+  Eigen::MatrixXd plan_;
+};
+
+/// The distances the episode ended at (the simulator's where there is one,
+/// else the estimates'), success, and the timings as means.
+void Conclude(const EpisodeRun& run, const EpisodeOptions& o, const robot::Observation& obs, const Estimates& last,
+              const Replanner& planner, double est_total, EpisodeResult& res) {
+  const task::Task& task = *run.task;
+  const int V = static_cast<int>(task.cameras.size());
+  if (run.truth) {
+    const auto truth = run.truth(obs);
+    for (int v = 0; v < V; ++v) {
+      const Point& g = task.cameras[v].goal_points[0];
+      res.final_px.push_back(std::hypot(truth[v][0][0] - g[0], truth[v][0][1] - g[1]));
+    }
+    res.final_px_true = true;
+  } else {
+    for (int v = 0; v < V; ++v) res.final_px.push_back(EstimatedDistance(last, v));
+  }
+  if (run.truth_position) {
+    const auto p = run.truth_position();
+    res.final_cm = 100 * std::hypot(p[0] - run.goal_position[0], p[1] - run.goal_position[1]);
+  }
+  if (task.sim.present) res.start_cm = 100 * task.sim.distance();
+  res.success = res.final_px[0] < o.success_px;
+  res.replans = planner.replans;
+  if (res.replans > 0) {
+    res.plan_seconds_mean = planner.plan_total / res.replans;
+    res.predict_s = planner.predict_total / res.replans;
+    res.cost_s = planner.cost_total / res.replans;
+    res.sampling_s = std::max(0.0, res.plan_seconds_mean - res.predict_s - res.cost_s);
+  }
+  res.estimate_s = res.steps > 0 ? est_total / res.steps : 0;
+}
+
 }  // namespace
 
 std::string EpisodeResult::EndName() const {
@@ -51,23 +137,15 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
              "predictor, an estimator and a task");
   VMPC_CHECK(o.steps > 0, "deploy.steps must be > 0, got ", o.steps);
   const task::Task& task = *run.task;
-  const int V = static_cast<int>(task.cameras.size());
-  VMPC_CHECK(static_cast<int>(run.first.cameras.size()) == V, "deploy: the first observation has ",
-             run.first.cameras.size(), " cameras, the task ", V);
+  VMPC_CHECK(run.first.cameras.size() == task.cameras.size(), "deploy: the first observation has ",
+             run.first.cameras.size(), " cameras, the task ", task.cameras.size());
   auto log = Logger("deploy");
   EpisodeRecorder record(run.out_dir, task, o, static_cast<bool>(run.truth));
 
   PointEstimator& est = *run.estimator;
   est.Begin(run.first, task);
-  planning::CemOptions cem_options = o.cem;
-  cem_options.seed = DeriveSeed(o.seed, {0xce});
-  // the planner samples in the robot's action space: one source, robot.workspace()
-  const robot::Workspace& ws = run.robot->workspace();
-  cem_options.action_low.assign(ws.action_low.begin(), ws.action_low.end());
-  cem_options.action_high.assign(ws.action_high.begin(), ws.action_high.end());
-  planning::CemPlanner cem(cem_options);
-  PredictorCost cost(*run.predictor, cem_options, o.cost);
-  const int R = cem_options.repeat;
+  Replanner planner(run, o);
+  const int R = planner.repeat();
   // the true distance to the goal in the first camera, px (simulation)
   auto true_px = [&](const robot::Observation& ob) -> std::optional<double> {
     if (!run.truth) return std::nullopt;
@@ -81,10 +159,9 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
   EpisodeResult res;
   robot::Observation obs = run.first;
   at::Tensor prev = ObservationTensor(obs), now = prev;
-  Eigen::MatrixXd plan;
   int plan_pos = 0, under = 0;  // under: estimates in a row under success_px, the current one included
   std::optional<Estimates> last;
-  double plan_total = 0, est_total = 0, predict_total = 0, cost_total = 0, est_s = 0;
+  double est_total = 0, est_s = 0;
 
   for (int t = 0; t < o.steps; ++t) {
     if (o.stop && o.stop->load()) {
@@ -111,36 +188,19 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     timing.replanned = !o.do_nothing && (t == 0 || o.replan_every_step || plan_pos >= R);
     if (timing.replanned) {
       // CEM over the predictor's rollouts from the last two frames, warm-started from the last plan
-      if (t > 0) o.replan_every_step ? cem.ShiftWarmStartByStep() : cem.ShiftWarmStart();
-      cost.Set(torch::stack({prev, now}), obs.state, e, DeriveSeed(o.seed, {static_cast<std::uint64_t>(t)}));
-      cost.timings().Clear();
-      const auto t0 = Clock::now();
-      const planning::CemResult pr = cem.Plan(cost);
-      timing.plan_s = Since(t0);
-      timing.predict_s = cost.timings().predict;
-      timing.cost_s = cost.timings().cost;
-      timing.best_cost = pr.best_cost;
-      plan = cem.Expand(pr.best);
+      planner.Plan(t, prev, now, obs, e, timing);
       plan_pos = 0;
-      ++res.replans;
-      plan_total += timing.plan_s;
-      predict_total += timing.predict_s;
-      cost_total += timing.cost_s;
-      if (record.WantsPreview()) record.Preview(t, obs, cost.Rollout(pr.best), e, R);
+      if (record.WantsPreview()) record.Preview(t, obs, planner.BestRollout(), e, R);
       log->info("step {}/{}: replanned in {:.2f} s (predict {:.2f}, cost {:.2f}), best cost {:.1f}, estimated "
                 "distance {:.1f} px", t + 1, o.steps, timing.plan_s, timing.predict_s, timing.cost_s,
                 timing.best_cost, EstimatedDistance(e, 0));
     }
-    robot::Action action{0, 0, 0, 0};
-    if (!o.do_nothing) {
-      const Eigen::RowVectorXd a_row = plan.row(plan_pos++);
-      action = {a_row[0], a_row[1], a_row[2], a_row[3]};
-    }
+    const robot::Action action = o.do_nothing ? robot::Action{0, 0, 0, 0} : planner.Action(plan_pos++);
     record.Step(t, obs, e, action, timing, true_px(obs));  // the frame the estimate was made at
     if (o.dry_run) {
-      record.Plan(plan);
+      record.Plan(planner.plan());
       res.end = EpisodeEnd::kDryRun;
-      log->info("dry run: planned {} actions (plan.csv, plans/000.png); the arm did not move", plan.rows());
+      log->info("dry run: planned {} actions (plan.csv, plans/000.png); the arm did not move", planner.plan().rows());
       break;
     }
     const robot::StepResult r = run.robot->Step(action);
@@ -160,29 +220,7 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
   // the end: the estimate on the final frame (made already when it stopped the
   // episode), and the truth where there is one
   if (!last) last = est.Estimate(obs);
-  if (run.truth) {
-    const auto truth = run.truth(obs);
-    for (int v = 0; v < V; ++v) {
-      const Point& g = task.cameras[v].goal_points[0];
-      res.final_px.push_back(std::hypot(truth[v][0][0] - g[0], truth[v][0][1] - g[1]));
-    }
-    res.final_px_true = true;
-  } else {
-    for (int v = 0; v < V; ++v) res.final_px.push_back(EstimatedDistance(*last, v));
-  }
-  if (run.truth_position) {
-    const auto p = run.truth_position();
-    res.final_cm = 100 * std::hypot(p[0] - run.goal_position[0], p[1] - run.goal_position[1]);
-  }
-  if (task.sim.present) res.start_cm = 100 * task.sim.distance();
-  res.success = res.final_px[0] < o.success_px;
-  if (res.replans > 0) {
-    res.plan_seconds_mean = plan_total / res.replans;
-    res.predict_s = predict_total / res.replans;
-    res.cost_s = cost_total / res.replans;
-    res.sampling_s = std::max(0.0, res.plan_seconds_mean - res.predict_s - res.cost_s);
-  }
-  res.estimate_s = res.steps > 0 ? est_total / res.steps : 0;
+  Conclude(run, o, obs, *last, planner, est_total, res);
   record.Finish(obs, *last, res);
   log->info("episode: {} steps ({}), final distance {:.1f} px{} ({}), {}", res.steps, res.EndName(), res.final_px[0],
             res.final_cm >= 0 ? Fixed(res.final_cm, 1).insert(0, " / ").append(" cm") : std::string(),
