@@ -20,12 +20,23 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+/// The episode's CEM options: the config's, seeded from the episode, in the
+/// robot's action space (one source: robot.workspace()).
+planning::CemOptions CemOptionsFor(const EpisodeRun& run, const EpisodeOptions& o) {
+  planning::CemOptions c = o.cem;
+  c.seed = DeriveSeed(o.seed, {0xce});
+  const robot::Workspace& ws = run.robot->workspace();
+  c.action_low.assign(ws.action_low.begin(), ws.action_low.end());
+  c.action_high.assign(ws.action_high.begin(), ws.action_high.end());
+  return c;
+}
+
 /// The planner of an episode: CEM in the robot's action space over the
 /// predictor's rollouts, warm-started from its last plan, and the time it took.
 class Replanner {
  public:
   Replanner(const EpisodeRun& run, const EpisodeOptions& o)
-      : o_(o), cem_(CemFor(run, o)), cost_(*run.predictor, cem_options_, o.cost) {}
+      : o_(o), cem_options_(CemOptionsFor(run, o)), cem_(cem_options_), cost_(*run.predictor, cem_options_, o.cost) {}
 
   /// A new plan from the last two frames and the estimates at step t.
   void Plan(int t, const at::Tensor& prev, const at::Tensor& now, const robot::Observation& obs, const Estimates& e,
@@ -56,18 +67,8 @@ class Replanner {
   double plan_total = 0, predict_total = 0, cost_total = 0;
 
  private:
-  planning::CemPlanner CemFor(const EpisodeRun& run, const EpisodeOptions& o) {
-    cem_options_ = o.cem;
-    cem_options_.seed = DeriveSeed(o.seed, {0xce});
-    // the planner samples in the robot's action space: one source, robot.workspace()
-    const robot::Workspace& ws = run.robot->workspace();
-    cem_options_.action_low.assign(ws.action_low.begin(), ws.action_low.end());
-    cem_options_.action_high.assign(ws.action_high.begin(), ws.action_high.end());
-    return planning::CemPlanner(cem_options_);
-  }
-
   const EpisodeOptions& o_;
-  planning::CemOptions cem_options_;  // set by CemFor, before cost_ reads it
+  const planning::CemOptions cem_options_;
   planning::CemPlanner cem_;
   PredictorCost cost_;
   planning::CemResult best_;
