@@ -1,6 +1,6 @@
 vmpc_library(data_collection
   SOURCES src/explorer.cc src/recorder.cc src/collector.cc src/progress.cc
-  PUBLIC_DEPS vmpc::robot vmpc::dataset)
+  PUBLIC_DEPS vmpc::robot vmpc::dataset vmpc::config)
 
 vmpc_test(data_collection
   SOURCES tests/explorer_test.cc tests/recorder_test.cc tests/collector_test.cc tests/progress_test.cc

@@ -173,9 +173,9 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
              "simulation --tasks is the number of seeded tasks per task set; task files are for a real robot");
   deploy::BenchmarkOptions o;
   ReadFields(cfg, o);
-  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
   o.runner = ReadRunnerOptions(cfg);
-  const int sim_workers = cfg.Get("sim_predictor.workers", 1);
+  const torch::Device device = training::ParseDevice(o.runner.device);
+  const int sim_workers = o.runner.sim_predictor_workers;
   cfg.CheckAllUsed();
   for (const auto& c : o.costs) deploy::CheckCostName(c);
   bool needs_registration = false;

@@ -38,28 +38,19 @@ int RunCollect(const CollectFlags& flags) {
 
   // what shapes the data goes into the config hash; counts and workers do not
   const RobotSetup robot = ReadRobot(cfg, "collect.robot", StopFlag());
-  const auto seed = static_cast<std::uint64_t>(cfg.Get<std::int64_t>("collect.seed", 0));
-  const data_collection::ExplorationOptions explore = ReadExploration(cfg);
-  const double min_displacement = cfg.Get("collect.min_object_displacement", 0.0);
-  const int max_attempts = cfg.Get("collect.max_attempts", 10);
-  VMPC_CHECK(min_displacement == 0 || robot.name == "sim", cfg.source(),
-             ": collect.min_object_displacement needs the simulator's object poses; use 0 with --robot ", robot.name);
-  const std::string hash = cfg.Fingerprint();
-
   data_collection::CollectOptions o;
-  o.out_dir = flags.out;
-  o.num_trajectories = cfg.Get<std::int64_t>("collect.trajectories", 100);
-  o.workers = cfg.Get("collect.workers", 1);
+  o.explore = ReadExploration(cfg);
+  ReadFields(cfg, o, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
+  VMPC_CHECK(o.min_object_displacement == 0 || robot.name == "sim", cfg.source(),
+             ": collect.min_object_displacement needs the simulator's object poses; use 0 with --robot ", robot.name);
+  o.config_hash = cfg.Fingerprint();
+  ReadFields(cfg, o, FieldUse::kConfig, FieldPart::kRunOnly);
   cfg.CheckAllUsed();
   VMPC_CHECK(robot.name == "sim" || o.workers == 1, "--workers ", o.workers, ": a real robot is one arm; use --workers 1 "
              "with --robot ", robot.name);
+  o.out_dir = flags.out;
   data_collection::ParseShard(flags.shard, o.shard_index, o.shard_count);
-  o.seed = seed;
-  o.explore = explore;
-  o.min_object_displacement = min_displacement;
-  o.max_attempts = max_attempts;
   o.reflex = robot.reflex;
-  o.config_hash = hash;
   o.make_robot = robot.make;
   o.stop = StopFlag();
 

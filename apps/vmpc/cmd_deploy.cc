@@ -38,14 +38,14 @@ int RunDeploy(const DeployFlags& f) {
   OverrideIf(cfg, "deploy.seed", f.seed);
   deploy::CheckCostName(f.cost);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
-  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("deploy.device", "cpu"));
   const deploy::RunnerOptions options = [&] {
     deploy::RunnerOptions o = ReadRunnerOptions(cfg);
     o.episode.stop = StopFlag();
     o.episode.dry_run = f.dry_run;
     return o;
   }();
-  const int sim_workers = cfg.Get("sim_predictor.workers", 1);
+  const torch::Device device = training::ParseDevice(options.device);
+  const int sim_workers = options.sim_predictor_workers;
   cfg.CheckAllUsed();
   VMPC_CHECK(f.cost != "registration" || !f.registration.empty(),
              "--cost registration needs --registration runs/NAME (a run folder of `vmpc train-registration`)");

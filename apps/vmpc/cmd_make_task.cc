@@ -47,7 +47,6 @@ int RunMakeTask(const MakeTaskFlags& f) {
   OverrideIf(cfg, "deploy.robot", f.robot);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   const double success_px = ReadRunnerOptions(cfg).episode.success_px;  // the rest of the deploy config is checked too, so one file serves both commands
-  cfg.Get<std::string>("deploy.device", "cpu");
   cfg.CheckAllUsed();
   if (setup.name != "sim") {
     VMPC_CHECK(!f.task_seed.has_value(), "--task-seed generates simulated tasks; on --robot ", setup.name,

@@ -47,7 +47,6 @@ int RunPreview(const PreviewFlags& f) {
   OverrideIf(cfg, "deploy.robot", f.robot);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   ReadRunnerOptions(cfg);  // one deploy config serves deploy, make-task and preview
-  cfg.Get<std::string>("deploy.device", "cpu");
   cfg.CheckAllUsed();
   VMPC_CHECK(f.frames >= 1, "--frames must be >= 1, got ", f.frames);
   VMPC_CHECK(f.scale >= 1 && f.scale <= 16, "--scale must be in [1, 16], got ", f.scale);

@@ -23,8 +23,8 @@ int RunTrainPredictor(const TrainFlags& flags) {
   VMPC_CHECK(o.strip_samples >= 0 && o.strip_sequences >= 1, cfg.source(),
              ": train.strip_samples must be >= 0 and train.strip_sequences >= 1, got ", o.strip_samples, " and ",
              o.strip_sequences);
-  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
+  const torch::Device device = training::ParseDevice(loop.device);
   const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
   predictor::CheckOptions(m, cfg.source());

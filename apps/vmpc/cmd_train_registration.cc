@@ -19,8 +19,8 @@ int RunTrainRegistration(const TrainFlags& flags) {
              "plain smoothness), got ", o.smoothness_edge_weight);
   VMPC_CHECK(o.photometric == "charbonnier" || o.photometric == "census", cfg.source(), ": train.photometric '",
              o.photometric, "' is not a data term; valid values are: charbonnier, census");
-  const torch::Device device = training::ParseDevice(cfg.Get<std::string>("train.device", "cpu"));
   training::TrainLoopOptions loop = ReadLoopOptions(cfg, flags);
+  const torch::Device device = training::ParseDevice(loop.device);
   const distributed::DistributedOptions dist = ReadDistributedOptions(cfg);
   cfg.CheckAllUsed();
   registration::CheckOptions(m, cfg.source());

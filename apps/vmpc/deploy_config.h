@@ -10,8 +10,8 @@
 namespace vmpc::app {
 
 /// Keys under [deploy] (steps, replan_every_step, success_px,
-/// early_stop_steps, plan_previews, write_frames, seed), [cem], [cost],
-/// [tracker] and [registration].
+/// early_stop_steps, plan_previews, write_frames, seed, device), [cem],
+/// [cost], [tracker], [registration] and [sim_predictor].
 deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg);
 
 /// `--predictor DIR` (a learned run folder) or `--predictor sim` (the

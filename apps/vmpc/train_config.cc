@@ -56,9 +56,7 @@ training::TrainLoopOptions ReadLoopOptions(ConfigReader& cfg, const TrainFlags& 
 
 distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg) {
   distributed::DistributedOptions o;
-  o.file_store = cfg.Get<std::string>("distributed.file_store", o.file_store);
-  o.timeout_s = cfg.Get("distributed.timeout_s", o.timeout_s);
-  o.bucket_bytes = static_cast<std::size_t>(cfg.Get("distributed.bucket_mb", 25.0) * (1 << 20));
+  ReadFields(cfg, o);
   return distributed::FromEnvironment(o);
 }
 

@@ -12,6 +12,7 @@
 #include "vmpc/dataset/index.h"
 #include "vmpc/dataset/io.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 #include "vmpc/testing/file_size_limit.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -29,6 +30,23 @@ CollectOptions Options(const std::string& dir, int n) {
   o.make_robot = [] { return sim::MakeSimRobot(testing::TinySim()); };
   o.show_progress = false;
   return o;
+}
+
+TEST(Collector, TheCollectKeysReadAndWriteThroughTheirOneFieldList) {
+  CollectOptions o;
+  o.seed = 5;
+  o.min_object_displacement = 0.04;
+  o.max_attempts = 3;
+  o.num_trajectories = 20;
+  o.workers = 2;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "collect.max_attempts", "collect.max_attempt");
+  // the count and the workers stay out of the data's config hash
+  auto cfg = ConfigReader::FromString(FieldsToml(o), "collect.toml");
+  CollectOptions back;
+  ReadFields(cfg, back, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
+  EXPECT_EQ(back.seed, 5u);
+  EXPECT_EQ(back.num_trajectories, 100);
+  EXPECT_EQ(back.workers, 1);
 }
 
 TEST(Collector, WritesAValidDatasetAndSameBytesWithTwoWorkers) {

@@ -28,7 +28,7 @@ std::unique_ptr<robot::Robot> Robot() {
 }
 
 // Every key of the deploy config ([deploy], [cem], [cost], [tracker],
-// [registration]) through the one field list; a value of the wrong type is
+// [registration], [sim_predictor]) through the one field list; a value of the wrong type is
 // rejected with the key named.
 TEST(Runner, TheOptionsRoundTripThroughTheirFieldList) {
   RunnerOptions o;
@@ -41,6 +41,8 @@ TEST(Runner, TheOptionsRoundTripThroughTheirFieldList) {
   o.episode.cost.batch = 50;
   o.tracker.upscale = 3;
   o.registration.epsilon = 0.25;
+  o.device = "cuda:1";
+  o.sim_predictor_workers = 3;
   vmpc::testing::ExpectFieldListRoundTrip(o, "cem.full_covariance", "cem.sampels");
   RunnerOptions back;
   auto wrong = ConfigReader::FromString("[tracker]\nupscale = \"two\"\n", "deploy.toml");

@@ -12,7 +12,7 @@ if(VMPC_BUILD_TESTS)
   target_link_libraries(distributed_worker PRIVATE vmpc::distributed ${TORCH_LIBRARIES})
   vmpc_test(distributed
     SOURCES tests/process_group_test.cc
-    DEPS vmpc::distributed vmpc::testing)
+    DEPS vmpc::distributed vmpc::testing vmpc::config)
   target_compile_definitions(distributed_test PRIVATE VMPC_DISTRIBUTED_WORKER="$<TARGET_FILE:distributed_worker>")
   add_dependencies(distributed_test distributed_worker)
 endif()

@@ -12,6 +12,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/testing/field_list.h"
 #include "vmpc/testing/file_size_limit.h"
 #include "vmpc/testing/temp_dir.h"
 
@@ -63,6 +64,14 @@ std::string TrainRows(const std::string& dir) {
   while (std::getline(in, line))
     if (line.find(",train,loss,") != std::string::npos) rows << line << "\n";
   return rows.str();
+}
+
+TEST(TrainLoop, TheConfigKeysReadAndWriteThroughTheirOneFieldList) {
+  TrainLoopOptions o;
+  o.steps = 77;
+  o.eval_every = 11;
+  o.device = "cuda:1";
+  vmpc::testing::ExpectFieldListRoundTrip(o, "train.device", "train.devices");
 }
 
 TEST(TrainLoop, ResumeContinuesTheSameCurve) {

@@ -176,5 +176,42 @@ TEST(Fields, AnEntryOfANamedTableReadsItsKeysUnderItsPrefix) {
             "c.toml: key 'cam.front.position' must have 3 values, got 2");
 }
 
+// a command whose output carries its config's fingerprint (a data set)
+struct Job {
+  std::uint64_t seed = 0;
+  int count = 100;   // run only
+  int workers = 1;   // run only
+};
+
+template <class V>
+void VisitFields(V& v, Job& j) {
+  v("job.seed", j.seed);
+  v("job.count", j.count, kRunOnly);
+  v("job.workers", j.workers, kRunOnly);
+}
+
+TEST(Fields, TheRunOnlyFieldsAreReadAfterTheFingerprintAndLeaveItUnchanged) {
+  const std::string base = "[job]\nseed = 7\n";
+  auto small = ConfigReader::FromString(base + "count = 5\nworkers = 2\n", "c.toml");
+  auto large = ConfigReader::FromString(base + "count = 5000\n", "c.toml");
+  Job a, b;
+  ReadFields(small, a, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
+  ReadFields(large, b, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
+  EXPECT_EQ(a.seed, 7u);
+  EXPECT_EQ(a.count, 100);  // not read yet
+  EXPECT_EQ(small.Fingerprint(), large.Fingerprint());
+  const std::string print = small.Fingerprint();
+  ReadFields(small, a, FieldUse::kConfig, FieldPart::kRunOnly);
+  ReadFields(large, b, FieldUse::kConfig, FieldPart::kRunOnly);
+  EXPECT_EQ(a.count, 5);
+  EXPECT_EQ(a.workers, 2);
+  EXPECT_EQ(b.count, 5000);
+  EXPECT_NO_THROW(small.CheckAllUsed());
+  EXPECT_NE(small.Fingerprint(), print);  // once read, they are in the effective config
+  auto other_seed = ConfigReader::FromString("[job]\nseed = 8\n", "c.toml");
+  ReadFields(other_seed, b, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
+  EXPECT_NE(other_seed.Fingerprint(), print);
+}
+
 }  // namespace
 }  // namespace vmpc

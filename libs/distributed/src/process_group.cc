@@ -74,6 +74,7 @@ std::unique_ptr<ProcessGroup> ProcessGroup::Create(const DistributedOptions& o) 
   VMPC_CHECK(o.world_size >= 1 && o.rank >= 0 && o.rank < o.world_size, "distributed: rank ", o.rank,
              " is not in [0, WORLD_SIZE=", o.world_size, ")");
   VMPC_CHECK(o.timeout_s > 0, "distributed.timeout_s must be > 0, got ", o.timeout_s);
+  VMPC_CHECK(o.bucket_mb > 0, "distributed.bucket_mb must be > 0, got ", o.bucket_mb);
   auto s = std::make_unique<State>();
   s->options = o;
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000));
@@ -133,7 +134,7 @@ void ProcessGroup::AllReduceGradients(torch::nn::Module& module) {
   for (auto& p : module.parameters())
     if (p.requires_grad()) params.push_back(p);
   const double scale = 1.0 / state_->options.world_size;
-  const std::size_t cap = std::max<std::size_t>(state_->options.bucket_bytes / sizeof(float), 1);
+  const std::size_t cap = std::max<std::size_t>(state_->options.bucket_bytes() / sizeof(float), 1);
   size_t i = 0;
   while (i < params.size()) {
     // a bucket: consecutive gradients up to the size cap

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       vmpc::distributed::DistributedOptions o = vmpc::distributed::FromEnvironment();
       if (argc > 3) o.file_store = argv[3];
       if (argc > 4) o.timeout_s = std::atof(argv[4]);
-      o.bucket_bytes = 512;  // several buckets even for this tiny model
+      o.bucket_mb = 512.0 / (1 << 20);  // several buckets even for this tiny model
       pg = vmpc::distributed::ProcessGroup::Create(o);
       rank = pg->rank();
     }

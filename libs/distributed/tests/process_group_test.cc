@@ -14,6 +14,7 @@
 
 #include "vmpc/core/fs.h"
 #include "vmpc/testing/error_of.h"
+#include "vmpc/testing/field_list.h"
 #include "vmpc/testing/temp_dir.h"
 
 extern char** environ;
@@ -62,6 +63,19 @@ std::vector<double> ReadNumbers(const std::string& path) {
   std::vector<double> v;
   for (double x; in >> x;) v.push_back(x);
   return v;
+}
+
+TEST(Distributed, TheConfigKeysReadAndWriteThroughTheirOneFieldList) {
+  DistributedOptions o;
+  o.file_store = "/tmp/store";
+  o.timeout_s = 30;
+  o.bucket_mb = 0.5;
+  vmpc::testing::ExpectFieldListRoundTrip(o, "distributed.bucket_mb", "distributed.bucket_bytes");
+  EXPECT_EQ(o.bucket_bytes(), 512u << 10);
+  DistributedOptions none;
+  none.world_size = 2;
+  none.bucket_mb = 0;
+  EXPECT_EQ(ErrorOf([&] { ProcessGroup::Create(none); }), "distributed.bucket_mb must be > 0, got 0");
 }
 
 TEST(Distributed, EnvironmentFollowsTorchrun) {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "vmpc/config/fields.h"
 #include "vmpc/data_collection/explorer.h"
 #include "vmpc/robot/robot.h"
 
@@ -18,7 +19,7 @@ namespace vmpc::data_collection {
 
 struct CollectOptions {
   std::string out_dir;
-  std::int64_t num_trajectories = 0;
+  std::int64_t num_trajectories = 100;
   int workers = 1;
   std::uint64_t seed = 0;
   /// This process writes the indices i with i % shard_count == shard_index.
@@ -43,6 +44,19 @@ struct CollectOptions {
   const std::atomic<bool>* stop = nullptr;
   bool show_progress = true;
 };
+
+/// The config's [collect] keys, once (vmpc/config/fields.h).  The data's
+/// config hash covers what shapes the trajectories (the seed, the redraws);
+/// the count and the workers are kRunOnly: more trajectories, or more
+/// workers, extend the same data set.
+template <class V>
+void VisitFields(V& v, CollectOptions& o) {
+  v("collect.seed", o.seed);
+  v("collect.min_object_displacement", o.min_object_displacement);
+  v("collect.max_attempts", o.max_attempts);
+  v("collect.trajectories", o.num_trajectories, kRunOnly);
+  v("collect.workers", o.workers, kRunOnly);
+}
 
 struct CollectSummary {
   std::int64_t requested = 0;  ///< indices in this shard

@@ -50,6 +50,10 @@ struct RunnerOptions {
   EpisodeOptions episode;
   TrackerOptions tracker;
   RegistrationEstimatorOptions registration;
+  /// Where the learned models run: cpu, cuda, cuda:N (the app parses it).
+  std::string device = "cpu";
+  /// `--predictor sim`: the simulator-as-the-model's threads (sim::SimPredictorOptions).
+  int sim_predictor_workers = 1;
 };
 
 /// The config's keys, once (vmpc/config/fields.h).
@@ -58,6 +62,8 @@ void VisitFields(V& v, RunnerOptions& o) {
   VisitFields(v, o.episode);
   VisitFields(v, o.tracker);
   VisitFields(v, o.registration);
+  v("deploy.device", o.device);
+  v("sim_predictor.workers", o.sim_predictor_workers);
 }
 
 /// Puts the robot into the task's start (simulation: its scene; a real

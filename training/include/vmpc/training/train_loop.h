@@ -83,6 +83,9 @@ struct TrainLoopOptions {
   /// (checkpoint, evaluation, the deployable files), so a campaign can train
   /// for a fixed time a day and resume the next.
   double max_minutes = 0;
+  /// Where the task's model trains: cpu, cuda, cuda:N (ParseDevice; the loop
+  /// itself runs wherever the task put its model).
+  std::string device = "cpu";
   /// Data parallel: rank 0's weights are broadcast at the start (after a
   /// resume), every rank stops at the same step (Ctrl-C or a NaN anywhere),
   /// and only rank 0 writes checkpoints, metrics, images and the model.
@@ -96,6 +99,7 @@ void VisitFields(V& v, TrainLoopOptions& o) {
   v("train.log_every", o.log_every);
   v("train.eval_every", o.eval_every);
   v("train.checkpoint_every", o.checkpoint_every);
+  v("train.device", o.device);
 }
 
 struct TrainResult {

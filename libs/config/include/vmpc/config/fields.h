@@ -13,6 +13,7 @@
 ///   ReadFields(cfg, o);                       // a config: strict keys and types, o's values the defaults
 ///   ReadFields(cfg, o, FieldUse::kRunFolder); // a run folder: every saved key required (but kAddedLater)
 ///   ReadFieldsAt(cfg, "sim.camera.front", c);  // one entry of a table of named entries
+///   ReadFields(cfg, o, FieldUse::kConfig, FieldPart::kWithoutRunOnly);  // what goes into a fingerprint
 ///   WriteTextFile(dir + "/x.toml", FieldsToml(o));   // a run folder's TOML, in declaration order
 ///
 /// Keys are dotted (`section.key`) as users write them; the effective config
@@ -43,12 +44,20 @@ enum FieldFlags : unsigned {
   /// saved in run folders written after the field was added: older folders
   /// lack it and read its default
   kAddedLater = 1u << 2,
+  /// sets how a run goes, not what it makes (counts, workers): read after
+  /// the command took its config's fingerprint (FieldPart::kRunOnly)
+  kRunOnly = 1u << 3,
 };
 
 enum class FieldUse {
   kConfig,     ///< a config file + --set overrides: every key optional, the struct's values the defaults
   kRunFolder,  ///< a run folder's TOML: every saved key required, except kAddedLater ones
 };
+
+/// Which of a struct's fields a read takes: a command whose outputs carry the
+/// fingerprint of the config that made them (a data set's config hash) reads
+/// kWithoutRunOnly, takes ConfigReader::Fingerprint(), then reads kRunOnly.
+enum class FieldPart { kAll, kWithoutRunOnly, kRunOnly };
 
 namespace fields_detail {
 
@@ -124,8 +133,9 @@ std::string Value(const T& v) {
 /// to cfg.CheckAllUsed(); a value of the wrong type is an error naming key
 /// and source.
 template <typename Options>
-void ReadFields(ConfigReader& cfg, Options& o, FieldUse use = FieldUse::kConfig) {
+void ReadFields(ConfigReader& cfg, Options& o, FieldUse use = FieldUse::kConfig, FieldPart part = FieldPart::kAll) {
   auto visit = [&](const char* key, auto& field, unsigned flags = kFieldDefault) {
+    if (part != FieldPart::kAll && ((flags & kRunOnly) != 0) != (part == FieldPart::kRunOnly)) return;
     if (use == FieldUse::kConfig && (flags & kFromData)) return;
     if (use == FieldUse::kRunFolder && (flags & kNotSaved)) return;
     fields_detail::Read(cfg, key, field, use == FieldUse::kRunFolder && !(flags & kAddedLater));

@@ -37,10 +37,20 @@ struct DistributedOptions {
   /// A collective (or the rendezvous) that does not complete in this time
   /// fails with an error instead of hanging: a rank died or never started.
   double timeout_s = 300;
-  /// Gradients are flattened into buckets of about this size per all-reduce.
-  std::size_t bucket_bytes = 25u << 20;
+  /// Gradients are flattened into buckets of about this size (MiB) per all-reduce.
+  double bucket_mb = 25;
   bool enabled() const { return world_size > 1; }
+  std::size_t bucket_bytes() const { return static_cast<std::size_t>(bucket_mb * (1 << 20)); }
 };
+
+/// The config's [distributed] keys, once (vmpc/config/fields.h); the ranks
+/// and the master's address come from the environment (FromEnvironment).
+template <class V>
+void VisitFields(V& v, DistributedOptions& o) {
+  v("distributed.file_store", o.file_store);
+  v("distributed.timeout_s", o.timeout_s);
+  v("distributed.bucket_mb", o.bucket_mb);
+}
 
 /// Reads RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT over `base`
 /// (absent variables keep base's values).  @throws vmpc::Error naming the
