@@ -36,6 +36,15 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& defaul
       ->capture_default_str();
 }
 
+void AddKeySwitch(CLI::App* cmd, CommonFlags& common, const std::string& name, const std::string& key,
+                  const std::string& help) {
+  // CLI11 counts --name as +1 and --no-name as -1
+  cmd->add_flag_function(
+      "--" + name + ",!--no-" + name,
+      [&common, key](std::int64_t count) { common.key_flags.push_back(key + (count > 0 ? "=true" : "=false")); },
+      help + " (" + key + ")");
+}
+
 ConfigReader StartCommand(const CommonFlags& flags) {
   ProcessOptions process;
   process.log_level = flags.log_level;
@@ -43,6 +52,7 @@ ConfigReader StartCommand(const CommonFlags& flags) {
   SetUpProcess(process);
   ConfigReader cfg = flags.config.empty() ? ConfigReader() : ConfigReader::FromFile(flags.config);
   for (const auto& s : flags.sets) cfg.Override(s);
+  for (const auto& s : flags.key_flags) cfg.Override(s);
   return cfg;
 }
 

@@ -1,7 +1,6 @@
 #pragma once
 // Flags every subcommand shares: --config, --set, --log-level, --threads.
 #include <atomic>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +16,8 @@ struct CommonFlags {
   std::vector<std::string> sets;  ///< --set key=value (repeatable)
   std::string log_level = "info";
   int threads = 0;
+  /// "key=value" from the flags that stand for one config key (AddKeyFlag)
+  std::vector<std::string> key_flags;
 };
 
 /// Adds the shared flags to a subcommand; `default_config` is used when
@@ -24,22 +25,31 @@ struct CommonFlags {
 void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& default_config);
 
 /// Sets up the process (threads, allocator, log level, MuJoCo handlers) and
-/// loads the config with --set overrides applied.
+/// loads the config with --set overrides applied, then the key flags'.
 ConfigReader StartCommand(const CommonFlags& flags);
 
-/// Overrides `key` with a flag's value when the flag was given.
+/// A flag that stands for one config key (its help names the key): given,
+/// it sets the key after --set (the flag wins), typed as the flag is.
+///   AddKeyFlag<int>(cmd, f->common, "--trajectories", "collect.trajectories", "number of trajectories");
 template <typename T>
-void OverrideIf(ConfigReader& cfg, const std::string& key, const std::optional<T>& value) {
-  if (!value) return;
-  std::ostringstream os;
-  if constexpr (std::is_same_v<T, std::string>)
-    os << '"' << *value << '"';
-  else if constexpr (std::is_same_v<T, bool>)
-    os << (*value ? "true" : "false");
-  else
-    os << *value;
-  cfg.Override(key + "=" + os.str());
+CLI::Option* AddKeyFlag(CLI::App* cmd, CommonFlags& common, const std::string& flag, const std::string& key,
+                        const std::string& help) {
+  return cmd->add_option_function<T>(
+      flag,
+      [&common, key](const T& value) {
+        std::ostringstream os;
+        if constexpr (std::is_same_v<T, std::string>)
+          os << '"' << value << '"';
+        else
+          os << value;
+        common.key_flags.push_back(key + "=" + os.str());
+      },
+      help + " (" + key + ")");
 }
+
+/// A --name / --no-name pair for one boolean config key.
+void AddKeySwitch(CLI::App* cmd, CommonFlags& common, const std::string& name, const std::string& key,
+                  const std::string& help);
 
 /// Ctrl-C / SIGTERM set the returned flag (long work saves and stops at the
 /// next safe point); a second one exits at once with 130.  Installs the

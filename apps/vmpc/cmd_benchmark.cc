@@ -26,8 +26,7 @@ namespace {
 struct BenchmarkFlags {
   CommonFlags common;
   std::string predictor, registration, out;
-  std::optional<std::string> costs, device;
-  std::optional<int> workers, steps;
+  std::optional<std::string> costs;
   std::vector<std::string> tasks;  ///< a count (sim) or task files (a real robot)
 };
 
@@ -163,9 +162,6 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   } else {
     task_files = f.tasks;
   }
-  OverrideIf(cfg, "benchmark.workers", f.workers);
-  OverrideIf(cfg, "deploy.steps", f.steps);
-  OverrideIf(cfg, "deploy.device", f.device);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   VMPC_CHECK(setup.name == "sim" || !task_files.empty(), "--robot ", setup.name, " needs --tasks FILE... (task files "
              "of `vmpc make-task --robot ", setup.name, "`)");
@@ -221,15 +217,11 @@ Runner AddBenchmark(CLI::App& app) {
   auto f = std::make_shared<BenchmarkFlags>();
   CLI::App* cmd = app.add_subcommand("benchmark", "run the pushing benchmark with every cost (seeded sim tasks, or task files on a real robot)");
   AddCommonFlags(cmd, f->common, "configs/benchmark/sim_push.toml");
-  cmd->add_option("--predictor", f->predictor, "predictor run folder, or sim: the simulator as the model (the upper "
-                  "bound; sim only)")->required();
-  cmd->add_option("--registration", f->registration, "registration run folder (for the registration cost)");
+  AddModelFlags(cmd, f->common, f->predictor, f->registration);
   cmd->add_option("--out", f->out, "benchmark folder (resumable)")->required();
   cmd->add_option("--costs", f->costs, "comma-separated: registration,propagation,tracker,oracle (benchmark.costs)");
   cmd->add_option("--tasks", f->tasks, "sim: tasks per task set (benchmark.tasks_per_set); a real robot: task files");
-  cmd->add_option("--workers", f->workers, "episodes in parallel (benchmark.workers); results do not depend on it");
-  cmd->add_option("--steps", f->steps, "real steps per episode (deploy.steps)");
-  cmd->add_option("--device", f->device, "cpu or cuda (deploy.device)");
+  AddKeyFlag<int>(cmd, f->common, "--workers", "benchmark.workers", "episodes in parallel; results do not depend on it");
   return [f] { return RunBenchmarkCommand(*f); };
 }
 

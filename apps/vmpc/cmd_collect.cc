@@ -20,21 +20,11 @@ namespace {
 struct CollectFlags {
   CommonFlags common;
   std::string out;
-  std::optional<std::int64_t> trajectories;
-  std::optional<int> workers;
-  std::optional<std::int64_t> seed;
-  std::optional<bool> reflex;
-  std::optional<std::string> robot;
   std::string shard = "0/1";
 };
 
 int RunCollect(const CollectFlags& flags) {
   ConfigReader cfg = StartCommand(flags.common);
-  OverrideIf(cfg, "collect.trajectories", flags.trajectories);
-  OverrideIf(cfg, "collect.workers", flags.workers);
-  OverrideIf(cfg, "collect.seed", flags.seed);
-  OverrideIf(cfg, "reflex.enabled", flags.reflex);
-  OverrideIf(cfg, "collect.robot", flags.robot);
 
   // what shapes the data goes into the config hash; counts and workers do not
   const RobotSetup robot = ReadRobot(cfg, "collect.robot", StopFlag());
@@ -75,11 +65,11 @@ Runner AddCollect(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("collect", "collect random-exploration trajectories on a robot (sim or Sawyer)");
   AddCommonFlags(cmd, flags->common, "configs/collect/sim.toml");
   cmd->add_option("--out", flags->out, "dataset directory (resumable)")->required();
-  cmd->add_option("--trajectories", flags->trajectories, "number of trajectories (collect.trajectories)");
-  cmd->add_option("--workers", flags->workers, "parallel robots (collect.workers); the data do not depend on it");
-  cmd->add_option("--seed", flags->seed, "collection seed (collect.seed)");
-  cmd->add_flag("--reflex,!--no-reflex", flags->reflex, "grasp reflex on/off (reflex.enabled)");
-  cmd->add_option("--robot", flags->robot, "sim (default) or sawyer (collect.robot)");
+  AddKeyFlag<std::int64_t>(cmd, flags->common, "--trajectories", "collect.trajectories", "number of trajectories");
+  AddKeyFlag<int>(cmd, flags->common, "--workers", "collect.workers", "parallel robots; the data do not depend on it");
+  AddKeyFlag<std::int64_t>(cmd, flags->common, "--seed", "collect.seed", "collection seed");
+  AddKeySwitch(cmd, flags->common, "reflex", "reflex.enabled", "grasp reflex on/off");
+  AddKeyFlag<std::string>(cmd, flags->common, "--robot", "collect.robot", "sim (default) or sawyer");
   cmd->add_option("--shard", flags->shard, "write only indices i with i % n == k: --shard k/n")->capture_default_str();
   return [flags] { return RunCollect(*flags); };
 }

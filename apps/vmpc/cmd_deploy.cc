@@ -23,19 +23,13 @@ namespace {
 struct DeployFlags {
   CommonFlags common;
   std::string predictor, registration, cost, task, task_set = "long", out;
-  std::optional<std::int64_t> task_seed, seed;
-  std::optional<std::string> robot, device;
-  std::optional<int> steps;
+  std::optional<std::int64_t> task_seed;
   std::vector<std::string> points;
   bool dry_run = false;
 };
 
 int RunDeploy(const DeployFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
-  OverrideIf(cfg, "deploy.robot", f.robot);
-  OverrideIf(cfg, "deploy.device", f.device);
-  OverrideIf(cfg, "deploy.steps", f.steps);
-  OverrideIf(cfg, "deploy.seed", f.seed);
   deploy::CheckCostName(f.cost);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   const deploy::RunnerOptions options = [&] {
@@ -87,9 +81,7 @@ Runner AddDeploy(CLI::App& app) {
   auto f = std::make_shared<DeployFlags>();
   CLI::App* cmd = app.add_subcommand("deploy", "run one episode of visual MPC with retrying on a robot");
   AddCommonFlags(cmd, f->common, "configs/deploy/sim.toml");
-  cmd->add_option("--predictor", f->predictor, "predictor run folder (vmpc train-predictor --out), or sim: the "
-                  "simulator as the model (the upper bound; sim only)")->required();
-  cmd->add_option("--registration", f->registration, "registration run folder (needed by --cost registration)");
+  AddModelFlags(cmd, f->common, f->predictor, f->registration);
   cmd->add_option("--cost", f->cost, "registration (ours), propagation, tracker, oracle (sim) or do-nothing (sim: zero actions, the baseline)")->required();
   cmd->add_option("--task", f->task, "task file (vmpc make-task)");
   cmd->add_option("--task-seed", f->task_seed, "generate a simulated task from this seed instead");
@@ -98,10 +90,8 @@ Runner AddDeploy(CLI::App& app) {
                   "per camera (overrides d_0; a real robot without them asks for clicks)");
   cmd->add_flag("--dry-run", f->dry_run, "plan once from the first frame and write the plan; never move the arm");
   cmd->add_option("--out", f->out, "episode folder")->required();
-  cmd->add_option("--robot", f->robot, "sim (default) or sawyer (deploy.robot)");
-  cmd->add_option("--device", f->device, "cpu or cuda (deploy.device)");
-  cmd->add_option("--steps", f->steps, "real steps (deploy.steps)");
-  cmd->add_option("--seed", f->seed, "planner seed (deploy.seed)");
+  AddKeyFlag<std::string>(cmd, f->common, "--robot", "deploy.robot", "sim (default) or sawyer");
+  AddKeyFlag<std::int64_t>(cmd, f->common, "--seed", "deploy.seed", "planner seed");
   return [f] { return RunDeploy(*f); };
 }
 

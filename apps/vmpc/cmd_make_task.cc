@@ -15,7 +15,6 @@ namespace {
 
 struct MakeTaskFlags {
   CommonFlags common;
-  std::optional<std::string> robot;
   std::optional<std::int64_t> task_seed;
   std::string task_set = "long", out;
   std::vector<std::string> points;
@@ -44,7 +43,6 @@ int MakeRealTask(robot::Robot& robot, const MakeTaskFlags& f) {
 
 int RunMakeTask(const MakeTaskFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
-  OverrideIf(cfg, "deploy.robot", f.robot);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   const double success_px = ReadRunnerOptions(cfg).episode.success_px;  // the rest of the deploy config is checked too, so one file serves both commands
   cfg.CheckAllUsed();
@@ -75,7 +73,8 @@ Runner AddMakeTask(CLI::App& app) {
   auto f = std::make_shared<MakeTaskFlags>();
   CLI::App* cmd = app.add_subcommand("make-task", "write a task file (goal images and designated points)");
   AddCommonFlags(cmd, f->common, "configs/deploy/sim.toml");
-  cmd->add_option("--robot", f->robot, "sim (default) or sawyer (deploy.robot; use --config configs/deploy/sawyer.toml)");
+  AddKeyFlag<std::string>(cmd, f->common, "--robot", "deploy.robot",
+                          "sim (default) or sawyer (use --config configs/deploy/sawyer.toml)");
   cmd->add_option("--point", f->points, "real robot: goal point cam:x,y per camera (else clicked on the frames)");
   cmd->add_option("--task-seed", f->task_seed, "seed of the simulated task");
   cmd->add_option("--task-set", f->task_set, "long or short")->capture_default_str();

@@ -22,7 +22,6 @@ namespace {
 
 struct PreviewFlags {
   CommonFlags common;
-  std::optional<std::string> robot;
   std::string out;
   int frames = 1;
   int scale = 6;
@@ -44,7 +43,6 @@ viz::Image Sheet(const robot::Observation& obs, int scale) {
 
 int RunPreview(const PreviewFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
-  OverrideIf(cfg, "deploy.robot", f.robot);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   ReadRunnerOptions(cfg);  // one deploy config serves deploy, make-task and preview
   cfg.CheckAllUsed();
@@ -83,7 +81,7 @@ Runner AddPreview(CLI::App& app) {
   auto f = std::make_shared<PreviewFlags>();
   CLI::App* cmd = app.add_subcommand("preview", "show the cameras as the models see them (48x64), for setting them up");
   AddCommonFlags(cmd, f->common, "configs/deploy/sim.toml");
-  cmd->add_option("--robot", f->robot, "sim (default) or sawyer (deploy.robot)");
+  AddKeyFlag<std::string>(cmd, f->common, "--robot", "deploy.robot", "sim (default) or sawyer");
   cmd->add_option("--out", f->out, "write PNG sheets here instead of opening a window");
   cmd->add_option("--frames", f->frames, "sheets to write with --out")->capture_default_str();
   cmd->add_option("--scale", f->scale, "enlargement of the stored-size images")->capture_default_str();

@@ -28,16 +28,10 @@ SynthOptions ReadSynthOptions(ConfigReader& cfg) {
 struct SynthFlags {
   CommonFlags common;
   std::string out;
-  std::optional<int> trajectories;
-  std::optional<std::int64_t> seed;
-  std::optional<int> cameras;
 };
 
 int RunSynth(const SynthFlags& flags) {
   ConfigReader cfg = StartCommand(flags.common);
-  OverrideIf(cfg, "synth.trajectories", flags.trajectories);
-  OverrideIf(cfg, "synth.seed", flags.seed);
-  OverrideIf(cfg, "synth.num_cameras", flags.cameras);
   const int n = cfg.Get("synth.trajectories", 16);
   const SynthOptions opts = ReadSynthOptions(cfg);
   cfg.CheckAllUsed();
@@ -79,9 +73,9 @@ Runner AddSynth(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("synth", "write a synthetic dataset (coloured squares) for tests and smoke runs");
   AddCommonFlags(cmd, flags->common, "");
   cmd->add_option("--out", flags->out, "output directory")->required();
-  cmd->add_option("--trajectories", flags->trajectories, "number of trajectories (synth.trajectories)");
-  cmd->add_option("--seed", flags->seed, "seed (synth.seed)");
-  cmd->add_option("--cameras", flags->cameras, "1 or 2 cameras (synth.num_cameras)");
+  AddKeyFlag<int>(cmd, flags->common, "--trajectories", "synth.trajectories", "number of trajectories");
+  AddKeyFlag<std::int64_t>(cmd, flags->common, "--seed", "synth.seed", "seed");
+  AddKeyFlag<int>(cmd, flags->common, "--cameras", "synth.num_cameras", "1 or 2 cameras");
   return [flags] { return RunSynth(*flags); };
 }
 

@@ -9,8 +9,6 @@ namespace {
 
 int RunTrainPredictor(const TrainFlags& flags) {
   ConfigReader cfg = StartCommand(flags.common);
-  OverrideIf(cfg, "train.steps", flags.steps);
-  OverrideIf(cfg, "train.device", flags.device);
   const auto data = ParseDataFlags(flags.data);
   // the model is shaped by the data: cameras and image size come from it
   const auto first = dataset::IndexDataset(data.front().dir);

@@ -9,8 +9,6 @@ namespace {
 
 int RunTrainRegistration(const TrainFlags& flags) {
   ConfigReader cfg = StartCommand(flags.common);
-  OverrideIf(cfg, "train.steps", flags.steps);
-  OverrideIf(cfg, "train.device", flags.device);
   registration::RegistrationNetOptions m;
   ReadFields(cfg, m);
   training::RegistrationTrainOptions o;

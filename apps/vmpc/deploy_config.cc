@@ -30,6 +30,14 @@ task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const 
   return task::GenerateSimTask(robot, static_cast<std::uint64_t>(*seed), task::TaskSetByName(task_set, success_px));
 }
 
+void AddModelFlags(CLI::App* cmd, CommonFlags& common, std::string& predictor, std::string& registration) {
+  cmd->add_option("--predictor", predictor, "predictor run folder (vmpc train-predictor --out), or sim: the simulator "
+                  "as the model (the upper bound; sim only)")->required();
+  cmd->add_option("--registration", registration, "registration run folder (needed by the registration cost)");
+  AddKeyFlag<std::string>(cmd, common, "--device", "deploy.device", "cpu or cuda");
+  AddKeyFlag<int>(cmd, common, "--steps", "deploy.steps", "real steps per episode");
+}
+
 bool IsSimPredictor(const std::string& predictor) { return predictor == "sim"; }
 
 deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,

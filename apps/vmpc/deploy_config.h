@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "cli.h"
 #include "vmpc/config/config_reader.h"
 #include "vmpc/deploy/runner.h"
 #include "vmpc/task/task.h"
@@ -20,6 +21,9 @@ deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg);
 /// with a robot that is not simulated, or a run folder that does not fit.
 deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,
                              const robot::Robot& robot, int sim_workers);
+/// The flags deploy and benchmark share: --predictor (required), --registration,
+/// --device and --steps (deploy.device, deploy.steps).
+void AddModelFlags(CLI::App* cmd, CommonFlags& common, std::string& predictor, std::string& registration);
 /// True for `--predictor sim`.
 bool IsSimPredictor(const std::string& predictor);
 

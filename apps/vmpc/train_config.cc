@@ -17,8 +17,8 @@ void AddTrainFlags(CLI::App* cmd, TrainFlags& flags, const std::string& default_
   AddCommonFlags(cmd, flags.common, default_config);
   cmd->add_option("--data", flags.data, "dataset directory, DIR or DIR:WEIGHT (repeatable: mixed by weight)")->required();
   cmd->add_option("--out", flags.out, "run folder (checkpoints, metrics.csv, images, the model)")->required();
-  cmd->add_option("--steps", flags.steps, "training steps (train.steps)");
-  cmd->add_option("--device", flags.device, "cpu or cuda (train.device)");
+  AddKeyFlag<std::int64_t>(cmd, flags.common, "--steps", "train.steps", "training steps");
+  AddKeyFlag<std::string>(cmd, flags.common, "--device", "train.device", "cpu or cuda");
   cmd->add_flag("--resume", flags.resume, "continue the run in --out from its checkpoint");
   cmd->add_option("--max-minutes", flags.max_minutes,
                   "stop after this many minutes of wall clock, checkpointed and exported as at the last step "

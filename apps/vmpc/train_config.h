@@ -18,8 +18,6 @@ struct TrainFlags {
   CommonFlags common;
   std::vector<std::string> data;  ///< DIR or DIR:WEIGHT
   std::string out;
-  std::optional<std::int64_t> steps;
-  std::optional<std::string> device;
   std::optional<double> max_minutes;
   bool resume = false;
 };

@@ -2,14 +2,14 @@
 
 #include <torch/torch.h>
 
-#include <filesystem>
-
 #include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
-#include "vmpc/core/fs.h"
+#include "vmpc/run_folder/run_folder.h"
 
 namespace vmpc::predictor {
-namespace fs = std::filesystem;
+namespace {
+const RunFolder kRunFolder{"predictor"};  // model.pt + predictor.toml
+}  // namespace
 
 void ValidatePredictorInput(const PredictorInput& in, int V, int H, int W) {
   VMPC_CHECK(in.context.defined() && in.context.dim() == 6 && in.context.size(1) == 2 && in.context.size(2) == V &&
@@ -77,26 +77,15 @@ LearnedPredictor::LearnedPredictor(VideoPredictor net, PredictorRunInfo info, to
 }
 
 void LearnedPredictor::Save(const std::string& dir, VideoPredictor& net, const PredictorRunInfo& info) {
-  MakeDirs(dir);
-  AtomicFile model((fs::path(dir) / "model.pt").string());
-  torch::save(net, model.temp_path());
-  model.Commit();
-  WriteTextFile((fs::path(dir) / "predictor.toml").string(), PredictorRunToml(net->options, info));
+  kRunFolder.Save(dir, *net, PredictorRunToml(net->options, info));
 }
 
 std::unique_ptr<LearnedPredictor> LearnedPredictor::Load(const std::string& dir, torch::Device device) {
-  const std::string toml = (fs::path(dir) / "predictor.toml").string(), model = (fs::path(dir) / "model.pt").string();
-  VMPC_CHECK(fs::exists(toml) && fs::exists(model), dir, " is not a predictor run folder (needs model.pt and predictor.toml; "
-                                                         "train one with `vmpc train-predictor`)");
   VideoPredictorOptions options(1, 8, 8);
   PredictorRunInfo info;
-  ParsePredictorRunToml(toml, &options, &info);
+  ParsePredictorRunToml(kRunFolder.RequireFiles(dir), &options, &info);
   VideoPredictor net(options);
-  try {
-    torch::load(net, model);
-  } catch (const c10::Error& e) {
-    Fail(model, ": cannot load the weights (", e.what_without_backtrace(), "); does it match ", toml, "?");
-  }
+  kRunFolder.LoadWeights(dir, *net);
   return std::make_unique<LearnedPredictor>(net, info, device);
 }
 

@@ -2,14 +2,14 @@
 
 #include <torch/torch.h>
 
-#include <filesystem>
-
 #include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
-#include "vmpc/core/fs.h"
+#include "vmpc/run_folder/run_folder.h"
 
 namespace vmpc::registration {
-namespace fs = std::filesystem;
+namespace {
+const RunFolder kRunFolder{"registration"};  // model.pt + registration.toml
+}  // namespace
 
 LearnedRegistration::LearnedRegistration(RegistrationNet net, RegistrationRunInfo info, torch::Device device)
     : net_(std::move(net)), info_(std::move(info)), device_(device) {
@@ -18,19 +18,12 @@ LearnedRegistration::LearnedRegistration(RegistrationNet net, RegistrationRunInf
 }
 
 void LearnedRegistration::Save(const std::string& dir, RegistrationNet& net, const RegistrationRunInfo& info) {
-  MakeDirs(dir);
-  AtomicFile model((fs::path(dir) / "model.pt").string());
-  torch::save(net, model.temp_path());
-  model.Commit();
-  const std::string toml =
-      "# vmpc registration run: what deploy needs besides model.pt\n" + FieldsToml(net->options) + "\n" + FieldsToml(info);
-  WriteTextFile((fs::path(dir) / "registration.toml").string(), toml);
+  kRunFolder.Save(dir, *net, "# vmpc registration run: what deploy needs besides model.pt\n" + FieldsToml(net->options) +
+                                 "\n" + FieldsToml(info));
 }
 
 std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string& dir, torch::Device device) {
-  const std::string toml = (fs::path(dir) / "registration.toml").string(), model = (fs::path(dir) / "model.pt").string();
-  VMPC_CHECK(fs::exists(toml) && fs::exists(model), dir, " is not a registration run folder (needs model.pt and "
-                                                         "registration.toml; train one with `vmpc train-registration`)");
+  const std::string toml = kRunFolder.RequireFiles(dir);
   auto cfg = ConfigReader::FromFile(toml);
   RegistrationNetOptions o;
   RegistrationRunInfo info;
@@ -42,11 +35,7 @@ std::unique_ptr<LearnedRegistration> LearnedRegistration::Load(const std::string
              toml, ": [data] image_height and image_width must be multiples of 8 (the network halves them 3 times), got ",
              info.image_height, "x", info.image_width);
   RegistrationNet net(o);
-  try {
-    torch::load(net, model);
-  } catch (const c10::Error& e) {
-    Fail(model, ": cannot load the weights (", e.what_without_backtrace(), "); does it match ", toml, "?");
-  }
+  kRunFolder.LoadWeights(dir, *net);
   return std::make_unique<LearnedRegistration>(net, info, device);
 }
 
