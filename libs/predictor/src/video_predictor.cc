@@ -6,6 +6,8 @@
 #include "vmpc/core/text.h"
 #include "vmpc/flow/warp.h"
 
+#include "flow_step.h"
+
 namespace vmpc::predictor {
 namespace F = torch::nn::functional;
 
@@ -276,7 +278,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   // the flow transform's per-call constants: the first-frame background with its
   // distributions, and the mask and flow heads' weights as one convolution
   const torch::Tensor first_both = flow_head && has_dist ? torch::cat({first, in.distributions}, 1) : first;
-  torch::Tensor head_weight, head_bias, prev_both;
+  torch::Tensor head_weight, head_bias, prev_both, cur_both;
   if (flow_head) {
     head_weight = torch::cat({mask_head->weight, flow_head->weight * 2.0}, 0);
     head_bias = torch::cat({mask_head->bias, flow_head->bias * 2.0}, 0);
@@ -342,30 +344,39 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       // are predicted at half resolution in half-resolution pixels, and the ×2
       // that makes them full-resolution pixels is folded into the weights (exact)
       const auto head_options = F::Conv2dFuncOptions().bias(head_bias).padding(o.kernel_size() / 2);
-      const auto heads = Up2(F::conv2d(d, head_weight, head_options), H, W);
-      const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
-      mask = torch::softmax(parts[0], 1);                // [N, M, H, W]
-      const auto flows = parts[1].view({N, 2 * nf, 2, H, W});
-      const auto flow_list = flows.unbind(1);
-      if (train)  // a training loss term only
-        tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
-             (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
+      const auto heads_half = F::conv2d(d, head_weight, head_options);
       // y = Σ_c mask_c · candidate_c over the image and its distributions together
-      // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both),
-      // accumulated without stacking the candidates; one split node for the masks
-      const auto ms = mask.split(1, 1);
-      const torch::Tensor cur = has_dist ? torch::cat({x, p}, 1) : x;
+      // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both)
+      const torch::Tensor cur = cur_both.defined() ? cur_both : has_dist ? torch::cat({x, p}, 1) : x;
       if (!prev_both.defined()) prev_both = has_dist ? torch::cat({x_prev, p_prev}, 1) : x_prev;
-      torch::Tensor yp = first_both * ms[M - 2];
-      yp.addcmul_(cur, ms[M - 1]);
-      // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f
-      for (int64_t j = 0; j < 2; ++j)
-        for (int64_t f = 0; f < nf; ++f)
-          yp.addcmul_(flow::Sample(j == 0 ? cur : prev_both, flow::SamplingGrid(flow_list[j * nf + f])),
-                      ms[j * nf + f]);
+      const bool fused = in.fused && !train && !in.keep_masks &&
+                         detail::FusedFlowStepApplies(heads_half, first_both, cur, prev_both, M, nf);
+      torch::Tensor yp;
+      if (fused) {
+        yp = detail::FusedFlowStep(heads_half, first_both, cur, prev_both, M, nf);
+      } else {
+        const auto heads = Up2(heads_half, H, W);
+        const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
+        mask = torch::softmax(parts[0], 1);                // [N, M, H, W]
+        const auto flows = parts[1].view({N, 2 * nf, 2, H, W});
+        const auto flow_list = flows.unbind(1);
+        if (train)  // a training loss term only
+          tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
+               (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
+        // accumulated without stacking the candidates; one split node for the masks
+        const auto ms = mask.split(1, 1);
+        yp = first_both * ms[M - 2];
+        yp.addcmul_(cur, ms[M - 1]);
+        // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f
+        for (int64_t j = 0; j < 2; ++j)
+          for (int64_t f = 0; f < nf; ++f)
+            yp.addcmul_(flow::Sample(j == 0 ? cur : prev_both, flow::SamplingGrid(flow_list[j * nf + f])),
+                        ms[j * nf + f]);
+      }
       prev_both = cur;
       y = has_dist ? yp.narrow(1, 0, 3) : yp;
       if (has_dist) pn = yp.narrow(1, 3, p.size(1));
+      if (fused) cur_both = yp;  // the next step's current frame, its distributions renormalised in place below
     } else {
       mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
       const auto ms = mask.split(1, 1);
@@ -389,6 +400,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     states.push_back(s_next);
     if (has_dist) {
       pn = flow::Renormalize(pn);
+      if (cur_both.defined()) cur_both.narrow(1, 3, pn.size(1)).copy_(pn);  // instead of the next step's cat
       dists.push_back(pn);
       p_prev = p;
       p = pn;

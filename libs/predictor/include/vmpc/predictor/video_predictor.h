@@ -110,6 +110,11 @@ struct RolloutInput {
   double teacher_forcing = 0;   ///< probability of feeding the true frame back
   bool keep_masks = true;       ///< false: RolloutOutput::masks stays undefined (planning does not need them)
   bool keep_frames = true;      ///< false: RolloutOutput::frames stays undefined (the planner's cost reads distributions)
+  /// The flow transform's per-pixel chain in one pass where it applies (CPU,
+  /// float32, no gradient, no masks kept, a CPU with AVX2): the same numbers
+  /// as ATen's kernels (bit for bit where ATen runs its AVX2 kernels); false
+  /// keeps ATen's kernels everywhere.
+  bool fused = true;
   /// Latent noise [N, T, nz] (test time, prior) and teacher-forcing draws
   /// [N, T] come from this seed, on the CPU, so results do not depend on the device.
   std::uint64_t seed = 0;

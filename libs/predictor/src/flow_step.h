@@ -1,0 +1,31 @@
+#pragma once
+// The flow transform's per-pixel chain of one predicted step in one pass over
+// memory (issue "Throughput"): the mask and flow heads up-sampled from half
+// resolution, the softmax over the masks, the bilinear samples of the current
+// and the previous frame (with their distributions) moved by each flow, and
+// the composite with the first and the current frame as backgrounds, the way
+// video_predictor.cc's unfused branch computes them with ATen (up-sampling,
+// softmax, sampling grids, grid_sample, addcmul) and with its roundings.
+// Inference only: no autograd graph; the trainer keeps the unfused branch.
+#include <ATen/core/Tensor.h>
+
+#include <cstdint>
+
+namespace vmpc::predictor::detail {
+
+/// True where this build has the AVX2 kernel and the CPU runs it.
+bool FusedFlowStepAvailable();
+
+/// True where FusedFlowStep computes this call: available, float32 CPU
+/// tensors that need no gradient, heads [N, M + 4·nf, H/2, W/2] beside
+/// first / cur / prev [N, C, H, W] with W a multiple of 8.
+bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
+                          const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
+
+/// The composite [N, C, H, W]: first · m[M-2] + cur · m[M-1] + Σ_k m[k] ·
+/// sample(k < nf ? cur : prev, flow k), m = softmax of the up-sampled logits.
+/// Call where FusedFlowStepApplies; at::parallel_for over the samples.
+at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
+                         const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
+
+}  // namespace vmpc::predictor::detail

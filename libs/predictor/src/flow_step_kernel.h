@@ -1,0 +1,25 @@
+#pragma once
+// The fused flow step's kernel interface (flow_step.h): raw pointers only, so
+// that flow_step_avx2.cc, compiled for AVX2, includes nothing from ATen.
+#include <cstdint>
+
+namespace vmpc::predictor::detail {
+
+struct FlowStepArgs {
+  const float* heads = nullptr;  ///< [N, M + 4·nf, h, w] mask logits, then the flows (x, y) at half resolution
+  const float* first = nullptr;  ///< [N, C, H, W] the first-frame background (and its distributions)
+  const float* cur = nullptr;    ///< [N, C, H, W] the current frame (and distributions)
+  const float* prev = nullptr;   ///< [N, C, H, W] the one before
+  float* out = nullptr;          ///< [N, C, H, W] the composite
+  int64_t channels = 0, height = 0, width = 0, half_height = 0, half_width = 0;
+  int64_t num_masks = 0, num_flows = 0;
+};
+
+inline constexpr int64_t kMaxFlowStepMasks = 130;    ///< 2 · 64 flows + 2 backgrounds (model.num_flows <= 64)
+inline constexpr int64_t kMaxFlowStepChannels = 64;  ///< 3 colours + up to 61 distributions
+
+/// Samples [n_begin, n_end) of the step, on a CPU with AVX2 and FMA; H = 2h,
+/// W = 2w, W a multiple of 8, M and C within the bounds above.
+void FlowStepAvx2(const FlowStepArgs& args, int64_t n_begin, int64_t n_end);
+
+}  // namespace vmpc::predictor::detail
