@@ -1,13 +1,13 @@
 #pragma once
 // Flags every subcommand shares: --config, --set, --log-level, --threads.
 #include <atomic>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "vmpc/config/config_reader.h"
+#include "vmpc/config/fields.h"
 
 namespace vmpc::app {
 
@@ -37,12 +37,7 @@ CLI::Option* AddKeyFlag(CLI::App* cmd, CommonFlags& common, const std::string& f
   return cmd->add_option_function<T>(
       flag,
       [&common, key](const T& value) {
-        std::ostringstream os;
-        if constexpr (std::is_same_v<T, std::string>)
-          os << '"' << value << '"';
-        else
-          os << value;
-        common.key_flags.push_back(key + "=" + os.str());
+        common.key_flags.push_back(key + "=" + fields_detail::Value(value));  // TOML: strings escaped
       },
       help + " (" + key + ")");
 }

@@ -22,6 +22,8 @@ out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/p" --steps 5 --resume 
 check "resume" contains "$out" "steps 3 -> 5"
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device cuda "${tiny[@]}" 2>&1)
 check "cuda message" contains "$out" "this LibTorch has no CUDA"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device 'c"pu' "${tiny[@]}" 2>&1)
+check "a flag's string is escaped" contains "$out" "--device 'c\"pu' is not a device"
 out=$("$vmpc" train-predictor --data "$tmp/nope" --out "$tmp/q" "${tiny[@]}" 2>&1)
 check "missing data" contains "$out" "dataset directory $tmp/nope does not exist or is not a directory"
 # bad model keys: exit 1 naming the key, no backtrace, nothing written
