@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <torch/csrc/autograd/custom_function.h>
 
 #include "flow_step_kernel.h"
 #include "vmpc/core/error.h"
@@ -21,7 +22,7 @@ bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, cons
                           const at::Tensor& prev, int64_t num_masks, int64_t num_flows) {
   if (!FusedFlowStepAvailable()) return false;
   for (const auto* t : {&heads, &first, &cur, &prev})
-    if (!t->defined() || !t->device().is_cpu() || t->scalar_type() != at::kFloat || t->dim() != 4 || t->requires_grad())
+    if (!t->defined() || !t->device().is_cpu() || t->scalar_type() != at::kFloat || t->dim() != 4)
       return false;
   const int64_t N = first.size(0), C = first.size(1), H = first.size(2), W = first.size(3);
   return cur.sizes() == first.sizes() && prev.sizes() == first.sizes() && heads.size(0) == N &&
@@ -29,20 +30,16 @@ bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, cons
          num_masks == 2 * num_flows + 2 && num_masks <= kMaxFlowStepMasks && C <= kMaxFlowStepChannels;
 }
 
-at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
-                         const at::Tensor& prev, int64_t num_masks, int64_t num_flows) {
-  VMPC_CHECK(FusedFlowStepApplies(heads, first, cur, prev, num_masks, num_flows),
-             "FusedFlowStep: not applicable to heads ", heads.sizes(), " and frames ", first.sizes(),
-             " (ask FusedFlowStepApplies first)");
 #ifdef VMPC_FUSED_FLOW_STEP
-  const auto h = heads.contiguous(), f = first.contiguous(), c = cur.contiguous(), p = prev.contiguous();
-  auto out = at::empty(first.sizes(), first.options());
+namespace {
+
+FlowStepArgs Args(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur, const at::Tensor& prev,
+                  int64_t num_masks, int64_t num_flows) {
   FlowStepArgs a;
-  a.heads = h.data_ptr<float>();
-  a.first = f.data_ptr<float>();
-  a.cur = c.data_ptr<float>();
-  a.prev = p.data_ptr<float>();
-  a.out = out.data_ptr<float>();
+  a.heads = heads.data_ptr<float>();
+  a.first = first.data_ptr<float>();
+  a.cur = cur.data_ptr<float>();
+  a.prev = prev.data_ptr<float>();
   a.channels = first.size(1);
   a.height = first.size(2);
   a.width = first.size(3);
@@ -50,8 +47,66 @@ at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const
   a.half_width = heads.size(3);
   a.num_masks = num_masks;
   a.num_flows = num_flows;
+  return a;
+}
+
+// contiguous inputs
+at::Tensor Forward(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur, const at::Tensor& prev,
+                   int64_t num_masks, int64_t num_flows) {
+  auto out = at::empty(first.sizes(), first.options());
+  FlowStepArgs a = Args(heads, first, cur, prev, num_masks, num_flows);
+  a.out = out.data_ptr<float>();
   at::parallel_for(0, first.size(0), 1, [&](int64_t begin, int64_t end) { FlowStepAvx2(a, begin, end); });
   return out;
+}
+
+// the step as an autograd node: the forward kernel, and the backward kernel
+// from the saved inputs (the masks and samples are recomputed, not stored)
+struct FlowStepFunction : torch::autograd::Function<FlowStepFunction> {
+  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& heads, const at::Tensor& first,
+                            const at::Tensor& cur, const at::Tensor& prev, int64_t num_masks, int64_t num_flows) {
+    const auto h = heads.contiguous(), f = first.contiguous(), c = cur.contiguous(), p = prev.contiguous();
+    ctx->save_for_backward({h, f, c, p});
+    ctx->saved_data["masks"] = num_masks;
+    ctx->saved_data["flows"] = num_flows;
+    return Forward(h, f, c, p, num_masks, num_flows);
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const at::Tensor &heads = saved[0], &first = saved[1], &cur = saved[2], &prev = saved[3];
+    const auto grad = grads[0].contiguous();
+    auto g_heads = at::empty_like(heads), g_cur = at::empty_like(cur), g_prev = at::empty_like(prev);
+    at::Tensor g_first = ctx->needs_input_grad(1) ? at::empty_like(first) : at::Tensor();
+    const FlowStepArgs a =
+        Args(heads, first, cur, prev, ctx->saved_data["masks"].toInt(), ctx->saved_data["flows"].toInt());
+    FlowStepGrads g;
+    g.out = grad.data_ptr<float>();
+    g.heads = g_heads.data_ptr<float>();
+    g.first = g_first.defined() ? g_first.data_ptr<float>() : nullptr;
+    g.cur = g_cur.data_ptr<float>();
+    g.prev = g_prev.data_ptr<float>();
+    at::parallel_for(0, first.size(0), 1,
+                     [&](int64_t begin, int64_t end) { FlowStepBackwardAvx2(a, g, begin, end); });
+    return {g_heads, g_first, ctx->needs_input_grad(2) ? g_cur : at::Tensor(),
+            ctx->needs_input_grad(3) ? g_prev : at::Tensor(), at::Tensor(), at::Tensor()};
+  }
+};
+
+}  // namespace
+#endif
+
+at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
+                         const at::Tensor& prev, int64_t num_masks, int64_t num_flows) {
+  VMPC_CHECK(FusedFlowStepApplies(heads, first, cur, prev, num_masks, num_flows),
+             "FusedFlowStep: not applicable to heads ", heads.sizes(), " and frames ", first.sizes(),
+             " (ask FusedFlowStepApplies first)");
+#ifdef VMPC_FUSED_FLOW_STEP
+  const bool grad = at::GradMode::is_enabled() &&
+                    (heads.requires_grad() || first.requires_grad() || cur.requires_grad() || prev.requires_grad());
+  if (grad) return FlowStepFunction::apply(heads, first, cur, prev, num_masks, num_flows);
+  return Forward(heads.contiguous(), first.contiguous(), cur.contiguous(), prev.contiguous(), num_masks, num_flows);
 #else
   return {};
 #endif

@@ -6,7 +6,9 @@
 // the composite with the first and the current frame as backgrounds, the way
 // video_predictor.cc's unfused branch computes them with ATen (up-sampling,
 // softmax, sampling grids, grid_sample, addcmul) and with its roundings.
-// Inference only: no autograd graph; the trainer keeps the unfused branch.
+// Differentiable: where a gradient is wanted the step is one autograd node
+// whose backward is one pass too (the masks and samples recomputed from the
+// saved inputs), with the gradients of ATen's chain within float rounding.
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>
@@ -17,14 +19,15 @@ namespace vmpc::predictor::detail {
 bool FusedFlowStepAvailable();
 
 /// True where FusedFlowStep computes this call: available, float32 CPU
-/// tensors that need no gradient, heads [N, M + 4·nf, H/2, W/2] beside
+/// tensors, heads [N, M + 4·nf, H/2, W/2] beside
 /// first / cur / prev [N, C, H, W] with W a multiple of 8.
 bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
                           const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
 
 /// The composite [N, C, H, W]: first · m[M-2] + cur · m[M-1] + Σ_k m[k] ·
 /// sample(k < nf ? cur : prev, flow k), m = softmax of the up-sampled logits.
-/// Call where FusedFlowStepApplies; at::parallel_for over the samples.
+/// Call where FusedFlowStepApplies; at::parallel_for over the samples. With
+/// grad mode on and an input that requires a gradient, an autograd node.
 at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
                          const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
 

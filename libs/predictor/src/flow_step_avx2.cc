@@ -46,37 +46,102 @@ std::vector<Linear> UpsampleWeights(int64_t in, int64_t out) {
   return r;
 }
 
-}  // namespace
+// the heads' ×2 up-sampling: along the width for all rows, then one
+// full-resolution row at a time along the height
+class Upsampler {
+ public:
+  Upsampler(int64_t h, int64_t w, int64_t H, int64_t W)
+      : h_(h), w_(w), H_(H), W_(W), up_y_(UpsampleWeights(h, H)), up_x_(UpsampleWeights(w, W)) {
+    // the width by blocks of 8 outputs whose inputs lie within 8 consecutive
+    // ones (2x: always, once the row holds 8); else one at a time
+    for (int64_t x = 0; w >= 8 && x < W; x += 8) {
+      const int64_t lo = std::min(up_x_[static_cast<size_t>(x)].i0, w - 8);
+      alignas(32) int32_t i0[8], i1[8];
+      alignas(32) float w0[8], w1[8];
+      bool fits = true;
+      for (int l = 0; l < 8; ++l) {
+        const Linear& u = up_x_[static_cast<size_t>(x + l)];
+        fits = fits && u.i0 >= lo && u.i1 < lo + 8;
+        i0[l] = static_cast<int32_t>(u.i0 - lo), i1[l] = static_cast<int32_t>(u.i1 - lo), w0[l] = u.w0, w1[l] = u.w1;
+      }
+      if (!fits) {
+        blocks_.clear();
+        break;
+      }
+      blocks_.push_back({lo, _mm256_load_si256(reinterpret_cast<const __m256i*>(i0)),
+                         _mm256_load_si256(reinterpret_cast<const __m256i*>(i1)), _mm256_load_ps(w0),
+                         _mm256_load_ps(w1)});
+    }
+  }
 
-void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
-  const int64_t C = a.channels, H = a.height, W = a.width, h = a.half_height, w = a.half_width;
-  const int64_t M = a.num_masks, nf = a.num_flows, CH = M + 4 * nf, HW = H * W;
-  const auto up_y = UpsampleWeights(h, H), up_x = UpsampleWeights(w, W);
-  // the width's up-sampling by blocks of 8 outputs whose inputs lie within 8
-  // consecutive ones (2x: always, once the row holds 8); else one at a time
+  const Linear& Y(int64_t i) const { return up_y_[static_cast<size_t>(i)]; }
+  const Linear& X(int64_t x) const { return up_x_[static_cast<size_t>(x)]; }
+
+  /// [CH, h, w] -> [CH, h, W]
+  void Width(const float* heads, float* hx, int64_t CH) const {
+    for (int64_t c = 0; c < CH; ++c)
+      for (int64_t yy = 0; yy < h_; ++yy) {
+        const float* row = heads + (c * h_ + yy) * w_;
+        float* dst = hx + (c * h_ + yy) * W_;
+        if (blocks_.empty()) {
+          for (int64_t x = 0; x < W_; ++x) {
+            const Linear& l = X(x);
+            dst[x] = __builtin_fmaf(row[l.i0], l.w0, row[l.i1] * l.w1);
+          }
+          continue;
+        }
+        for (size_t b = 0; b < blocks_.size(); ++b) {  // 8 outputs from one load of 8 inputs, permuted
+          const Block& k = blocks_[b];
+          const __m256 in = _mm256_loadu_ps(row + k.base);
+          _mm256_storeu_ps(dst + 8 * static_cast<int64_t>(b),
+                           _mm256_fmadd_ps(_mm256_permutevar8x32_ps(in, k.i0), k.w0,
+                                           _mm256_mul_ps(_mm256_permutevar8x32_ps(in, k.i1), k.w1)));
+        }
+      }
+  }
+
+  /// full-resolution row i of every channel from Width's output: [CH, W]
+  void Row(const float* hx, int64_t i, float* up, int64_t CH) const {
+    const Linear& ly = Y(i);
+    const __m256 wy0 = _mm256_set1_ps(ly.w0), wy1 = _mm256_set1_ps(ly.w1);
+    for (int64_t c = 0; c < CH; ++c) {
+      const float* r0 = hx + (c * h_ + ly.i0) * W_;
+      const float* r1 = hx + (c * h_ + ly.i1) * W_;
+      for (int64_t x = 0; x < W_; x += 8)
+        _mm256_storeu_ps(up + c * W_ + x,
+                         _mm256_fmadd_ps(_mm256_loadu_ps(r0 + x), wy0, _mm256_mul_ps(_mm256_loadu_ps(r1 + x), wy1)));
+    }
+  }
+
+ private:
   struct Block {
     int64_t base;
     __m256i i0, i1;
     __m256 w0, w1;
   };
-  std::vector<Block> blocks;
-  for (int64_t x = 0; w >= 8 && x < W; x += 8) {
-    const int64_t lo = std::min(up_x[static_cast<size_t>(x)].i0, w - 8);
-    alignas(32) int32_t i0[8], i1[8];
-    alignas(32) float w0[8], w1[8];
-    bool fits = true;
-    for (int l = 0; l < 8; ++l) {
-      const Linear& u = up_x[static_cast<size_t>(x + l)];
-      fits = fits && u.i0 >= lo && u.i1 < lo + 8;
-      i0[l] = static_cast<int32_t>(u.i0 - lo), i1[l] = static_cast<int32_t>(u.i1 - lo), w0[l] = u.w0, w1[l] = u.w1;
-    }
-    if (!fits) {
-      blocks.clear();
-      break;
-    }
-    blocks.push_back({lo, _mm256_load_si256(reinterpret_cast<const __m256i*>(i0)),
-                      _mm256_load_si256(reinterpret_cast<const __m256i*>(i1)), _mm256_load_ps(w0), _mm256_load_ps(w1)});
+  int64_t h_, w_, H_, W_;
+  std::vector<Linear> up_y_, up_x_;
+  std::vector<Block> blocks_;
+};
+
+// the softmax over the M logits of 8 pixels (row `up` [M.., W] at x)
+inline void Softmax(const float* up, int64_t W, int64_t x, int64_t M, __m256* mask) {
+  __m256 mx = _mm256_loadu_ps(up + x);
+  for (int64_t m = 1; m < M; ++m) mx = _mm256_max_ps(mx, _mm256_loadu_ps(up + m * W + x));
+  __m256 sum = _mm256_setzero_ps();
+  for (int64_t m = 0; m < M; ++m) {
+    mask[m] = Sleef_expf8_u10(_mm256_sub_ps(_mm256_loadu_ps(up + m * W + x), mx));
+    sum = _mm256_add_ps(sum, mask[m]);
   }
+  for (int64_t m = 0; m < M; ++m) mask[m] = _mm256_div_ps(mask[m], sum);
+}
+
+}  // namespace
+
+void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
+  const int64_t C = a.channels, H = a.height, W = a.width, h = a.half_height, w = a.half_width;
+  const int64_t M = a.num_masks, nf = a.num_flows, CH = M + 4 * nf, HW = H * W;
+  const Upsampler upsample(h, w, H, W);
   std::vector<float> hx(static_cast<size_t>(CH * h * W));  // the heads up-sampled along the width
   std::vector<float> up(static_cast<size_t>(CH * W));      // one full-resolution row of the heads
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
@@ -107,47 +172,13 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
           cur_i[static_cast<size_t>(4 * q + c)] = cur[c * HW + q];
           prev_i[static_cast<size_t>(4 * q + c)] = prev[c * HW + q];
         }
-    for (int64_t c = 0; c < CH; ++c)
-      for (int64_t yy = 0; yy < h; ++yy) {
-        const float* row = heads + (c * h + yy) * w;
-        float* dst = hx.data() + (c * h + yy) * W;
-        if (blocks.empty()) {
-          for (int64_t x = 0; x < W; ++x) {
-            const Linear& l = up_x[static_cast<size_t>(x)];
-            dst[x] = __builtin_fmaf(row[l.i0], l.w0, row[l.i1] * l.w1);
-          }
-          continue;
-        }
-        for (size_t b = 0; b < blocks.size(); ++b) {  // 8 outputs from one load of 8 inputs, permuted
-          const Block& k = blocks[b];
-          const __m256 in = _mm256_loadu_ps(row + k.base);
-          _mm256_storeu_ps(dst + 8 * static_cast<int64_t>(b),
-                           _mm256_fmadd_ps(_mm256_permutevar8x32_ps(in, k.i0), k.w0,
-                                           _mm256_mul_ps(_mm256_permutevar8x32_ps(in, k.i1), k.w1)));
-        }
-      }
+    upsample.Width(heads, hx.data(), CH);
     for (int64_t i = 0; i < H; ++i) {
-      const Linear& ly = up_y[static_cast<size_t>(i)];
-      const __m256 wy0 = _mm256_set1_ps(ly.w0), wy1 = _mm256_set1_ps(ly.w1);
-      for (int64_t c = 0; c < CH; ++c) {
-        const float* r0 = hx.data() + (c * h + ly.i0) * W;
-        const float* r1 = hx.data() + (c * h + ly.i1) * W;
-        for (int64_t x = 0; x < W; x += 8)
-          _mm256_storeu_ps(up.data() + c * W + x,
-                           _mm256_fmadd_ps(_mm256_loadu_ps(r0 + x), wy0, _mm256_mul_ps(_mm256_loadu_ps(r1 + x), wy1)));
-      }
+      upsample.Row(hx.data(), i, up.data(), CH);
       const __m256 py = _mm256_set1_ps(static_cast<float>(i));
       for (int64_t x = 0; x < W; x += 8) {
         const int64_t at = i * W + x;
-        // the masks: softmax over the M logits
-        __m256 mx = _mm256_loadu_ps(up.data() + x);
-        for (int64_t m = 1; m < M; ++m) mx = _mm256_max_ps(mx, _mm256_loadu_ps(up.data() + m * W + x));
-        __m256 sum = zero;
-        for (int64_t m = 0; m < M; ++m) {
-          mask[m] = Sleef_expf8_u10(_mm256_sub_ps(_mm256_loadu_ps(up.data() + m * W + x), mx));
-          sum = _mm256_add_ps(sum, mask[m]);
-        }
-        for (int64_t m = 0; m < M; ++m) mask[m] = _mm256_div_ps(mask[m], sum);
+        Softmax(up.data(), W, x, M, mask);
         // the backgrounds: the first frame, then the current one
         for (int64_t c = 0; c < C; ++c)
           acc[c] = _mm256_fmadd_ps(_mm256_loadu_ps(cur + c * HW + at), mask[M - 1],
@@ -229,6 +260,166 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
                                     planar[6][c], planar[7][c]);
         }
         for (int64_t c = 0; c < C; ++c) _mm256_storeu_ps(out + c * HW + at, acc[c]);
+      }
+    }
+  }
+}
+
+
+// The backward, per 8 pixels of a full-resolution row, with G = dL/d(out):
+//   d first = G · m[M-2], d cur += G · m[M-1] (+ the taps of candidates k < nf),
+//   dm[k] = Σ_c G_c · candidate_k,c (the backgrounds' too), the softmax's
+//   d logit_k = m_k · (dm_k − Σ_j m_j dm_j); per candidate the taps' gradients
+//   scattered into d cur / d prev (weight · m_k · G) and the coordinates' ones
+//   (grid_sample's, times (W − 1) / 2 · 2 / (W − 1) where not clamped) as the
+//   flows' gradients; then the up-sampling's adjoint back to half resolution.
+void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t n_begin, int64_t n_end) {
+  const int64_t C = a.channels, H = a.height, W = a.width, h = a.half_height, w = a.half_width;
+  const int64_t M = a.num_masks, nf = a.num_flows, CH = M + 4 * nf, HW = H * W;
+  const Upsampler upsample(h, w, H, W);
+  std::vector<float> hx(static_cast<size_t>(CH * h * W)), up(static_cast<size_t>(CH * W));
+  std::vector<float> g_hx(static_cast<size_t>(CH * h * W)), g_up(static_cast<size_t>(CH * W));
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256 sx = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(W - 1, 1))));
+  const __m256 sy = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(H - 1, 1))));
+  const __m256 ux = _mm256_set1_ps(static_cast<float>(W - 1) / 2), uy = _mm256_set1_ps(static_cast<float>(H - 1) / 2);
+  const __m256 max_x = _mm256_set1_ps(static_cast<float>(W - 1)), max_y = _mm256_set1_ps(static_cast<float>(H - 1));
+  const __m256i iW = _mm256_set1_epi32(static_cast<int>(W)), iH = _mm256_set1_epi32(static_cast<int>(H));
+  const __m256i ione = _mm256_set1_epi32(1), izero = _mm256_setzero_si256(), all = _mm256_set1_epi32(-1);
+  const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256 mask[kMaxFlowStepMasks], dm[kMaxFlowStepMasks], go[kMaxFlowStepChannels];
+
+  for (int64_t n = n_begin; n < n_end; ++n) {
+    const float* heads = a.heads + n * CH * h * w;
+    const float* first = a.first + n * C * HW;
+    const float* cur = a.cur + n * C * HW;
+    const float* prev = a.prev + n * C * HW;
+    const float* grad = g.out + n * C * HW;
+    float* g_first = g.first ? g.first + n * C * HW : nullptr;
+    float* g_cur = g.cur + n * C * HW;
+    float* g_prev = g.prev + n * C * HW;
+    std::fill(g_cur, g_cur + C * HW, 0.0f);
+    std::fill(g_prev, g_prev + C * HW, 0.0f);
+    std::fill(g_hx.begin(), g_hx.end(), 0.0f);
+    upsample.Width(heads, hx.data(), CH);
+    for (int64_t i = 0; i < H; ++i) {
+      upsample.Row(hx.data(), i, up.data(), CH);
+      const __m256 py = _mm256_set1_ps(static_cast<float>(i));
+      for (int64_t x = 0; x < W; x += 8) {
+        const int64_t at = i * W + x;
+        Softmax(up.data(), W, x, M, mask);
+        __m256 d_first = zero, d_cur = zero;
+        for (int64_t c = 0; c < C; ++c) {
+          go[c] = _mm256_loadu_ps(grad + c * HW + at);
+          d_first = _mm256_fmadd_ps(go[c], _mm256_loadu_ps(first + c * HW + at), d_first);
+          d_cur = _mm256_fmadd_ps(go[c], _mm256_loadu_ps(cur + c * HW + at), d_cur);
+          if (g_first) _mm256_storeu_ps(g_first + c * HW + at, _mm256_mul_ps(go[c], mask[M - 2]));
+          float* gc = g_cur + c * HW + at;
+          _mm256_storeu_ps(gc, _mm256_fmadd_ps(go[c], mask[M - 1], _mm256_loadu_ps(gc)));
+        }
+        dm[M - 2] = d_first;
+        dm[M - 1] = d_cur;
+        const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
+        for (int64_t k = 0; k < 2 * nf; ++k) {
+          const float* src = k < nf ? cur : prev;
+          float* g_src = k < nf ? g_cur : g_prev;
+          const __m256 dx = _mm256_loadu_ps(up.data() + (M + 2 * k) * W + x);
+          const __m256 dy = _mm256_loadu_ps(up.data() + (M + 2 * k + 1) * W + x);
+          const __m256 gx = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(px, dx), sx), one);
+          const __m256 gy = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(py, dy), sy), one);
+          const __m256 bx = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gx, one), ux), zero);
+          const __m256 by = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gy, one), uy), zero);
+          const __m256 cx = _mm256_min_ps(bx, max_x), cy = _mm256_min_ps(by, max_y);
+          // grid_sample's border rule: a coordinate on or past the border passes no gradient
+          const __m256i out_x = _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(bx), izero),
+                                                _mm256_cmpeq_epi32(_mm256_castps_si256(cx), _mm256_castps_si256(max_x)));
+          const __m256i out_y = _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(by), izero),
+                                                _mm256_cmpeq_epi32(_mm256_castps_si256(cy), _mm256_castps_si256(max_y)));
+          const __m256 mult_x = _mm256_andnot_ps(_mm256_castsi256_ps(out_x), ux);
+          const __m256 mult_y = _mm256_andnot_ps(_mm256_castsi256_ps(out_y), uy);
+          const __m256 fx = _mm256_floor_ps(cx), fy = _mm256_floor_ps(cy);
+          const __m256 we = _mm256_sub_ps(cx, fx), ee = _mm256_sub_ps(one, we);
+          const __m256 nn = _mm256_sub_ps(cy, fy), ss = _mm256_sub_ps(one, nn);
+          const __m256 nw = _mm256_mul_ps(ss, ee), ne = _mm256_mul_ps(ss, we);
+          const __m256 sw = _mm256_mul_ps(nn, ee), se = _mm256_mul_ps(nn, we);
+          const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
+          const __m256i o_nw = _mm256_add_epi32(_mm256_mullo_epi32(iy, iW), ix);
+          const __m256i o_ne = _mm256_add_epi32(o_nw, ione);
+          const __m256i o_sw = _mm256_add_epi32(o_nw, iW);
+          const __m256i o_se = _mm256_add_epi32(o_sw, ione);
+          const __m256i e_in = _mm256_cmpgt_epi32(iW, _mm256_add_epi32(ix, ione));
+          const __m256i s_in = _mm256_cmpgt_epi32(iH, _mm256_add_epi32(iy, ione));
+          const __m256i es_in = _mm256_and_si256(e_in, s_in);
+          const __m256 m_ne = _mm256_castsi256_ps(e_in), m_sw = _mm256_castsi256_ps(s_in);
+          const __m256 m_se = _mm256_castsi256_ps(es_in), m_nw = _mm256_castsi256_ps(all);
+          alignas(32) int32_t off[4][8], in[4][8];
+          alignas(32) float wt[4][8];
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[0]), o_nw);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[1]), o_ne);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[2]), o_sw);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[3]), o_se);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[0]), all);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[1]), e_in);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[2]), s_in);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[3]), es_in);
+          __m256 dmk = zero, g_x = zero, g_y = zero;
+          for (int64_t c = 0; c < C; ++c) {
+            const float* plane = src + c * HW;
+            const __m256 v_nw = _mm256_mask_i32gather_ps(zero, plane, o_nw, m_nw, 4);
+            const __m256 v_ne = _mm256_mask_i32gather_ps(zero, plane, o_ne, m_ne, 4);
+            const __m256 v_sw = _mm256_mask_i32gather_ps(zero, plane, o_sw, m_sw, 4);
+            const __m256 v_se = _mm256_mask_i32gather_ps(zero, plane, o_se, m_se, 4);
+            __m256 s = _mm256_fmadd_ps(v_ne, ne, _mm256_mul_ps(v_nw, nw));
+            s = _mm256_fmadd_ps(v_sw, sw, s);
+            s = _mm256_fmadd_ps(v_se, se, s);
+            dmk = _mm256_fmadd_ps(go[c], s, dmk);
+            const __m256 gs = _mm256_mul_ps(go[c], mask[k]);  // dL / d candidate
+            g_x = _mm256_fmadd_ps(_mm256_fmadd_ps(_mm256_sub_ps(v_ne, v_nw), ss, _mm256_mul_ps(_mm256_sub_ps(v_se, v_sw), nn)),
+                                  gs, g_x);
+            g_y = _mm256_fmadd_ps(_mm256_fmadd_ps(_mm256_sub_ps(v_sw, v_nw), ee, _mm256_mul_ps(_mm256_sub_ps(v_se, v_ne), we)),
+                                  gs, g_y);
+            _mm256_store_ps(wt[0], _mm256_mul_ps(gs, nw));
+            _mm256_store_ps(wt[1], _mm256_mul_ps(gs, ne));
+            _mm256_store_ps(wt[2], _mm256_mul_ps(gs, sw));
+            _mm256_store_ps(wt[3], _mm256_mul_ps(gs, se));
+            float* g_plane = g_src + c * HW;
+            for (int t = 0; t < 4; ++t)
+              for (int l = 0; l < 8; ++l)
+                if (in[t][l]) g_plane[off[t][l]] += wt[t][l];
+          }
+          dm[k] = dmk;
+          _mm256_storeu_ps(g_up.data() + (M + 2 * k) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_x, mult_x), sx));
+          _mm256_storeu_ps(g_up.data() + (M + 2 * k + 1) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_y, mult_y), sy));
+        }
+        __m256 dot = zero;
+        for (int64_t m = 0; m < M; ++m) dot = _mm256_fmadd_ps(mask[m], dm[m], dot);
+        for (int64_t m = 0; m < M; ++m)
+          _mm256_storeu_ps(g_up.data() + m * W + x, _mm256_mul_ps(mask[m], _mm256_sub_ps(dm[m], dot)));
+      }
+      // the height's up-sampling, adjoint
+      const Linear& ly = upsample.Y(i);
+      const __m256 wy0 = _mm256_set1_ps(ly.w0), wy1 = _mm256_set1_ps(ly.w1);
+      for (int64_t c = 0; c < CH; ++c) {
+        float* r0 = g_hx.data() + (c * h + ly.i0) * W;
+        float* r1 = g_hx.data() + (c * h + ly.i1) * W;
+        const float* src = g_up.data() + c * W;
+        for (int64_t x = 0; x < W; x += 8) {
+          const __m256 v = _mm256_loadu_ps(src + x);
+          _mm256_storeu_ps(r0 + x, _mm256_fmadd_ps(v, wy0, _mm256_loadu_ps(r0 + x)));
+          _mm256_storeu_ps(r1 + x, _mm256_fmadd_ps(v, wy1, _mm256_loadu_ps(r1 + x)));
+        }
+      }
+    }
+    // the width's, adjoint
+    float* g_heads = g.heads + n * CH * h * w;
+    std::fill(g_heads, g_heads + CH * h * w, 0.0f);
+    for (int64_t r = 0; r < CH * h; ++r) {
+      const float* src = g_hx.data() + r * W;
+      float* dst = g_heads + r * w;
+      for (int64_t x = 0; x < W; ++x) {
+        const Linear& l = upsample.X(x);
+        dst[l.i0] += l.w0 * src[x];
+        dst[l.i1] += l.w1 * src[x];
       }
     }
   }

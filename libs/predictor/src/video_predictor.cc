@@ -349,11 +349,16 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both)
       const torch::Tensor cur = cur_both.defined() ? cur_both : has_dist ? torch::cat({x, p}, 1) : x;
       if (!prev_both.defined()) prev_both = has_dist ? torch::cat({x_prev, p_prev}, 1) : x_prev;
-      const bool fused = in.fused && !train && !in.keep_masks &&
-                         detail::FusedFlowStepApplies(heads_half, first_both, cur, prev_both, M, nf);
+      const bool fused =
+          in.fused && !in.keep_masks && detail::FusedFlowStepApplies(heads_half, first_both, cur, prev_both, M, nf);
       torch::Tensor yp;
       if (fused) {
         yp = detail::FusedFlowStep(heads_half, first_both, cur, prev_both, M, nf);
+        if (train) {  // the flows' total variation at full resolution, from their own up-sampling
+          const auto flows = Up2(heads_half.narrow(1, M, 4 * nf), H, W);
+          tv = tv + (flows.narrow(2, 1, H - 1) - flows.narrow(2, 0, H - 1)).abs().mean() +
+               (flows.narrow(3, 1, W - 1) - flows.narrow(3, 0, W - 1)).abs().mean();
+        }
       } else {
         const auto heads = Up2(heads_half, H, W);
         const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
@@ -376,7 +381,9 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       prev_both = cur;
       y = has_dist ? yp.narrow(1, 0, 3) : yp;
       if (has_dist) pn = yp.narrow(1, 3, p.size(1));
-      if (fused) cur_both = yp;  // the next step's current frame, its distributions renormalised in place below
+      // the next step's current frame, its distributions renormalised in place
+      // below (not in training: autograd keeps yp, and the truth may go in)
+      if (fused && !train) cur_both = yp;
     } else {
       mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
       const auto ms = mask.split(1, 1);

@@ -66,7 +66,7 @@ TEST(FusedFlowStep, AppliesOnlyWhereItCanComputeTheStep) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
   const auto s = RandomStep(2, 4, 48, 64, 2, 1.0);
   EXPECT_TRUE(detail::FusedFlowStepApplies(s.heads, s.first, s.cur, s.prev, 6, 2));
-  EXPECT_FALSE(detail::FusedFlowStepApplies(s.heads.clone().requires_grad_(), s.first, s.cur, s.prev, 6, 2));
+  EXPECT_TRUE(detail::FusedFlowStepApplies(s.heads.clone().requires_grad_(), s.first, s.cur, s.prev, 6, 2));
   EXPECT_FALSE(detail::FusedFlowStepApplies(s.heads.to(torch::kDouble), s.first, s.cur, s.prev, 6, 2));
   EXPECT_FALSE(detail::FusedFlowStepApplies(s.heads, s.first, s.cur, s.prev, 6, 3));  // the heads' channels
   const auto odd = RandomStep(2, 4, 48, 60, 2, 1.0);  // W = 60: not a multiple of 8
@@ -102,6 +102,94 @@ TEST(FusedFlowStep, ARolloutGivesTheUnfusedRolloutsNumbers) {
     // the chain moved something: the frames are not the context's
     EXPECT_GT((ref.frames.select(1, 14) - in.context.select(1, 1)).abs().mean().item<float>(), 1e-3f);
   }
+}
+
+// max |a - b| over max |b|
+float RelativeError(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a - b).abs().max().item<float>() / std::max(b.abs().max().item<float>(), 1e-12f);
+}
+
+TEST(FusedFlowStep, ItsGradientsAreTheUnfusedChainsGradients) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
+  for (const auto& [C, nf] : {std::pair<int64_t, int64_t>{5, 2}, {3, 1}, {4, 4}}) {
+    const auto s = RandomStep(4, C, 48, 64, nf, 4.0);
+    const int64_t M = 2 * nf + 2;
+    const auto weights = torch::randn({4, C, 48, 64});  // loss = Σ weights · composite
+    std::vector<torch::Tensor> grads[2];
+    for (const bool fused : {true, false}) {
+      std::vector<torch::Tensor> in{s.heads.clone().requires_grad_(), s.first.clone().requires_grad_(),
+                                    s.cur.clone().requires_grad_(), s.prev.clone().requires_grad_()};
+      const auto out = fused ? detail::FusedFlowStep(in[0], in[1], in[2], in[3], M, nf)
+                             : Unfused(in[0], in[1], in[2], in[3], M, nf);
+      (out * weights).sum().backward();
+      for (const auto& t : in) grads[fused].push_back(t.grad());
+    }
+    const char* names[] = {"heads", "first", "cur", "prev"};
+    for (size_t i = 0; i < 4; ++i) {
+      ASSERT_TRUE(grads[1][i].defined()) << names[i];
+      EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-5f) << names[i] << " C " << C << " nf " << nf;
+    }
+    // the flows' part of the heads gets a gradient (not all clamped away)
+    EXPECT_GT(grads[1][0].narrow(1, M, 4 * nf).abs().mean().item<float>(), 1e-3f);
+  }
+}
+
+TEST(FusedFlowStep, ItsGradientsGiveTheLossesFiniteDifferences) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
+  // a central difference along random directions, in float: the loss is
+  // piecewise smooth (bilinear taps, clamped borders), so a loose tolerance
+  const auto s = RandomStep(2, 5, 48, 64, 2, 2.0);
+  const auto weights = torch::randn({2, 5, 48, 64});
+  const auto loss = [&](const torch::Tensor& heads, const torch::Tensor& cur) {
+    return (detail::FusedFlowStep(heads, s.first, cur, s.prev, 6, 2) * weights).sum();
+  };
+  const auto heads = s.heads.clone().requires_grad_(), cur = s.cur.clone().requires_grad_();
+  loss(heads, cur).backward();
+  torch::NoGradGuard no_grad;
+  for (int trial = 0; trial < 3; ++trial) {
+    const auto dh = torch::randn_like(heads), dc = torch::randn_like(cur);
+    const double eps = 1e-3;
+    const double numeric = (loss(s.heads + eps * dh, s.cur + eps * dc) - loss(s.heads - eps * dh, s.cur - eps * dc))
+                               .item<double>() / (2 * eps);
+    const double analytic = ((heads.grad() * dh).sum() + (cur.grad() * dc).sum()).item<double>();
+    EXPECT_NEAR(numeric, analytic, 0.02 * std::abs(analytic) + 1.0) << "trial " << trial;
+  }
+}
+
+TEST(FusedFlowStep, ATrainingRolloutGivesTheUnfusedLossAndGradients) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
+  torch::manual_seed(5);
+  VideoPredictor net(VideoPredictorOptions(1, 48, 64).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).num_flows(2).nz(0));
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : net->parameters()) p.normal_(0, 0.3);
+  }
+  RolloutInput in;
+  in.context = torch::rand({3, 2, 3, 48, 64});
+  in.camera = torch::zeros({3}, torch::kLong);
+  in.state = torch::randn({3, 5});
+  in.actions = torch::randn({3, 6, 4});
+  in.targets = torch::rand({3, 6, 3, 48, 64});
+  in.target_states = torch::randn({3, 6, 5});
+  in.teacher_forcing = 0.5;
+  in.keep_masks = false;
+  in.distributions = flow::Renormalize(torch::rand({3, 2, 48, 64}));
+  std::vector<torch::Tensor> grads[2];
+  double losses[2] = {0, 0};
+  for (const bool fused : {true, false}) {
+    in.fused = fused;
+    net->zero_grad();
+    const auto out = net->forward(in);
+    // the trainer's terms: frames, the flows' total variation, the distributions
+    const auto loss =
+        (out.frames - in.targets).abs().mean() + 0.1 * out.flow_tv + out.distributions.pow(2).sum() * 10;
+    loss.backward();
+    losses[fused] = loss.item<double>();
+    for (const auto& p : net->parameters()) grads[fused].push_back(p.grad().clone());
+  }
+  EXPECT_NEAR(losses[1], losses[0], 1e-6 * std::abs(losses[0]));
+  for (size_t i = 0; i < grads[0].size(); ++i)
+    EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-4f) << net->named_parameters().keys()[i];
 }
 
 }  // namespace
