@@ -136,6 +136,29 @@ inline void Softmax(const float* up, int64_t W, int64_t x, int64_t M, __m256* ma
   for (int64_t m = 0; m < M; ++m) mask[m] = _mm256_div_ps(mask[m], sum);
 }
 
+// rows r[0..7] of an 8 × 8 block to its columns, in place
+inline void Transpose8(__m256* r) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20), r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20), r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31), r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31), r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+}
+
+// lane l of the result: the sum of v[l]'s eight lanes
+inline __m256 HorizontalSums8(const __m256* v) {
+  const __m256 b0 = _mm256_hadd_ps(_mm256_hadd_ps(v[0], v[1]), _mm256_hadd_ps(v[2], v[3]));
+  const __m256 b1 = _mm256_hadd_ps(_mm256_hadd_ps(v[4], v[5]), _mm256_hadd_ps(v[6], v[7]));
+  return _mm256_add_ps(_mm256_permute2f128_ps(b0, b1, 0x20), _mm256_permute2f128_ps(b0, b1, 0x31));
+}
+
 }  // namespace
 
 void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
@@ -288,6 +311,18 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
   const __m256i ione = _mm256_set1_epi32(1), izero = _mm256_setzero_si256(), all = _mm256_set1_epi32(-1);
   const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
   __m256 mask[kMaxFlowStepMasks], dm[kMaxFlowStepMasks], go[kMaxFlowStepChannels];
+  // up to 8 channels: the sources and their gradients interleaved (a pixel's
+  // channels in one register, padded to 8, one zero row below) so that a
+  // tap is one load and its gradient one load-add-store, not 8 gathers and
+  // 8 scalar adds
+  const bool interleaved = C <= 8;
+  const size_t pixels_i = static_cast<size_t>((H + 1) * W + 1);
+  std::vector<float> cur_i, prev_i, g_cur_i, g_prev_i;
+  if (interleaved) {
+    cur_i.assign(8 * pixels_i, 0.0f);
+    prev_i = g_cur_i = g_prev_i = cur_i;
+  }
+  __m256 g_lane[8], t_dm[8], t_gx[8], t_gy[8];
 
   for (int64_t n = n_begin; n < n_end; ++n) {
     const float* heads = a.heads + n * CH * h * w;
@@ -298,6 +333,15 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
     float* g_first = g.first ? g.first + n * C * HW : nullptr;
     float* g_cur = g.cur + n * C * HW;
     float* g_prev = g.prev + n * C * HW;
+    if (interleaved) {
+      for (int64_t c = 0; c < C; ++c)
+        for (int64_t q = 0; q < HW; ++q) {
+          cur_i[static_cast<size_t>(8 * q + c)] = cur[c * HW + q];
+          prev_i[static_cast<size_t>(8 * q + c)] = prev[c * HW + q];
+        }
+      std::fill(g_cur_i.begin(), g_cur_i.end(), 0.0f);
+      std::fill(g_prev_i.begin(), g_prev_i.end(), 0.0f);
+    }
     std::fill(g_cur, g_cur + C * HW, 0.0f);
     std::fill(g_prev, g_prev + C * HW, 0.0f);
     std::fill(g_hx.begin(), g_hx.end(), 0.0f);
@@ -319,6 +363,10 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
         }
         dm[M - 2] = d_first;
         dm[M - 1] = d_cur;
+        if (interleaved) {  // the gradient's channels of pixel l in g_lane[l]
+          for (int64_t c = 0; c < 8; ++c) g_lane[c] = c < C ? go[c] : zero;
+          Transpose8(g_lane);
+        }
         const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
         for (int64_t k = 0; k < 2 * nf; ++k) {
           const float* src = k < nf ? cur : prev;
@@ -352,6 +400,47 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
           const __m256i es_in = _mm256_and_si256(e_in, s_in);
           const __m256 m_ne = _mm256_castsi256_ps(e_in), m_sw = _mm256_castsi256_ps(s_in);
           const __m256 m_se = _mm256_castsi256_ps(es_in), m_nw = _mm256_castsi256_ps(all);
+          if (interleaved) {
+            alignas(32) float w_nw[8], w_ne[8], w_sw[8], w_se[8], w_m[8], w_ss[8], w_nn[8], w_ee[8], w_we[8];
+            alignas(32) int32_t off[8];
+            _mm256_store_ps(w_nw, nw), _mm256_store_ps(w_ne, ne), _mm256_store_ps(w_sw, sw), _mm256_store_ps(w_se, se);
+            _mm256_store_ps(w_ss, ss), _mm256_store_ps(w_nn, nn), _mm256_store_ps(w_ee, ee), _mm256_store_ps(w_we, we);
+            _mm256_store_ps(w_m, mask[k]);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(off), o_nw);
+            const float* base = k < nf ? cur_i.data() : prev_i.data();
+            float* g_base = k < nf ? g_cur_i.data() : g_prev_i.data();
+            for (int l = 0; l < 8; ++l) {
+              // the taps past the border have weight 0 and read (and add 0 to)
+              // the zero row or the next row's first pixel
+              const int64_t o = 8 * static_cast<int64_t>(off[l]);
+              const __m256 v_nw = _mm256_loadu_ps(base + o), v_ne = _mm256_loadu_ps(base + o + 8);
+              const __m256 v_sw = _mm256_loadu_ps(base + o + 8 * W), v_se = _mm256_loadu_ps(base + o + 8 * W + 8);
+              const __m256 b_nw = _mm256_broadcast_ss(w_nw + l), b_ne = _mm256_broadcast_ss(w_ne + l);
+              const __m256 b_sw = _mm256_broadcast_ss(w_sw + l), b_se = _mm256_broadcast_ss(w_se + l);
+              __m256 sample = _mm256_fmadd_ps(v_ne, b_ne, _mm256_mul_ps(v_nw, b_nw));
+              sample = _mm256_fmadd_ps(v_sw, b_sw, sample);
+              sample = _mm256_fmadd_ps(v_se, b_se, sample);
+              t_dm[l] = _mm256_mul_ps(g_lane[l], sample);
+              const __m256 gs = _mm256_mul_ps(g_lane[l], _mm256_broadcast_ss(w_m + l));
+              t_gx[l] = _mm256_mul_ps(gs, _mm256_fmadd_ps(_mm256_sub_ps(v_ne, v_nw), _mm256_broadcast_ss(w_ss + l),
+                                                          _mm256_mul_ps(_mm256_sub_ps(v_se, v_sw),
+                                                                        _mm256_broadcast_ss(w_nn + l))));
+              t_gy[l] = _mm256_mul_ps(gs, _mm256_fmadd_ps(_mm256_sub_ps(v_sw, v_nw), _mm256_broadcast_ss(w_ee + l),
+                                                          _mm256_mul_ps(_mm256_sub_ps(v_se, v_ne),
+                                                                        _mm256_broadcast_ss(w_we + l))));
+              float* t = g_base + o;
+              _mm256_storeu_ps(t, _mm256_fmadd_ps(gs, b_nw, _mm256_loadu_ps(t)));
+              _mm256_storeu_ps(t + 8, _mm256_fmadd_ps(gs, b_ne, _mm256_loadu_ps(t + 8)));
+              _mm256_storeu_ps(t + 8 * W, _mm256_fmadd_ps(gs, b_sw, _mm256_loadu_ps(t + 8 * W)));
+              _mm256_storeu_ps(t + 8 * W + 8, _mm256_fmadd_ps(gs, b_se, _mm256_loadu_ps(t + 8 * W + 8)));
+            }
+            dm[k] = HorizontalSums8(t_dm);
+            _mm256_storeu_ps(g_up.data() + (M + 2 * k) * W + x,
+                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gx), mult_x), sx));
+            _mm256_storeu_ps(g_up.data() + (M + 2 * k + 1) * W + x,
+                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gy), mult_y), sy));
+            continue;
+          }
           alignas(32) int32_t off[4][8], in[4][8];
           alignas(32) float wt[4][8];
           _mm256_store_si256(reinterpret_cast<__m256i*>(off[0]), o_nw);
@@ -410,6 +499,12 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
         }
       }
     }
+    if (interleaved)  // the taps' gradients back to planes
+      for (int64_t c = 0; c < C; ++c)
+        for (int64_t q = 0; q < HW; ++q) {
+          g_cur[c * HW + q] += g_cur_i[static_cast<size_t>(8 * q + c)];
+          g_prev[c * HW + q] += g_prev_i[static_cast<size_t>(8 * q + c)];
+        }
     // the width's, adjoint
     float* g_heads = g.heads + n * CH * h * w;
     std::fill(g_heads, g_heads + CH * h * w, 0.0f);

@@ -111,7 +111,8 @@ float RelativeError(const torch::Tensor& a, const torch::Tensor& b) {
 
 TEST(FusedFlowStep, ItsGradientsAreTheUnfusedChainsGradients) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
-  for (const auto& [C, nf] : {std::pair<int64_t, int64_t>{5, 2}, {3, 1}, {4, 4}}) {
+  // C <= 8: the interleaved path; 10: the gathers'
+  for (const auto& [C, nf] : {std::pair<int64_t, int64_t>{5, 2}, {3, 1}, {4, 4}, {10, 2}}) {
     const auto s = RandomStep(4, C, 48, 64, nf, 4.0);
     const int64_t M = 2 * nf + 2;
     const auto weights = torch::randn({4, C, 48, 64});  // loss = Σ weights · composite
