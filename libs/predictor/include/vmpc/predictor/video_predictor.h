@@ -111,9 +111,9 @@ struct RolloutInput {
   bool keep_masks = true;       ///< false: RolloutOutput::masks stays undefined (planning does not need them)
   bool keep_frames = true;      ///< false: RolloutOutput::frames stays undefined (the planner's cost reads distributions)
   /// The flow transform's per-pixel chain in one pass where it applies (CPU,
-  /// float32, no gradient, no masks kept, a CPU with AVX2): the same numbers
-  /// as ATen's kernels (bit for bit where ATen runs its AVX2 kernels); false
-  /// keeps ATen's kernels everywhere.
+  /// float32, no masks kept, a CPU with AVX2), forward and backward: the same
+  /// numbers as ATen's kernels (bit for bit where ATen runs its AVX2 kernels;
+  /// gradients within float rounding); false keeps ATen's kernels everywhere.
   bool fused = true;
   /// Latent noise [N, T, nz] (test time, prior) and teacher-forcing draws
   /// [N, T] come from this seed, on the CPU, so results do not depend on the device.
