@@ -136,6 +136,70 @@ inline void Softmax(const float* up, int64_t W, int64_t x, int64_t M, __m256* ma
   for (int64_t m = 0; m < M; ++m) mask[m] = _mm256_div_ps(mask[m], sum);
 }
 
+// the sampling grid's constants for an H × W frame
+struct Grid {
+  Grid(int64_t H, int64_t W)
+      : sx(_mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(W - 1, 1))))),
+        sy(_mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(H - 1, 1))))),
+        ux(_mm256_set1_ps(static_cast<float>(W - 1) / 2)),
+        uy(_mm256_set1_ps(static_cast<float>(H - 1) / 2)),
+        max_x(_mm256_set1_ps(static_cast<float>(W - 1))),
+        max_y(_mm256_set1_ps(static_cast<float>(H - 1))),
+        iW(_mm256_set1_epi32(static_cast<int>(W))),
+        iH(_mm256_set1_epi32(static_cast<int>(H))) {}
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256 sx, sy, ux, uy, max_x, max_y;
+  const __m256i iW, iH, ione = _mm256_set1_epi32(1), all = _mm256_set1_epi32(-1);
+  const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+};
+
+// one candidate's bilinear taps for 8 pixels (px, py) moved by (dx, dy): the
+// grid ((p + F)·s − 1), unnormalised ((g + 1)·(W − 1)/2) and clamped to the
+// border, the four weights and offsets, which taps lie inside the frame
+struct Taps {
+  __m256 bx, by, cx, cy;  // clamped below at 0, then also above
+  __m256 we, ee, nn, ss, nw, ne, sw, se;
+  __m256i o_nw, o_ne, o_sw, o_se, e_in, s_in, es_in;
+};
+
+inline Taps BilinearTaps(const Grid& g, __m256 px, __m256 py, __m256 dx, __m256 dy) {
+  Taps t;
+  const __m256 gx = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(px, dx), g.sx), g.one);
+  const __m256 gy = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(py, dy), g.sy), g.one);
+  t.bx = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gx, g.one), g.ux), g.zero);
+  t.by = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gy, g.one), g.uy), g.zero);
+  t.cx = _mm256_min_ps(t.bx, g.max_x), t.cy = _mm256_min_ps(t.by, g.max_y);
+  const __m256 fx = _mm256_floor_ps(t.cx), fy = _mm256_floor_ps(t.cy);
+  t.we = _mm256_sub_ps(t.cx, fx), t.ee = _mm256_sub_ps(g.one, t.we);
+  t.nn = _mm256_sub_ps(t.cy, fy), t.ss = _mm256_sub_ps(g.one, t.nn);
+  t.nw = _mm256_mul_ps(t.ss, t.ee), t.ne = _mm256_mul_ps(t.ss, t.we);
+  t.sw = _mm256_mul_ps(t.nn, t.ee), t.se = _mm256_mul_ps(t.nn, t.we);
+  const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
+  t.o_nw = _mm256_add_epi32(_mm256_mullo_epi32(iy, g.iW), ix);
+  t.o_ne = _mm256_add_epi32(t.o_nw, g.ione);
+  t.o_sw = _mm256_add_epi32(t.o_nw, g.iW);
+  t.o_se = _mm256_add_epi32(t.o_sw, g.ione);
+  t.e_in = _mm256_cmpgt_epi32(g.iW, _mm256_add_epi32(ix, g.ione));
+  t.s_in = _mm256_cmpgt_epi32(g.iH, _mm256_add_epi32(iy, g.ione));
+  t.es_in = _mm256_and_si256(t.e_in, t.s_in);
+  return t;
+}
+
+// the four taps of one plane, 0 past the border (grid_sample's masked gathers)
+inline void GatherTaps(const float* plane, const Taps& t, const Grid& g, __m256* v) {
+  v[0] = _mm256_mask_i32gather_ps(g.zero, plane, t.o_nw, _mm256_castsi256_ps(g.all), 4);
+  v[1] = _mm256_mask_i32gather_ps(g.zero, plane, t.o_ne, _mm256_castsi256_ps(t.e_in), 4);
+  v[2] = _mm256_mask_i32gather_ps(g.zero, plane, t.o_sw, _mm256_castsi256_ps(t.s_in), 4);
+  v[3] = _mm256_mask_i32gather_ps(g.zero, plane, t.o_se, _mm256_castsi256_ps(t.es_in), 4);
+}
+
+// grid_sample's nw·a + ne·b + sw·c + se·d as ATen's AVX2 kernel rounds it
+inline __m256 Interpolate(const Taps& t, const __m256* v) {
+  __m256 s = _mm256_fmadd_ps(v[1], t.ne, _mm256_mul_ps(v[0], t.nw));
+  s = _mm256_fmadd_ps(v[2], t.sw, s);
+  return _mm256_fmadd_ps(v[3], t.se, s);
+}
+
 // rows r[0..7] of an 8 × 8 block to its columns, in place
 inline void Transpose8(__m256* r) {
   const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
@@ -167,14 +231,7 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
   const Upsampler upsample(h, w, H, W);
   std::vector<float> hx(static_cast<size_t>(CH * h * W));  // the heads up-sampled along the width
   std::vector<float> up(static_cast<size_t>(CH * W));      // one full-resolution row of the heads
-  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
-  const __m256 sx = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(W - 1, 1))));
-  const __m256 sy = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(H - 1, 1))));
-  const __m256 ux = _mm256_set1_ps(static_cast<float>(W - 1) / 2), uy = _mm256_set1_ps(static_cast<float>(H - 1) / 2);
-  const __m256 max_x = _mm256_set1_ps(static_cast<float>(W - 1)), max_y = _mm256_set1_ps(static_cast<float>(H - 1));
-  const __m256i iW = _mm256_set1_epi32(static_cast<int>(W)), iH = _mm256_set1_epi32(static_cast<int>(H));
-  const __m256i ione = _mm256_set1_epi32(1), all = _mm256_set1_epi32(-1);
-  const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  const Grid grid(H, W);
   __m256 mask[kMaxFlowStepMasks], acc[kMaxFlowStepChannels];
   // up to 4 channels: the sources interleaved (a pixel's channels side by side,
   // padded to 4, one zero row below) so that the taps are loads, not gathers
@@ -207,7 +264,7 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
           acc[c] = _mm256_fmadd_ps(_mm256_loadu_ps(cur + c * HW + at), mask[M - 1],
                                    _mm256_mul_ps(_mm256_loadu_ps(first + c * HW + at), mask[M - 2]));
         // candidate j·nf + f: source j (0 = the current frame, 1 = the one before) moved by flow f
-        const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
+        const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), grid.lane);
         if (interleaved) {  // the backgrounds' sums, one pixel's channels to a register
           alignas(32) float planar[4][8] = {};
           for (int64_t c = 0; c < C; ++c) _mm256_store_ps(planar[c], acc[c]);
@@ -215,19 +272,8 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
         }
         for (int64_t k = 0; k < 2 * nf; ++k) {
           const float* src = k < nf ? cur : prev;
-          const __m256 dx = _mm256_loadu_ps(up.data() + (M + 2 * k) * W + x);
-          const __m256 dy = _mm256_loadu_ps(up.data() + (M + 2 * k + 1) * W + x);
-          const __m256 gx = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(px, dx), sx), one);
-          const __m256 gy = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(py, dy), sy), one);
-          const __m256 cx = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gx, one), ux), zero), max_x);
-          const __m256 cy = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gy, one), uy), zero), max_y);
-          const __m256 fx = _mm256_floor_ps(cx), fy = _mm256_floor_ps(cy);
-          const __m256 we = _mm256_sub_ps(cx, fx), ee = _mm256_sub_ps(one, we);
-          const __m256 nn = _mm256_sub_ps(cy, fy), ss = _mm256_sub_ps(one, nn);
-          const __m256 nw = _mm256_mul_ps(ss, ee), ne = _mm256_mul_ps(ss, we);
-          const __m256 sw = _mm256_mul_ps(nn, ee), se = _mm256_mul_ps(nn, we);
-          const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
-          const __m256i o_nw = _mm256_add_epi32(_mm256_mullo_epi32(iy, iW), ix);
+          const Taps t = BilinearTaps(grid, px, py, _mm256_loadu_ps(up.data() + (M + 2 * k) * W + x),
+                                      _mm256_loadu_ps(up.data() + (M + 2 * k + 1) * W + x));
           const __m256 mk = mask[k];
           if (interleaved) {
             // the four taps of one pixel in two loads: (nw, ne) and (sw, se), four
@@ -236,16 +282,16 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
             // are clamped), as grid_sample's masked gathers read 0
             alignas(32) float w_nw[8], w_ne[8], w_sw[8], w_se[8], w_m[8];
             alignas(32) int32_t off[8];
-            _mm256_store_ps(w_nw, nw);
-            _mm256_store_ps(w_ne, ne);
-            _mm256_store_ps(w_sw, sw);
-            _mm256_store_ps(w_se, se);
+            _mm256_store_ps(w_nw, t.nw);
+            _mm256_store_ps(w_ne, t.ne);
+            _mm256_store_ps(w_sw, t.sw);
+            _mm256_store_ps(w_se, t.se);
             _mm256_store_ps(w_m, mk);
-            _mm256_store_si256(reinterpret_cast<__m256i*>(off), o_nw);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(off), t.o_nw);
             const float* base = k < nf ? cur_i.data() : prev_i.data();
             for (int l = 0; l < 8; ++l) {
-              const float* t = base + 4 * static_cast<int64_t>(off[l]);
-              const __m256 north = _mm256_loadu_ps(t), south = _mm256_loadu_ps(t + 4 * W);
+              const float* tap = base + 4 * static_cast<int64_t>(off[l]);
+              const __m256 north = _mm256_loadu_ps(tap), south = _mm256_loadu_ps(tap + 4 * W);
               __m128 v = _mm_fmadd_ps(_mm256_extractf128_ps(north, 1), _mm_broadcast_ss(w_ne + l),
                                       _mm_mul_ps(_mm256_castps256_ps128(north), _mm_broadcast_ss(w_nw + l)));
               v = _mm_fmadd_ps(_mm256_castps256_ps128(south), _mm_broadcast_ss(w_sw + l), v);
@@ -254,25 +300,10 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
             }
             continue;
           }
-          const __m256i o_ne = _mm256_add_epi32(o_nw, ione);
-          const __m256i o_sw = _mm256_add_epi32(o_nw, iW);
-          const __m256i o_se = _mm256_add_epi32(o_sw, ione);
-          const __m256i e_in = _mm256_cmpgt_epi32(iW, _mm256_add_epi32(ix, ione));
-          const __m256i s_in = _mm256_cmpgt_epi32(iH, _mm256_add_epi32(iy, ione));
-          const __m256 m_ne = _mm256_castsi256_ps(e_in), m_sw = _mm256_castsi256_ps(s_in);
-          const __m256 m_se = _mm256_castsi256_ps(_mm256_and_si256(e_in, s_in));
-          const __m256 m_nw = _mm256_castsi256_ps(all);
           for (int64_t c = 0; c < C; ++c) {
-            const float* plane = src + c * HW;
-            const __m256 v_nw = _mm256_mask_i32gather_ps(zero, plane, o_nw, m_nw, 4);
-            const __m256 v_ne = _mm256_mask_i32gather_ps(zero, plane, o_ne, m_ne, 4);
-            const __m256 v_sw = _mm256_mask_i32gather_ps(zero, plane, o_sw, m_sw, 4);
-            const __m256 v_se = _mm256_mask_i32gather_ps(zero, plane, o_se, m_se, 4);
-            // grid_sample's nw·a + ne·b + sw·c + se·d as ATen's AVX2 kernel rounds it
-            __m256 s = _mm256_fmadd_ps(v_ne, ne, _mm256_mul_ps(v_nw, nw));
-            s = _mm256_fmadd_ps(v_sw, sw, s);
-            s = _mm256_fmadd_ps(v_se, se, s);
-            acc[c] = _mm256_fmadd_ps(s, mk, acc[c]);  // addcmul_: one rounding
+            __m256 v[4];
+            GatherTaps(src + c * HW, t, grid, v);
+            acc[c] = _mm256_fmadd_ps(Interpolate(t, v), mk, acc[c]);  // addcmul_: one rounding
           }
         }
         if (interleaved) {
@@ -302,14 +333,9 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
   const Upsampler upsample(h, w, H, W);
   std::vector<float> hx(static_cast<size_t>(CH * h * W)), up(static_cast<size_t>(CH * W));
   std::vector<float> g_hx(static_cast<size_t>(CH * h * W)), g_up(static_cast<size_t>(CH * W));
-  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
-  const __m256 sx = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(W - 1, 1))));
-  const __m256 sy = _mm256_set1_ps(static_cast<float>(2.0 / static_cast<double>(std::max<int64_t>(H - 1, 1))));
-  const __m256 ux = _mm256_set1_ps(static_cast<float>(W - 1) / 2), uy = _mm256_set1_ps(static_cast<float>(H - 1) / 2);
-  const __m256 max_x = _mm256_set1_ps(static_cast<float>(W - 1)), max_y = _mm256_set1_ps(static_cast<float>(H - 1));
-  const __m256i iW = _mm256_set1_epi32(static_cast<int>(W)), iH = _mm256_set1_epi32(static_cast<int>(H));
-  const __m256i ione = _mm256_set1_epi32(1), izero = _mm256_setzero_si256(), all = _mm256_set1_epi32(-1);
-  const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  const Grid grid(H, W);
+  const __m256 zero = grid.zero;
+  const __m256i izero = _mm256_setzero_si256();
   __m256 mask[kMaxFlowStepMasks], dm[kMaxFlowStepMasks], go[kMaxFlowStepChannels];
   // up to 8 channels: the sources and their gradients interleaved (a pixel's
   // channels in one register, padded to 8, one zero row below) so that a
@@ -367,46 +393,29 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
           for (int64_t c = 0; c < 8; ++c) g_lane[c] = c < C ? go[c] : zero;
           Transpose8(g_lane);
         }
-        const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
+        const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), grid.lane);
         for (int64_t k = 0; k < 2 * nf; ++k) {
           const float* src = k < nf ? cur : prev;
           float* g_src = k < nf ? g_cur : g_prev;
-          const __m256 dx = _mm256_loadu_ps(up.data() + (M + 2 * k) * W + x);
-          const __m256 dy = _mm256_loadu_ps(up.data() + (M + 2 * k + 1) * W + x);
-          const __m256 gx = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(px, dx), sx), one);
-          const __m256 gy = _mm256_sub_ps(_mm256_mul_ps(_mm256_add_ps(py, dy), sy), one);
-          const __m256 bx = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gx, one), ux), zero);
-          const __m256 by = _mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(gy, one), uy), zero);
-          const __m256 cx = _mm256_min_ps(bx, max_x), cy = _mm256_min_ps(by, max_y);
+          const Taps t = BilinearTaps(grid, px, py, _mm256_loadu_ps(up.data() + (M + 2 * k) * W + x),
+                                      _mm256_loadu_ps(up.data() + (M + 2 * k + 1) * W + x));
           // grid_sample's border rule: a coordinate on or past the border passes no gradient
-          const __m256i out_x = _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(bx), izero),
-                                                _mm256_cmpeq_epi32(_mm256_castps_si256(cx), _mm256_castps_si256(max_x)));
-          const __m256i out_y = _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(by), izero),
-                                                _mm256_cmpeq_epi32(_mm256_castps_si256(cy), _mm256_castps_si256(max_y)));
-          const __m256 mult_x = _mm256_andnot_ps(_mm256_castsi256_ps(out_x), ux);
-          const __m256 mult_y = _mm256_andnot_ps(_mm256_castsi256_ps(out_y), uy);
-          const __m256 fx = _mm256_floor_ps(cx), fy = _mm256_floor_ps(cy);
-          const __m256 we = _mm256_sub_ps(cx, fx), ee = _mm256_sub_ps(one, we);
-          const __m256 nn = _mm256_sub_ps(cy, fy), ss = _mm256_sub_ps(one, nn);
-          const __m256 nw = _mm256_mul_ps(ss, ee), ne = _mm256_mul_ps(ss, we);
-          const __m256 sw = _mm256_mul_ps(nn, ee), se = _mm256_mul_ps(nn, we);
-          const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
-          const __m256i o_nw = _mm256_add_epi32(_mm256_mullo_epi32(iy, iW), ix);
-          const __m256i o_ne = _mm256_add_epi32(o_nw, ione);
-          const __m256i o_sw = _mm256_add_epi32(o_nw, iW);
-          const __m256i o_se = _mm256_add_epi32(o_sw, ione);
-          const __m256i e_in = _mm256_cmpgt_epi32(iW, _mm256_add_epi32(ix, ione));
-          const __m256i s_in = _mm256_cmpgt_epi32(iH, _mm256_add_epi32(iy, ione));
-          const __m256i es_in = _mm256_and_si256(e_in, s_in);
-          const __m256 m_ne = _mm256_castsi256_ps(e_in), m_sw = _mm256_castsi256_ps(s_in);
-          const __m256 m_se = _mm256_castsi256_ps(es_in), m_nw = _mm256_castsi256_ps(all);
+          const __m256i out_x =
+              _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t.bx), izero),
+                              _mm256_cmpeq_epi32(_mm256_castps_si256(t.cx), _mm256_castps_si256(grid.max_x)));
+          const __m256i out_y =
+              _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t.by), izero),
+                              _mm256_cmpeq_epi32(_mm256_castps_si256(t.cy), _mm256_castps_si256(grid.max_y)));
+          const __m256 mult_x = _mm256_andnot_ps(_mm256_castsi256_ps(out_x), grid.ux);
+          const __m256 mult_y = _mm256_andnot_ps(_mm256_castsi256_ps(out_y), grid.uy);
+          const __m256 nw = t.nw, ne = t.ne, sw = t.sw, se = t.se, ss = t.ss, nn = t.nn, ee = t.ee, we = t.we;
           if (interleaved) {
             alignas(32) float w_nw[8], w_ne[8], w_sw[8], w_se[8], w_m[8], w_ss[8], w_nn[8], w_ee[8], w_we[8];
             alignas(32) int32_t off[8];
             _mm256_store_ps(w_nw, nw), _mm256_store_ps(w_ne, ne), _mm256_store_ps(w_sw, sw), _mm256_store_ps(w_se, se);
             _mm256_store_ps(w_ss, ss), _mm256_store_ps(w_nn, nn), _mm256_store_ps(w_ee, ee), _mm256_store_ps(w_we, we);
             _mm256_store_ps(w_m, mask[k]);
-            _mm256_store_si256(reinterpret_cast<__m256i*>(off), o_nw);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(off), t.o_nw);
             const float* base = k < nf ? cur_i.data() : prev_i.data();
             float* g_base = k < nf ? g_cur_i.data() : g_prev_i.data();
             for (int l = 0; l < 8; ++l) {
@@ -428,40 +437,35 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
               t_gy[l] = _mm256_mul_ps(gs, _mm256_fmadd_ps(_mm256_sub_ps(v_sw, v_nw), _mm256_broadcast_ss(w_ee + l),
                                                           _mm256_mul_ps(_mm256_sub_ps(v_se, v_ne),
                                                                         _mm256_broadcast_ss(w_we + l))));
-              float* t = g_base + o;
-              _mm256_storeu_ps(t, _mm256_fmadd_ps(gs, b_nw, _mm256_loadu_ps(t)));
-              _mm256_storeu_ps(t + 8, _mm256_fmadd_ps(gs, b_ne, _mm256_loadu_ps(t + 8)));
-              _mm256_storeu_ps(t + 8 * W, _mm256_fmadd_ps(gs, b_sw, _mm256_loadu_ps(t + 8 * W)));
-              _mm256_storeu_ps(t + 8 * W + 8, _mm256_fmadd_ps(gs, b_se, _mm256_loadu_ps(t + 8 * W + 8)));
+              float* g_tap = g_base + o;
+              _mm256_storeu_ps(g_tap, _mm256_fmadd_ps(gs, b_nw, _mm256_loadu_ps(g_tap)));
+              _mm256_storeu_ps(g_tap + 8, _mm256_fmadd_ps(gs, b_ne, _mm256_loadu_ps(g_tap + 8)));
+              _mm256_storeu_ps(g_tap + 8 * W, _mm256_fmadd_ps(gs, b_sw, _mm256_loadu_ps(g_tap + 8 * W)));
+              _mm256_storeu_ps(g_tap + 8 * W + 8, _mm256_fmadd_ps(gs, b_se, _mm256_loadu_ps(g_tap + 8 * W + 8)));
             }
             dm[k] = HorizontalSums8(t_dm);
             _mm256_storeu_ps(g_up.data() + (M + 2 * k) * W + x,
-                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gx), mult_x), sx));
+                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gx), mult_x), grid.sx));
             _mm256_storeu_ps(g_up.data() + (M + 2 * k + 1) * W + x,
-                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gy), mult_y), sy));
+                             _mm256_mul_ps(_mm256_mul_ps(HorizontalSums8(t_gy), mult_y), grid.sy));
             continue;
           }
           alignas(32) int32_t off[4][8], in[4][8];
           alignas(32) float wt[4][8];
-          _mm256_store_si256(reinterpret_cast<__m256i*>(off[0]), o_nw);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(off[1]), o_ne);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(off[2]), o_sw);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(off[3]), o_se);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(in[0]), all);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(in[1]), e_in);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(in[2]), s_in);
-          _mm256_store_si256(reinterpret_cast<__m256i*>(in[3]), es_in);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[0]), t.o_nw);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[1]), t.o_ne);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[2]), t.o_sw);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off[3]), t.o_se);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[0]), grid.all);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[1]), t.e_in);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[2]), t.s_in);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(in[3]), t.es_in);
           __m256 dmk = zero, g_x = zero, g_y = zero;
           for (int64_t c = 0; c < C; ++c) {
-            const float* plane = src + c * HW;
-            const __m256 v_nw = _mm256_mask_i32gather_ps(zero, plane, o_nw, m_nw, 4);
-            const __m256 v_ne = _mm256_mask_i32gather_ps(zero, plane, o_ne, m_ne, 4);
-            const __m256 v_sw = _mm256_mask_i32gather_ps(zero, plane, o_sw, m_sw, 4);
-            const __m256 v_se = _mm256_mask_i32gather_ps(zero, plane, o_se, m_se, 4);
-            __m256 s = _mm256_fmadd_ps(v_ne, ne, _mm256_mul_ps(v_nw, nw));
-            s = _mm256_fmadd_ps(v_sw, sw, s);
-            s = _mm256_fmadd_ps(v_se, se, s);
-            dmk = _mm256_fmadd_ps(go[c], s, dmk);
+            __m256 v[4];
+            GatherTaps(src + c * HW, t, grid, v);
+            const __m256 v_nw = v[0], v_ne = v[1], v_sw = v[2], v_se = v[3];
+            dmk = _mm256_fmadd_ps(go[c], Interpolate(t, v), dmk);
             const __m256 gs = _mm256_mul_ps(go[c], mask[k]);  // dL / d candidate
             g_x = _mm256_fmadd_ps(_mm256_fmadd_ps(_mm256_sub_ps(v_ne, v_nw), ss, _mm256_mul_ps(_mm256_sub_ps(v_se, v_sw), nn)),
                                   gs, g_x);
@@ -472,13 +476,13 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
             _mm256_store_ps(wt[2], _mm256_mul_ps(gs, sw));
             _mm256_store_ps(wt[3], _mm256_mul_ps(gs, se));
             float* g_plane = g_src + c * HW;
-            for (int t = 0; t < 4; ++t)
+            for (int q = 0; q < 4; ++q)
               for (int l = 0; l < 8; ++l)
-                if (in[t][l]) g_plane[off[t][l]] += wt[t][l];
+                if (in[q][l]) g_plane[off[q][l]] += wt[q][l];
           }
           dm[k] = dmk;
-          _mm256_storeu_ps(g_up.data() + (M + 2 * k) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_x, mult_x), sx));
-          _mm256_storeu_ps(g_up.data() + (M + 2 * k + 1) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_y, mult_y), sy));
+          _mm256_storeu_ps(g_up.data() + (M + 2 * k) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_x, mult_x), grid.sx));
+          _mm256_storeu_ps(g_up.data() + (M + 2 * k + 1) * W + x, _mm256_mul_ps(_mm256_mul_ps(g_y, mult_y), grid.sy));
         }
         __m256 dot = zero;
         for (int64_t m = 0; m < M; ++m) dot = _mm256_fmadd_ps(mask[m], dm[m], dot);
