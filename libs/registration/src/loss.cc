@@ -11,7 +11,10 @@
 namespace vmpc::registration {
 
 at::Tensor Charbonnier(const at::Tensor& x, double alpha, double eps) {
-  return (x * x + eps * eps).pow(alpha) - std::pow(eps * eps, alpha);
+  // t^alpha as exp(alpha · log t), t >= eps² > 0: Sleef's pow was 7 % of a
+  // registration training step (it runs again in pow's backward); exp and
+  // log cost less and their backward is a product and a quotient
+  return ((x * x + eps * eps).log() * alpha).exp() - std::pow(eps * eps, alpha);
 }
 
 at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::Tensor& flow, const at::Tensor& mask) {

@@ -20,6 +20,14 @@ TEST(RegistrationLoss, CharbonnierValues) {
   // ρ(x) = (x² + ε²)^α − ε^(2α)
   const double want = std::pow(0.25 + 1e-6, 0.45) - std::pow(1e-6, 0.45);
   EXPECT_NEAR(Charbonnier(torch::tensor({0.5})).item<double>(), want, 1e-6);
+  // and its gradient: 2αx (x² + ε²)^(α − 1), small and large residuals of both signs
+  const auto x = torch::tensor({-2.0f, -0.3f, 0.0f, 1e-3f, 0.5f, 4.0f}).requires_grad_();
+  Charbonnier(x).sum().backward();
+  for (int64_t i = 0; i < x.size(0); ++i) {
+    const double v = x[i].item<double>();
+    const double grad = 2 * 0.45 * v * std::pow(v * v + 1e-6, 0.45 - 1);
+    EXPECT_NEAR(x.grad()[i].item<double>(), grad, 1e-5 * std::max(1.0, std::abs(grad))) << "x = " << v;
+  }
 }
 
 TEST(RegistrationLoss, ConstantAndAffineFlowsAreSmooth) {
