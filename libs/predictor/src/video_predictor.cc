@@ -21,6 +21,14 @@ torch::Tensor Up2(const torch::Tensor& x, int64_t H, int64_t W) {
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kBilinear).align_corners(false));
 }
 
+// the flows' total variation [N, 2·nf·2, H, W] -> a scalar: mean |vertical
+// differences| + mean |horizontal differences| (a training loss term)
+torch::Tensor TotalVariation(const torch::Tensor& flows) {
+  const int64_t H = flows.size(2), W = flows.size(3);
+  return (flows.narrow(2, 1, H - 1) - flows.narrow(2, 0, H - 1)).abs().mean() +
+         (flows.narrow(3, 1, W - 1) - flows.narrow(3, 0, W - 1)).abs().mean();
+}
+
 // Per-sample kernels [N, K, k, k] applied to x [N, C, H, W] -> [N, K, C, H, W].
 torch::Tensor ApplyKernels(const torch::Tensor& x, const torch::Tensor& kernels) {
   const int64_t N = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), K = kernels.size(1), k = kernels.size(2);
@@ -354,20 +362,15 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       torch::Tensor yp;
       if (fused) {
         yp = detail::FusedFlowStep(heads_half, first_both, cur, prev_both, M, nf);
-        if (train) {  // the flows' total variation at full resolution, from their own up-sampling
-          const auto flows = Up2(heads_half.narrow(1, M, 4 * nf), H, W);
-          tv = tv + (flows.narrow(2, 1, H - 1) - flows.narrow(2, 0, H - 1)).abs().mean() +
-               (flows.narrow(3, 1, W - 1) - flows.narrow(3, 0, W - 1)).abs().mean();
-        }
+        // the flows' total variation at full resolution, from their own up-sampling
+        if (train) tv = tv + TotalVariation(Up2(heads_half.narrow(1, M, 4 * nf), H, W));
       } else {
         const auto heads = Up2(heads_half, H, W);
         const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
         mask = torch::softmax(parts[0], 1);                // [N, M, H, W]
         const auto flows = parts[1].view({N, 2 * nf, 2, H, W});
         const auto flow_list = flows.unbind(1);
-        if (train)  // a training loss term only
-          tv = tv + (flows.narrow(3, 1, H - 1) - flows.narrow(3, 0, H - 1)).abs().mean() +
-               (flows.narrow(4, 1, W - 1) - flows.narrow(4, 0, W - 1)).abs().mean();
+        if (train) tv = tv + TotalVariation(parts[1]);
         // accumulated without stacking the candidates; one split node for the masks
         const auto ms = mask.split(1, 1);
         yp = first_both * ms[M - 2];
@@ -383,7 +386,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       if (has_dist) pn = yp.narrow(1, 3, p.size(1));
       // the next step's current frame, its distributions renormalised in place
       // below (not in training: autograd keeps yp, and the truth may go in)
-      if (fused && !train) cur_both = yp;
+      if (fused && !train && !yp.requires_grad()) cur_both = yp;
     } else {
       mask = torch::softmax(Up2(mask_head(d), H, W), 1);  // [N, M, H, W]
       const auto ms = mask.split(1, 1);
