@@ -51,7 +51,7 @@ std::vector<Linear> UpsampleWeights(int64_t in, int64_t out) {
 class Upsampler {
  public:
   Upsampler(int64_t h, int64_t w, int64_t H, int64_t W)
-      : h_(h), w_(w), H_(H), W_(W), up_y_(UpsampleWeights(h, H)), up_x_(UpsampleWeights(w, W)) {
+      : h_(h), w_(w), W_(W), up_y_(UpsampleWeights(h, H)), up_x_(UpsampleWeights(w, W)) {
     // the width by blocks of 8 outputs whose inputs lie within 8 consecutive
     // ones (2x: always, once the row holds 8); else one at a time
     for (int64_t x = 0; w >= 8 && x < W; x += 8) {
@@ -119,7 +119,7 @@ class Upsampler {
     __m256i i0, i1;
     __m256 w0, w1;
   };
-  int64_t h_, w_, H_, W_;
+  int64_t h_, w_, W_;
   std::vector<Linear> up_y_, up_x_;
   std::vector<Block> blocks_;
 };
