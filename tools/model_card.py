@@ -36,7 +36,8 @@ def fmt(v, digits=2):
 
 def predictor_table(val):
     ts = [1, 2, 4, 8, 15]
-    head = ["step", "PSNR (copy-last)", "SSIM (copy-last)"] + [f"obj_dist t{t} (stay-put)" for t in ts]
+    head = (["step", "PSNR (copy-last)", "SSIM (copy-last)"] + [f"obj_dist t{t} (stay-put)" for t in ts] +
+            ["training windows: obj_dist / stay-put at t8, t15"])
     out = ["| " + " | ".join(head) + " |", "|" + "---:|" * len(head)]
     for step in sorted(val):
         m = val[step]
@@ -46,11 +47,18 @@ def predictor_table(val):
             a, b = m.get(f"obj_dist_t{t:02d}"), m.get(f"stay_put_obj_dist_t{t:02d}")
             ratio = f" = {a / b:.2f}×" if a is not None and b else ""
             cells.append(f"{fmt(a)} ({fmt(b)}){ratio}")
+        ratios = []
+        for t in (8, 15):
+            a, b = m.get(f"train_obj_dist_t{t:02d}"), m.get(f"train_stay_put_obj_dist_t{t:02d}")
+            ratios.append(f"{a / b:.2f}×" if a is not None and b else "")
+        cells.append(" / ".join(ratios) if any(ratios) else "")
         out.append("| " + " | ".join(cells) + " |")
     last = val[max(val)] if val else {}
     n = [int(last.get(f"moved_objects_t{t:02d}", 0)) for t in ts]
     note = (f"\nobj_dist: mean distance (px at 48×64) from the moved objects' true positions of a delta moved by the "
-            f"model, against leaving it where it was; moved objects averaged at the last evaluation, per step: {n}.")
+            f"model, against leaving it where it was; moved objects averaged at the last evaluation, per step: {n}. "
+            f"The last column: the same ratios on as many windows of the training trajectories (near the validation "
+            f"ratios: the model is too small for the data; far below them: it needs more data).")
     return "\n".join(out) + "\n" + note
 
 

@@ -61,7 +61,8 @@ distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg) {
 }
 
 int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
-                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary) {
+                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary,
+                 const std::function<void()>& start) {
   std::unique_ptr<distributed::ProcessGroup> group;
   if (dist.enabled()) {
     group = distributed::ProcessGroup::Create(dist);
@@ -74,6 +75,10 @@ int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, con
     lock.emplace(loop.out_dir, task.name());
     RemoveStalePartials(loop.out_dir);  // a checkpoint's temporary left by a kill or a full disk
     WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
+  }
+  if (start) {
+    VMPC_CHECK(group == nullptr, "internal: a run's start step runs in one process");
+    start();
   }
   const auto r = training::RunTraining(task, loop, StopFlag());
   std::cout << task.name() << ": " << loop.out_dir << ": steps " << r.first_step << " -> " << r.last_step << " at "

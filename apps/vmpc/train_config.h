@@ -33,8 +33,11 @@ distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg);
 /// Joins the process group when WORLD_SIZE > 1, writes the effective config
 /// into the run folder (rank 0), runs the loop with SIGINT/SIGTERM as the
 /// stop flag, prints "<name>: <out>: steps a -> b at r steps/s<summary()>"
-/// and returns the exit code (1 diverged, 130 interrupted).
+/// and returns the exit code (1 diverged, 130 interrupted).  `start`, if
+/// given, runs once the run folder is locked and before the loop (one process
+/// only): it may write the checkpoint the loop then resumes.
 int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
-                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary = {});
+                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary = {},
+                 const std::function<void()>& start = {});
 
 }  // namespace vmpc::app

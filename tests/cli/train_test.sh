@@ -20,6 +20,30 @@ check "no silent overwrite" test $rc -eq 1
 check "overwrite message" contains "$out" "already holds a training run (checkpoint.pt); pass --resume"
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/p" --steps 5 --resume "${tiny[@]}" 2>&1)
 check "resume" contains "$out" "steps 3 -> 5"
+# growth: the trained run widened (the conv-LSTM levels by a whole multiple), at its step count
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --grow-from "$tmp/p" --steps 7 "${tiny[@]}" \
+  --set 'model.encoder_widths=[6,8,8]' --set 'model.decoder_widths=[8,4]' 2>&1)
+check "grow exit 0" test $? -eq 0
+check "a grown run keeps the steps" contains "$out" "steps 5 -> 7"
+check "grown widths" grep -q 'encoder_widths = \[6, 8, 8\]' "$tmp/g/predictor.toml"
+check "a grown run keeps the metrics" grep -q "^5,val,psnr," "$tmp/g/metrics.csv"
+wide=(--set 'model.encoder_widths=[6,8,8]' --set 'model.decoder_widths=[8,4]')
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --steps 8 --resume "${tiny[@]}" "${wide[@]}" 2>&1)
+check "a grown run resumes" contains "$out" "steps 7 -> 8"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --steps 9 --resume "${tiny[@]}" 2>&1); rc=$?
+check "resumed with other widths: exit 1" test $rc -eq 1
+check "resumed with other widths: message" contains "$out" "checkpoint.pt: cannot resume: its enc_convs.0.weight is [6, 3, 3, 3], the configured model's [4, 3, 3, 3]; resume with the settings the run was trained with (its config.toml)"
+check "resumed with other widths: no backtrace" not_contains "$out" "frame #"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g2" --grow-from "$tmp/p" "${tiny[@]}" \
+  --set 'model.encoder_widths=[4,6,4]' 2>&1); rc=$?
+check "not a growth: exit 1, nothing written" test $rc -eq 1 -a ! -e "$tmp/g2"
+check "not a growth: message" contains "$out" "--grow-from $tmp/p: model.encoder_widths [4, 6, 4]: the conv-LSTM at level 1 grows by a whole multiple of its width 4"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --grow-from "$tmp/p" --resume "${tiny[@]}" 2>&1)
+check "grow or resume" contains "$out" "--grow-from starts a run from a trained one and --resume continues a run"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --grow-from "$tmp/p" "${tiny[@]}" 2>&1)
+check "grow into a run" contains "$out" "--grow-from: $tmp/g already holds a training run"
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g2" --grow-from "$tmp/d" "${tiny[@]}" 2>&1)
+check "grow from a non-run" contains "$out" "$tmp/d: no checkpoint.pt"
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device cuda "${tiny[@]}" 2>&1)
 check "cuda message" contains "$out" "this LibTorch has no CUDA"
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --device 'c"pu' "${tiny[@]}" 2>&1)

@@ -12,6 +12,8 @@
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
+#include "vmpc/core/text.h"
+#include "vmpc/predictor/grow.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/training/image_metrics.h"
 #include "vmpc/training/tracking_metrics.h"
@@ -113,6 +115,10 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   lo.seed = DeriveSeed(o.seed, {7});
   lo.num_threads = 0;
   val_loader_ = std::make_unique<dataset::SequenceLoader>(data_.validation, lo);
+  if (first.dims.N > 0) {
+    lo.seed = DeriveSeed(o.seed, {8});
+    train_sample_loader_ = std::make_unique<dataset::SequenceLoader>(data_.train, lo);
+  }
   Logger("train-predictor")->info("data: {} dataset(s), {} cameras, {}x{}; model: {} ({:.2f} MMAC per frame)", data.size(),
                                   info_.camera_names.size(), info_.image_height, info_.image_width,
                                   model_options_.transform(), net_->MacsPerFrame() / 1e6);
@@ -344,18 +350,35 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     std::snprintf(name, sizeof(name), "copy_last_ssim_t%02lld", static_cast<long long>(t + 1));
     m.emplace_back(name, base_ssim[t] / n);
   }
-  // the designated-pixel cost of the objects that moved, at a few steps
-  for (int64_t t = 0; t < static_cast<int64_t>(tracking.count.size()); ++t) {
-    if (!(t + 1 == 1 || t + 1 == 2 || t + 1 == 4 || t + 1 == 8 || t + 1 == T) || tracking.count[t] <= 0) continue;
-    char name[40];
-    std::snprintf(name, sizeof(name), "obj_dist_t%02lld", static_cast<long long>(t + 1));
-    m.emplace_back(name, tracking.model[t] / tracking.count[t]);
-    std::snprintf(name, sizeof(name), "obj_mean_dist_t%02lld", static_cast<long long>(t + 1));
-    m.emplace_back(name, tracking.mean[t] / tracking.count[t]);
-    std::snprintf(name, sizeof(name), "stay_put_obj_dist_t%02lld", static_cast<long long>(t + 1));
-    m.emplace_back(name, tracking.stay_put[t] / tracking.count[t]);
-    std::snprintf(name, sizeof(name), "moved_objects_t%02lld", static_cast<long long>(t + 1));
-    m.emplace_back(name, tracking.count[t]);
+  // the designated-pixel cost of the objects that moved, at a few steps, on
+  // the validation windows and (prefix train_) as many training windows: equal
+  // ratios say the model is too small for the data, a much lower training
+  // ratio that it needs more data
+  PixelTrackingSums train_tracking;
+  for (int k = 0; train_sample_loader_ && k < options_.val_batches; ++k) {
+    const dataset::Batch batch = train_sample_loader_->Get(k);
+    Prepared p = Prepare(batch);
+    p.input.seed = 0;
+    p.input.keep_masks = false;
+    p.input.keep_frames = false;
+    const ObjectTracks tracks = Tracks(batch);
+    p.input.distributions = flow::SplatPoints(tracks.start, info_.image_height, info_.image_width);
+    AddPixelTracking(net_->forward(p.input).distributions, tracks.start, tracks.truth, train_tracking);
+  }
+  for (const auto& [prefix, sums] : {std::pair<const char*, const PixelTrackingSums*>{"", &tracking},
+                                     std::pair<const char*, const PixelTrackingSums*>{"train_", &train_tracking}}) {
+    for (int64_t t = 0; t < static_cast<int64_t>(sums->count.size()); ++t) {
+      if (!(t + 1 == 1 || t + 1 == 2 || t + 1 == 4 || t + 1 == 8 || t + 1 == T) || sums->count[t] <= 0) continue;
+      auto put = [&, prefix = std::string(prefix)](const char* what, double value) {
+        char name[48];
+        std::snprintf(name, sizeof(name), "%s%s_t%02lld", prefix.c_str(), what, static_cast<long long>(t + 1));
+        m.emplace_back(name, value);
+      };
+      put("obj_dist", sums->model[t] / sums->count[t]);
+      put("obj_mean_dist", sums->mean[t] / sums->count[t]);
+      put("stay_put_obj_dist", sums->stay_put[t] / sums->count[t]);
+      put("moved_objects", sums->count[t]);
+    }
   }
   const fs::path samples = fs::path(out_dir) / "samples";
   fs::create_directories(samples);
@@ -376,6 +399,26 @@ std::vector<std::pair<std::string, torch::nn::Module*>> PredictorTask::extra_mod
 std::vector<std::pair<std::string, torch::optim::Optimizer*>> PredictorTask::extra_optimizers() {
   if (!disc_) return {};
   return {{"discriminator", disc_optimizer_.get()}};
+}
+
+void PredictorTask::GrowFrom(const std::string& dir) {
+  auto source = predictor::LearnedPredictor::Load(dir, torch::kCPU);
+  const auto& si = source->info();
+  VMPC_CHECK(si.camera_names == info_.camera_names && si.image_height == info_.image_height &&
+                 si.image_width == info_.image_width,
+             "--grow-from ", dir, ": the trained predictor sees cameras ", ListString(si.camera_names), " at ",
+             si.image_height, "x", si.image_width, ", the data ", ListString(info_.camera_names), " at ",
+             info_.image_height, "x", info_.image_width, "; grow it on data of the same cameras");
+  predictor::GrowOptions g;
+  g.seed = DeriveSeed(options_.seed, {11});
+  predictor::CheckGrowth(source->net()->options, model_options_, "--grow-from " + dir);
+  auto grown = predictor::GrowPredictor(source->net(), model_options_, g);
+  torch::NoGradGuard no_grad;
+  auto params = net_->named_parameters();
+  for (const auto& p : grown->named_parameters()) params[p.key()].copy_(p.value());  // the optimiser holds net_'s
+  info_.stats = si.stats;
+  Logger("train-predictor")->info("grown from {}: {} -> {} MMAC per frame", dir, source->net()->MacsPerFrame() / 1e6,
+                                  net_->MacsPerFrame() / 1e6);
 }
 
 void PredictorTask::Export(const std::string& out_dir) { predictor::LearnedPredictor::Save(out_dir, net_, info_); }

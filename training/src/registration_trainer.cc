@@ -293,7 +293,7 @@ Metrics RegistrationTask::Evaluate(std::int64_t step, const std::string& out_dir
         // objects that moved: the rest are tracked by the zero flow for free
         auto moved = (z > 1.0).to(torch::kFloat32);
         moved_tally[hi].Add(e, z, moved);
-        // the planner's estimate (SPEC section 6): d + the median of the flow over the patch at d
+        // the planner's estimate (docs/design.md section 6): d + the median of the flow over the patch at d
         {
           const auto f_cpu = f.to(torch::kCPU, torch::kFloat32), dst = p_dst.to(torch::kCPU, torch::kFloat64).contiguous();
           const auto d = dst.accessor<double, 3>();

@@ -13,6 +13,7 @@
 #include "vmpc/distributed/process_group.h"
 #include "vmpc/core/fs.h"
 #include "vmpc/core/log.h"
+#include "vmpc/core/text.h"
 
 namespace vmpc::training {
 namespace fs = std::filesystem;
@@ -54,6 +55,8 @@ namespace {
 std::string CheckpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }
 std::string MetricsPath(const std::string& dir) { return (fs::path(dir) / "metrics.csv").string(); }
 
+}  // namespace
+
 void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_done) {
   torch::serialize::OutputArchive archive, model, optim;
   task.model().save(model);
@@ -79,13 +82,39 @@ void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_
   WriteTextFile(CheckpointPath(dir), bytes.str());
 }
 
+std::int64_t CheckpointSteps(const std::string& dir) {
+  VMPC_CHECK(fs::exists(CheckpointPath(dir)), dir, ": no checkpoint.pt (a training run's folder holds one)");
+  torch::serialize::InputArchive archive;
+  torch::Tensor steps;
+  try {
+    archive.load_from(CheckpointPath(dir));
+    archive.read("steps_done", steps);
+  } catch (const c10::Error& e) {
+    Fail(CheckpointPath(dir), ": not a training checkpoint (", e.what_without_backtrace(), ")");
+  }
+  return steps.item<std::int64_t>();
+}
+
+namespace {
+
 std::int64_t LoadCheckpoint(TrainTask& task, const std::string& dir) {
   torch::serialize::InputArchive archive, model, optim;
+  // LibTorch's load replaces a parameter of another shape without a word:
+  // the shapes are compared here, before the first step would fail on them
+  std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
+  for (const auto& p : task.model().named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
   try {
     archive.load_from(CheckpointPath(dir));
     archive.read("model", model);
     archive.read("optimizer", optim);
     task.model().load(model);
+    const auto loaded = task.model().named_parameters();
+    for (const auto& [name, shape] : shapes) {
+      const auto now = loaded[name].sizes().vec();
+      VMPC_CHECK(now == shape, CheckpointPath(dir), ": cannot resume: its ", name, " is ", ListString(now),
+                 ", the configured model's ", ListString(shape), "; resume with the settings the run was trained with "
+                 "(its config.toml)");
+    }
     task.optimizer().load(optim);
     for (auto& [name, m] : task.extra_modules()) {
       torch::serialize::InputArchive a;

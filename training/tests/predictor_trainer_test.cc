@@ -145,6 +145,43 @@ TEST(PredictorTrainer, ScoresTheMovedObjectDistributionsAgainstStandingStill) {
     EXPECT_GE(by_name["obj_dist_" + suffix], 0.0) << suffix;
   }
   EXPECT_FALSE(by_name.count("moved_objects_t04"));  // horizon 3: 1, 2 and the last step
+  // the same figures on as many training windows (other trajectories: other values)
+  for (const char* t : {"t01", "t02", "t03"}) {
+    const std::string suffix = t;
+    ASSERT_TRUE(by_name.count("train_moved_objects_" + suffix)) << suffix;
+    EXPECT_GT(by_name["train_moved_objects_" + suffix], 0) << suffix;
+    EXPECT_GT(by_name["train_stay_put_obj_dist_" + suffix], 1.0) << suffix;
+    EXPECT_GE(by_name["train_obj_dist_" + suffix], 0.0) << suffix;
+    EXPECT_NE(by_name["train_stay_put_obj_dist_" + suffix], by_name["stay_put_obj_dist_" + suffix]) << suffix;
+  }
+}
+
+// A task grown from a trained run predicts what that run predicts (its
+// weights widened, its normalisation adopted) before its first step.
+TEST(PredictorTrainer, GrowsFromATrainedRunWithoutChangingItsPredictions) {
+  vmpc::testing::TempDir data, from;
+  WriteSquares(data.path(), 12);
+  PredictorTrainOptions o = TinyRun();
+  o.validation_fraction = 0.5;
+  {
+    PredictorTask small(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+    RunTraining(small, QuietLoop(from.path(), 20));
+  }
+  const auto trained = predictor::LearnedPredictor::Load(from.path(), torch::kCPU);
+  auto wide = TinyModel().encoder_widths({16, 32, 32}).decoder_widths({24, 8});
+  PredictorTask grown(wide, o, {{data.path(), 1.0}}, torch::kCPU);
+  PredictorTask fresh(wide, o, {{data.path(), 1.0}}, torch::kCPU);
+  grown.GrowFrom(from.path());
+  PredictorTask reference(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  reference.GrowFrom(from.path());  // the same widths: the trained network itself
+  const auto [grown_l1, copy_l1] = grown.ValidationL1();
+  const auto [trained_l1, copy_l1b] = reference.ValidationL1();
+  EXPECT_NEAR(grown_l1, trained_l1, 1e-6);
+  EXPECT_GT(std::abs(fresh.ValidationL1().first - trained_l1), 1e-4) << "an untrained network predicts otherwise";
+  EXPECT_EQ(grown.info().stats.action_mean, trained->info().stats.action_mean);
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { grown.GrowFrom(data.path()); }),
+            data.path() + " is not a predictor run folder (needs model.pt and predictor.toml; train one with `vmpc "
+                          "train-predictor`)");
 }
 
 // The adversarial term: a discriminator trains alongside, its weights and

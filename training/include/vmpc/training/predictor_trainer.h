@@ -1,5 +1,5 @@
 #pragma once
-/// Training the video predictor (SPEC section 4): windows of context 2 +
+/// Training the video predictor (docs/design.md section 4): windows of context 2 +
 /// horizon 15 frames, L1 + flow total variation + KL + state MSE, Adam,
 /// scheduled sampling with inverse-sigmoid decay; validation PSNR/SSIM per
 /// predicted step against copy-last-frame, image strips and a video.
@@ -56,7 +56,7 @@ struct PredictorTrainOptions {
   /// Ours, simulated data only: > 0 adds object_weight × the mean expected
   /// distance (px) of each recorded object's designated pixel from the object
   /// — a delta at its centre in the last context frame, moved by the model
-  /// over the horizon (SPEC section 6, the planner's cost; validation's
+  /// over the horizon (docs/design.md section 6, the planner's cost; validation's
   /// obj_dist) — from its true centre at every predicted step, for every
   /// object inside the image.  Supervision the simulator records and a real
   /// robot does not (the Sawyer recipes leave it at 0).  0 = off.
@@ -120,6 +120,12 @@ class PredictorTask : public TrainTask {
   predictor::VideoPredictor& net() { return net_; }
   /// Validation L1 of the model and of copy-last on the validation batches.
   std::pair<double, double> ValidationL1();
+  /// Sets the model to the trained predictor in run folder `dir` grown to this
+  /// task's model options (vmpc/predictor/grow.h), and adopts that run's
+  /// normalisation statistics (so that it predicts what the trained one does).
+  /// @throws vmpc::Error naming `dir` if it does not load, its cameras or image
+  /// size differ from the data's, or the options are not a growth of its own.
+  void GrowFrom(const std::string& dir);
 
  private:
   struct Prepared;
@@ -135,7 +141,10 @@ class PredictorTask : public TrainTask {
   PredictorTrainOptions options_;
   torch::Device device_;
   TrainData data_;
-  std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_;
+  /// val_loader_: validation windows; train_sample_loader_: as many training
+  /// windows, drawn as the validation ones are (uniformly), for the same
+  /// figures on data the model trains on
+  std::unique_ptr<dataset::SequenceLoader> train_loader_, val_loader_, train_sample_loader_;
   predictor::PredictorRunInfo info_;
   predictor::VideoPredictor net_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;

@@ -1,5 +1,5 @@
 #pragma once
-/// Training the registration network (SPEC section 5): pairs (t, t + h) from
+/// Training the registration network (docs/design.md section 5): pairs (t, t + h) from
 /// one trajectory with h drawn from the curriculum, registered in both
 /// directions; Charbonnier photometric loss + second-order smoothness
 /// (+ forward–backward consistency with occlusion masking, optional).

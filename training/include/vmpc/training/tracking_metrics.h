@@ -3,7 +3,7 @@
 /// delta at each object's true centre in the last context frame, moved by the
 /// model over the horizon, scored at every predicted step by its expected
 /// distance Σ_p P(p)‖p − d_t‖ to the object's true centre d_t (the planner's
-/// cost, SPEC section 6), against the same delta left where it started (the
+/// cost, docs/design.md section 6), against the same delta left where it started (the
 /// objects standing still, what copy-last predicts).
 #include <ATen/core/Tensor.h>
 

@@ -115,11 +115,19 @@ struct TrainResult {
 /// an output folder that holds a run but --resume was not given.
 TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& options, const std::atomic<bool>* stop = nullptr);
 
+/// Writes `<dir>/checkpoint.pt` (the task's model and optimiser state, and
+/// `steps_done`) atomically, as the loop does every checkpoint_every steps.
+void SaveCheckpoint(TrainTask& task, const std::string& dir, std::int64_t steps_done);
+
+/// The steps done that `<dir>/checkpoint.pt` records.
+/// @throws vmpc::Error naming the file if it is missing or unreadable.
+std::int64_t CheckpointSteps(const std::string& dir);
+
 /// Parses "cpu", "cuda", "cuda:1".  @throws vmpc::Error if CUDA is asked for
 /// but this LibTorch has none.
 torch::Device ParseDevice(const std::string& name);
 
-/// SPEC section 4: probability of feeding the truth at `step`,
+/// docs/design.md section 4: probability of feeding the truth at `step`,
 /// k / (k + exp(step / k)) (inverse sigmoid decay); k <= 0 disables it.
 double TeacherForcingProbability(std::int64_t step, double k);
 

@@ -1,0 +1,141 @@
+#include "vmpc/predictor/grow.h"
+
+#include <torch/torch.h>
+
+#include <gtest/gtest.h>
+
+#include "vmpc/core/error.h"
+#include "vmpc/flow/warp.h"
+#include "vmpc/testing/error_of.h"
+
+namespace vmpc::predictor {
+namespace {
+
+// the shipped network's layout at a test's size: 3 levels, conv-LSTMs at the
+// two coarse ones, deterministic
+VideoPredictorOptions Shipped() {
+  return VideoPredictorOptions(1, 16, 24).encoder_widths({4, 6, 8}).decoder_widths({6, 4}).num_flows(2).nz(0);
+}
+
+// a network far from its initialisation, as a trained one is
+VideoPredictor Trained(const VideoPredictorOptions& o, int seed = 1) {
+  torch::manual_seed(seed);
+  VideoPredictor net(o);
+  torch::NoGradGuard g;
+  for (auto& p : net->parameters()) p.add_(torch::randn_like(p) * 0.2);
+  return net;
+}
+
+RolloutInput Batch(int64_t cameras, bool with_targets = false) {
+  torch::manual_seed(7);
+  const int64_t N = 4, T = 5, H = 16, W = 24;
+  RolloutInput in;
+  in.context = torch::rand({N, 2, 3, H, W});
+  in.camera = torch::arange(N, torch::kLong) % cameras;
+  in.state = torch::randn({N, 5});
+  in.actions = torch::randn({N, T, 4});
+  in.distributions = flow::Renormalize(torch::rand({N, 2, H, W}));
+  in.keep_masks = false;  // the planner's and the trainer's path (the fused step)
+  in.seed = 3;
+  if (with_targets) in.targets = torch::rand({N, T, 3, H, W});
+  return in;
+}
+
+double MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
+
+void ExpectSamePredictions(VideoPredictor a, VideoPredictor b, const RolloutInput& in, const std::string& what) {
+  torch::NoGradGuard g;
+  a->eval();
+  b->eval();
+  const auto x = a->forward(in), y = b->forward(in);
+  EXPECT_LT(MaxDiff(x.frames, y.frames), 1e-5) << what;
+  EXPECT_LT(MaxDiff(x.distributions, y.distributions), 1e-5) << what;
+  EXPECT_LT(MaxDiff(x.states, y.states), 1e-5) << what;
+  // a change that mattered would show far above rounding
+  EXPECT_GT(x.frames.abs().max().item<double>(), 0.1) << what;
+}
+
+TEST(GrowPredictor, TheWiderNetworkPredictsWhatTheTrainedOneDoes) {
+  auto small = Trained(Shipped());
+  auto to = Shipped().encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  auto grown = GrowPredictor(small, to);
+  EXPECT_EQ(grown->options.encoder_widths(), (std::vector<int64_t>{8, 12, 16}));
+  ExpectSamePredictions(small, grown, Batch(1), "widths x2");
+  // widths that are not multiples where no layer norm reads them
+  auto odd = GrowPredictor(small, Shipped().encoder_widths({5, 12, 16}).decoder_widths({9, 7}));
+  ExpectSamePredictions(small, odd, Batch(1), "plain levels widened by 1, 3, 3");
+}
+
+TEST(GrowPredictor, LargerKernelsALatentAndPerCameraNetworksPreserveThePredictions) {
+  auto small = Trained(Shipped());
+  auto k5 = GrowPredictor(small, Shipped().kernel_size(5));
+  ExpectSamePredictions(small, k5, Batch(1), "kernels 3 -> 5");
+  for (const std::string prior : {"fixed", "learned"}) {
+    auto latent = GrowPredictor(small, Shipped().nz(4).prior(prior).encoder_widths({8, 12, 16}));
+    ExpectSamePredictions(small, latent, Batch(1), "nz 0 -> 4, prior " + prior);
+  }
+  // a stochastic network grows with its inference network and learned prior
+  auto stochastic = Trained(Shipped().nz(2).prior("learned"));
+  auto wide = GrowPredictor(stochastic, Shipped().nz(2).prior("learned").encoder_widths({8, 12, 24}));
+  ExpectSamePredictions(stochastic, wide, Batch(1), "stochastic, widened");
+  auto cams = VideoPredictorOptions(2, 16, 24).encoder_widths({4, 6, 8}).decoder_widths({6, 4}).num_flows(2).nz(0);
+  auto two = Trained(cams);
+  ExpectSamePredictions(two, GrowPredictor(two, VideoPredictorOptions(cams).encoder_widths({8, 12, 16})), Batch(2),
+                        "two cameras");
+  auto per_camera = Trained(VideoPredictorOptions(cams).shared_views(false));
+  ExpectSamePredictions(per_camera,
+                        GrowPredictor(per_camera, VideoPredictorOptions(cams).shared_views(false).kernel_size(5)
+                                                      .decoder_widths({8, 8})),
+                        Batch(2), "one network per camera");
+}
+
+TEST(GrowPredictor, TrainingGivesTheLossOfTheTrainedNetworkAndSeparatesTheCopies) {
+  auto small = Trained(Shipped());
+  auto to = Shipped().encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  auto in = Batch(1, /*with_targets=*/true);
+  in.teacher_forcing = 0.5;
+  auto loss = [&](VideoPredictor& net) {
+    net->train();
+    auto out = net->forward(in);
+    return (out.frames - in.targets).abs().mean() + out.flow_tv * 1e-3;
+  };
+  for (const double noise : {0.0, 0.1}) {
+    GrowOptions g;
+    g.split_noise = noise;
+    auto grown = GrowPredictor(small, to, g);
+    auto l = loss(grown);
+    EXPECT_NEAR(l.item<double>(), loss(small).item<double>(), 1e-6);
+    l.backward();
+    // the gradients of a channel and its copy (channel + 4 at level 0)
+    const auto grad = grown->named_parameters()["enc_convs.0.weight"].grad();
+    const double apart = MaxDiff(grad.narrow(0, 0, 4), grad.narrow(0, 4, 4));
+    if (noise == 0)
+      EXPECT_LT(apart, 1e-7) << "equal shares: the copies get equal gradients and stay copies";
+    else
+      EXPECT_GT(apart, 1e-5) << "unequal shares: the copies learn apart";
+  }
+}
+
+TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
+  auto small = Trained(Shipped());
+  EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),
+            "growing the predictor: model.encoder_widths [4, 9, 8]: the conv-LSTM at level 1 grows by a whole multiple "
+            "of its width 6 (its layer norm must see every value equally often), got 9");
+  EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({2, 6, 8})); }),
+            "growing the predictor: model.encoder_widths [2, 6, 8] is narrower than the trained [4, 6, 8] at level 0; "
+            "growth only widens");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().encoder_widths({4, 6, 8, 8}).decoder_widths({8, 6, 4})
+                                                   .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
+            "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
+            "widens levels, enlarges kernels and adds a latent, nothing else");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
+            "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
+            "x: model.nz must stay 2 (a latent can be added to a deterministic network, not resized), got 4");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
+            "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
+            "kernels and adds a latent, nothing else");
+}
+
+}  // namespace
+}  // namespace vmpc::predictor
