@@ -1,4 +1,4 @@
-// Planning time per replan on this machine and where it goes (SPEC section 7,
+// Planning time per replan on this machine and where it goes (docs/design.md section 7,
 // issue "CEM visual MPC"): registration of the current frame to the start and
 // goal images (once per real step, M = 2V = 4 pairs), the predictor rolling
 // out every CEM sample (in batches), the cost (expected distances), and the

@@ -1,5 +1,5 @@
 #pragma once
-/// The cross-entropy method over macro-action sequences (SPEC section 7,
+/// The cross-entropy method over macro-action sequences (docs/design.md section 7,
 /// the paper's appendix): 5 macro-actions × 4-D actions = 20 variables, a
 /// Gaussian over them (diagonal covariance by default; full with a ridge),
 /// 3 iterations of 400 then 200 samples, refit to the best 5 %, samples
@@ -44,6 +44,19 @@ struct CemOptions {
   std::vector<double> action_high = {0.07, 0.07, 0.2, 0.785398163397448};
   bool redraw_out_of_bounds = false;  ///< false: clip; true: re-draw (up to 10 times, then clip)
   double warm_start_std_scale = 0.2;  ///< all but the last macro-action (code)
+  // iCEM's refinements (Pinneri et al. 2020; docs/design.md, "The planner"),
+  // each off by default. Its shrinking population is the `samples` list
+  // (e.g. [200, 160, 128] for a decay of 1.25).
+  /// Exponent β of the sampling noise's power spectrum over the macro-action
+  /// axis (per action dimension, 1/f^β; clipped to the bounds, never
+  /// re-drawn); 0 = white noise, as CEM.
+  double noise_beta = 0;
+  /// Fraction of an iteration's elites put into the next iteration's
+  /// population, and (shifted with the warm start) into the first iteration
+  /// of the next replan; every one re-scored there. 0 = none.
+  double keep_elites = 0;
+  /// The distribution's mean (clipped) is one sample of the last iteration.
+  bool sample_mean = false;
   std::uint64_t seed = 0;
 };
 
@@ -60,7 +73,15 @@ void VisitFields(V& v, CemOptions& o) {
   v("cem.initial_std", o.initial_std);
   v("cem.redraw_out_of_bounds", o.redraw_out_of_bounds);
   v("cem.warm_start_std_scale", o.warm_start_std_scale);
+  v("cem.noise_beta", o.noise_beta);
+  v("cem.keep_elites", o.keep_elites);
+  v("cem.sample_mean", o.sample_mean);
 }
+
+/// n sequences of T steps of Gaussian noise with a 1/f^β power spectrum
+/// (the method of Timmer & König 1995, as iCEM samples), unit variance in
+/// expectation, rows = sequences; β = 0 is white noise.
+Eigen::MatrixXd ColoredNoise(int n, int T, double beta, Rng& rng);
 
 /// @throws vmpc::Error naming the option that is out of range.
 void ValidateCemOptions(const CemOptions& options);
@@ -96,11 +117,16 @@ class CemPlanner {
   const CemOptions& options() const { return options_; }
   /// Expands macro-actions [D] to per-step actions [macro_actions·repeat, action_dim].
   Eigen::MatrixXd Expand(const Eigen::VectorXd& macro) const;
+  /// The elites that the next Plan puts into its first population (keep_elites).
+  const Eigen::MatrixXd& kept_elites() const { return kept_; }
 
  private:
-  void Sample(int n);
+  void Sample(int n, bool last);
   void Refit(int n);
   Eigen::VectorXd InitialStd() const;
+  /// Macro-actions shifted by one real step: expanded, shifted, padded with a
+  /// zero step, re-grouped into blocks of `repeat` by averaging.
+  Eigen::VectorXd ShiftByStep(const Eigen::VectorXd& macro) const;
 
   CemOptions options_;
   int dim_ = 0;
@@ -111,6 +137,7 @@ class CemPlanner {
   Eigen::MatrixXd samples_;
   Eigen::VectorXd costs_;
   std::vector<int> order_;
+  Eigen::MatrixXd kept_;  ///< elites carried into the next population (rows)
 };
 
 }  // namespace vmpc::planning
