@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "vmpc/core/error.h"
+#include "vmpc/core/text.h"
 #include "vmpc/core/fs.h"
 
 namespace vmpc::dataset {
@@ -289,6 +290,11 @@ TrajectoryInfo ReadInfoFrom(H5::H5File& f, const std::string& path) {
   m.image_width = attrs.IntIn("image_width", 1, kMaxImageSide);
   attrs.Floats("action_low", m.action_low.data(), kActionDim);
   attrs.Floats("action_high", m.action_high.data(), kActionDim);
+  for (int k = 0; k < kActionDim; ++k)
+    VMPC_CHECK(std::isfinite(m.action_low[k]) && std::isfinite(m.action_high[k]) && m.action_low[k] < m.action_high[k],
+               path, ": attributes 'action_low' ", ListString(m.action_low), " and 'action_high' ",
+               ListString(m.action_high), " must be finite with low < high in every dimension (dimension ", k,
+               " is not; corrupt file?)");
   m.reflex = attrs.IntIn("reflex", 0, 1) != 0;
   m.seed = attrs.UInt("seed");
   m.config_hash = attrs.String("config_hash");
@@ -440,12 +446,15 @@ bool ReadImageChunks(H5::H5File& f, const std::string& path, const Dims& d, cons
   return true;
 }
 
-// Stored actions and states are finite: a NaN or Inf (a corrupt or hand-made
-// file) is refused where it is read, never passed on to training.
+// Stored actions, states and object records are finite: a NaN or Inf (a
+// corrupt or hand-made file) is refused where it is read, never passed on to
+// training.
 void CheckFinite(const std::string& path, const char* field, const float* v, std::size_t n, int t0, int per_frame) {
+  const bool objects = std::string(field).rfind("obj_", 0) == 0;
   for (std::size_t i = 0; i < n; ++i)
     VMPC_CHECK(std::isfinite(v[i]), path, ": field '", field, "' holds ", v[i], " at frame ",
-               t0 + static_cast<int>(i / per_frame), "; every action and state must be finite (corrupt file?)");
+               t0 + static_cast<int>(i / per_frame), "; every ",
+               objects ? "object pixel and pose" : "action and state", " must be finite (corrupt file?)");
 }
 
 const FieldSpec& FieldNamed(const char* name) {
@@ -561,6 +570,9 @@ Trajectory ReadTrajectory(const std::string& path) {
   }
   CheckFinite(path, "actions", traj.actions.data(), traj.actions.size(), 0, kActionDim);
   CheckFinite(path, "states", traj.states.data(), traj.states.size(), 0, kStateDim);
+  const Dims& d = info.dims;
+  CheckFinite(path, "obj_pixels", traj.obj_pixels.data(), traj.obj_pixels.size(), 0, d.C * d.N * 2);
+  CheckFinite(path, "obj_poses", traj.obj_poses.data(), traj.obj_poses.size(), 0, d.N * kPoseDim);
   return traj;
 }
 
@@ -593,6 +605,7 @@ void ReadWindow(const TrajectoryInfo& info, int t0, int length, TrajectoryWindow
   if (info.has_objects) {
     out.obj_pixels.resize(static_cast<size_t>(length) * d.C * d.N * 2);
     ReadRows(f, info.path, FieldNamed("obj_pixels"), d, t0, length, out.obj_pixels.data());
+    CheckFinite(info.path, "obj_pixels", out.obj_pixels.data(), out.obj_pixels.size(), t0, d.C * d.N * 2);
   } else {
     out.obj_pixels.clear();
   }

@@ -176,7 +176,7 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
   record(0);
   int t = 0;
   for (int macro = 0; macro < o.macro_actions; ++macro) {
-    // SPEC section 2: Gaussian macro-actions, clipped, each repeated
+    // docs/design.md section 2: Gaussian macro-actions, clipped, each repeated
     double a[4] = {rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_z), rng.Normal(0, o.sigma_yaw)};
     a[0] = std::clamp(a[0], -o.max_xy, o.max_xy);
     a[1] = std::clamp(a[1], -o.max_xy, o.max_xy);

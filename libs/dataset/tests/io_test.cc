@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -215,6 +216,61 @@ TEST_F(IoTest, NonFiniteActionIsRefused) {
   TrajectoryWindow w;
   EXPECT_EQ(ErrorOf([&] { ReadWindow(info, 5, 4, w, false); }), want);
   EXPECT_NO_THROW(ReadWindow(info, 0, 7, w, false));  // frames before it
+}
+
+// The same for the simulator's object records: a NaN pixel once trained to NaN
+// validation figures with exit 0.
+TEST_F(IoTest, NonFiniteObjectRecordIsRefused) {
+  ASSERT_GT(traj_.num_objects, 0);
+  const std::size_t per_frame = traj_.obj_pixels.size() / 31;
+  for (const char* field : {"obj_pixels", "obj_poses"}) {
+    SetUp();
+    {
+      H5::H5File f(path_, H5F_ACC_RDWR);
+      auto ds = f.openDataSet(field);
+      std::vector<float> v(std::string(field) == "obj_pixels" ? traj_.obj_pixels.size() : traj_.obj_poses.size());
+      ds.read(v.data(), H5::PredType::NATIVE_FLOAT);
+      v[v.size() / 31 * 9 + 1] = -INFINITY;
+      ds.write(v.data(), H5::PredType::NATIVE_FLOAT);
+    }
+    EXPECT_EQ(ErrorOf([&] { ReadTrajectory(path_); }), path_ + ": field '" + field + "' holds -inf at frame 9; every "
+                                                          "object pixel and pose must be finite (corrupt file?)");
+  }
+  // a window reads the pixels (the trainers' object figures), not the poses
+  const TrajectoryInfo info = ReadTrajectoryInfo(path_);
+  TrajectoryWindow w;
+  EXPECT_NO_THROW(ReadWindow(info, 8, 4, w, false));
+  SetUp();
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    auto ds = f.openDataSet("obj_pixels");
+    std::vector<float> v(traj_.obj_pixels.size());
+    ds.read(v.data(), H5::PredType::NATIVE_FLOAT);
+    v[per_frame * 9] = std::nanf("");
+    ds.write(v.data(), H5::PredType::NATIVE_FLOAT);
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadWindow(ReadTrajectoryInfo(path_), 8, 4, w, false); }),
+            path_ + ": field 'obj_pixels' holds nan at frame 9; every object pixel and pose must be finite (corrupt "
+                    "file?)");
+}
+
+// Action bounds that are not a box are refused with the file's name (they
+// once reached deploy, hours of training later).
+TEST_F(IoTest, ActionBoundsThatAreNotABoxAreRefused) {
+  for (const bool inverted : {false, true}) {
+    SetUp();
+    {
+      H5::H5File f(path_, H5F_ACC_RDWR);
+      std::array<float, 4> low = traj_.meta.action_low;
+      low[2] = inverted ? traj_.meta.action_high[2] + 1 : std::nanf("");
+      f.openAttribute("action_low").write(H5::PredType::NATIVE_FLOAT, low.data());
+    }
+    const std::string error = ErrorOf([&] { ReadTrajectoryInfo(path_); });
+    EXPECT_NE(error.find(path_ + ": attributes 'action_low' ["), std::string::npos) << error;
+    EXPECT_NE(error.find("must be finite with low < high in every dimension (dimension 2 is not; corrupt file?)"),
+              std::string::npos)
+        << error;
+  }
 }
 
 // Only regular files are trajectories: a FIFO would block the reader forever,

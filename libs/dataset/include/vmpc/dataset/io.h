@@ -1,5 +1,5 @@
 #pragma once
-/// Reading and writing trajectory files (HDF5, SPEC section 3).
+/// Reading and writing trajectory files (HDF5, docs/design.md section 3).
 ///
 ///   vmpc::dataset::WriteTrajectory(dir + "/" + TrajectoryFileName(42), traj);
 ///   auto info = vmpc::dataset::ReadTrajectoryInfo(path);   // validates, reads no pixels

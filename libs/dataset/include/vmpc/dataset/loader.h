@@ -1,6 +1,6 @@
 #pragma once
 /// Random training windows of L consecutive frames, read on background
-/// threads (SPEC section 8 layout):
+/// threads (docs/design.md section 8 layout):
 ///   images     [B, L, V, 3, H, W] float32 in [0, 1]
 ///   actions    [B, L-1, 4]
 ///   states     [B, L, 5]

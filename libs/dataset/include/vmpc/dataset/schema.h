@@ -1,5 +1,5 @@
 #pragma once
-/// The trajectory format (SPEC section 3), declared once.  The writer, the
+/// The trajectory format (docs/design.md section 3), declared once.  The writer, the
 /// reader, the synthetic generator and the tests all use these declarations:
 /// add a field here and every one of them knows its name, dtype and shape.
 ///
@@ -60,7 +60,7 @@ const std::array<FieldSpec, kNumFields>& Fields();
 std::string ShapeString(const std::vector<std::uint64_t>& shape);
 const char* DTypeName(DType dtype);
 
-/// File attributes (SPEC section 3).  No time stamp or host name: equal
+/// File attributes (docs/design.md section 3).  No time stamp or host name: equal
 /// inputs give equal bytes.
 struct TrajectoryMeta {
   int schema_version = kSchemaVersion;
