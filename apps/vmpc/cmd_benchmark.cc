@@ -1,4 +1,4 @@
-// vmpc benchmark: the seeded pushing benchmark in simulation, every cost side by side (SPEC 9).
+// vmpc benchmark: the seeded pushing benchmark in simulation, every cost side by side (docs/design.md section 9).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// vmpc deploy: one episode of visual MPC with retrying on a robot (SPEC 6-8).
+// vmpc deploy: one episode of visual MPC with retrying on a robot (docs/design.md sections 6-8).
 #include <signal.h>
 #include <unistd.h>
 

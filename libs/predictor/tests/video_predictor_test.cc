@@ -33,7 +33,7 @@ TEST(VideoPredictor, ShapesForSmallAndPaperConfigs) {
   EXPECT_EQ(out.distributions.sizes(), (std::vector<int64_t>{3, 4, 2, 16, 24}));
   EXPECT_EQ(out.states.sizes(), (std::vector<int64_t>{3, 4, 5}));
   EXPECT_EQ(out.masks.size(2), 2 * 2 + 2);
-  // the authors' widths (SPEC section 4) at 48×64
+  // the authors' widths (docs/design.md section 4) at 48×64
   VideoPredictor paper(VideoPredictorOptions(2, 48, 64).encoder_widths({32, 64, 128}).encoder_lstm({1, 1, 1}).decoder_widths({64, 32}).kernel_size(5));
   auto big = paper->forward(Input(1, 2, 48, 64));
   EXPECT_EQ(big.frames.sizes(), (std::vector<int64_t>{1, 2, 3, 48, 64}));

@@ -150,7 +150,7 @@ void WriteTask(const std::string& path, const Task& t) {
   if (!p.parent_path().empty()) MakeDirs(p.parent_path().string());
   const std::string stem = p.stem().string();
   std::ostringstream os;
-  os << "# a vmpc task (SPEC section 8); image paths are relative to this file\ncameras = [";
+  os << "# a vmpc task (docs/design.md section 8); image paths are relative to this file\ncameras = [";
   for (size_t i = 0; i < t.cameras.size(); ++i) os << (i ? ", " : "") << '"' << t.cameras[i].name << '"';
   os << "]\n";
   for (const auto& c : t.cameras) {

@@ -1,5 +1,5 @@
 #pragma once
-/// Random exploration (SPEC section 2, the authors' code): a trajectory is
+/// Random exploration (docs/design.md section 2, the authors' code): a trajectory is
 /// `macro_actions` Gaussian macro-actions, each repeated `repeat` times.
 ///
 ///   ExplorationOptions opts;                  // 10 × 3 = 30 actions

@@ -1,5 +1,5 @@
 #pragma once
-/// The pushing benchmark (SPEC section 9): seeded simulated tasks of each
+/// The pushing benchmark (docs/design.md section 9): seeded simulated tasks of each
 /// task set, every task run with every cost, resumable, in parallel workers.
 /// Each task's seed depends only on (benchmark seed, set, index), and each
 /// episode's planner seed only on the task and the draw, so results do not

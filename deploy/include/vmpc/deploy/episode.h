@@ -1,5 +1,5 @@
 #pragma once
-/// One closed-loop episode of visual MPC with retrying (SPEC sections 6–7):
+/// One closed-loop episode of visual MPC with retrying (docs/design.md sections 6–7):
 /// at every real step the estimator finds the designated points again, and
 /// at every macro-action (or every step) CEM replans with the predictor, from
 /// a warm start.  RunEpisode is the loop; EpisodeRecorder (episode_recorder.h)
@@ -30,7 +30,7 @@ namespace vmpc::deploy {
 struct EpisodeOptions {
   int steps = 50;                  ///< real steps (120 in the sim benchmark)
   bool replan_every_step = false;  ///< false: at every macro-action (the authors' code)
-  double success_px = 15;          ///< at 48×64, first camera (SPEC section 9)
+  double success_px = 15;          ///< at 48×64, first camera (docs/design.md section 9)
   /// Stop once the estimated distance has stayed under success_px in this
   /// many observations in a row (the first frame's included), before acting
   /// on the last of them; 0 = never stop early.

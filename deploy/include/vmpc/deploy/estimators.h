@@ -1,6 +1,6 @@
 #pragma once
 /// Where is the designated object now?  The four answers the paper compares
-/// (SPEC section 6), behind one interface; the planning cost only sees the
+/// (docs/design.md section 6), behind one interface; the planning cost only sees the
 /// distributions they produce.
 ///
 ///   registration  F_0 = R(I_t, I_0), F_g = R(I_t, I_g), one call for all
@@ -60,7 +60,7 @@ class PointEstimator {
   virtual std::string name() const = 0;
 };
 
-// --- the registration cost's pieces (SPEC section 6, steps 2 and 3) -------
+// --- the registration cost's pieces (docs/design.md section 6, steps 2 and 3) -------
 
 // the patch median and patch error: vmpc/flow/patch.h
 /// λ_j = (1 / (e_j + ε)) / Σ_i 1 / (e_i + ε).  @throws vmpc::Error on a negative error or ε <= 0.

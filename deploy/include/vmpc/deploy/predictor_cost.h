@@ -1,5 +1,5 @@
 #pragma once
-/// The planning cost of SPEC section 6, steps 4 and 5: every CEM sample's
+/// The planning cost of docs/design.md section 6, steps 4 and 5: every CEM sample's
 /// actions are rolled out by the predictor, which moves the estimates'
 /// distributions; c = Σ_j λ_j Σ_τ w_τ Σ_p P_τ(p) ‖p − d_g‖₂ with w_τ = 1 and
 /// the final step weighted more (10, the authors' code).  The population is

@@ -16,7 +16,7 @@
 
 namespace vmpc::deploy {
 
-/// The costs of SPEC section 6, by name.
+/// The costs of docs/design.md section 6, by name.
 /// do-nothing (zero actions, sim only) is the baseline row every simulated
 /// benchmark table shows, which must be at 0 %.
 const std::vector<std::string>& CostNames();  // registration, propagation, tracker, oracle, do-nothing

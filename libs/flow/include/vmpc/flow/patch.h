@@ -1,6 +1,6 @@
 #pragma once
 /// The patch statistics with which a designated pixel is found again from a
-/// registration flow (SPEC section 6): the planner's estimator and the
+/// registration flow (docs/design.md section 6): the planner's estimator and the
 /// registration trainer's validation use the same ones.
 #include <ATen/core/Tensor.h>
 
@@ -8,7 +8,7 @@
 
 namespace vmpc::flow {
 
-/// 5×5 at heights under 96 px, 11×11 from 96 px (SPEC).
+/// 5×5 at heights under 96 px, 11×11 from 96 px (docs/design.md section 6).
 int PatchSize(int image_height);
 /// The median of each flow channel over a size×size patch centred at the
 /// pixel nearest `p` = (x, y) (clipped to the image): flow [2, H, W] -> (x, y);

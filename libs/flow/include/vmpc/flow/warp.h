@@ -1,5 +1,5 @@
 #pragma once
-/// The one warping convention (SPEC "Conventions"), used by the predictor,
+/// The one warping convention (docs/design.md "Conventions"), used by the predictor,
 /// the registration network and the planner:
 ///
 ///   flows are [..., 2, H, W], channel 0 = x, channel 1 = y, in pixels;

@@ -1,5 +1,5 @@
 #pragma once
-/// The predictor interface (SPEC section 8).  The learned model and test
+/// The predictor interface (docs/design.md section 8).  The learned model and test
 /// doubles (e.g. a known-dynamics predictor) implement it; the planner sees
 /// only this.  No autograd at plan time.
 ///
@@ -46,7 +46,7 @@ class Predictor {
   virtual int image_width() const = 0;
 };
 
-/// Checks the shapes of an input against the SPEC contract.
+/// Checks the shapes of an input against the contract of docs/design.md section 8.
 /// @throws vmpc::Error naming the tensor and the expected shape.
 void ValidatePredictorInput(const PredictorInput& input, int V, int H, int W);
 

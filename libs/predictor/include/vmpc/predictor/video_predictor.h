@@ -1,5 +1,5 @@
 #pragma once
-/// The action-conditioned stochastic video predictor (SPEC section 4; SAVP
+/// The action-conditioned stochastic video predictor (docs/design.md section 4; SAVP
 /// style).  A conv-LSTM encoder–decoder predicts, per step, transformations
 /// of past frames — per-pixel flows of the last two frames (or CDNA kernels)
 /// plus the first and the previous frame as backgrounds — and softmax masks

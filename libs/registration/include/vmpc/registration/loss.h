@@ -1,6 +1,6 @@
 #pragma once
 /// The self-supervised registration losses (UnFlow, Meister et al. 2018;
-/// SPEC section 5) and the temporal-distance curriculum (the paper).
+/// docs/design.md section 5) and the temporal-distance curriculum (the paper).
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>
@@ -17,7 +17,7 @@ at::Tensor PhotometricLoss(const at::Tensor& a, const at::Tensor& b, const at::T
 
 /// An image pyramid level (ours, for a multi-scale data term): `image`
 /// [M, C, H, W] average-pooled by 2^level.  The pooled pixel grid keeps the
-/// SPEC convention (pixel centres at integers), so a point x of the full grid
+/// docs/design.md convention (pixel centres at integers), so a point x of the full grid
 /// is at (x − (2^level − 1)/2) / 2^level on it.
 at::Tensor PoolImage(const at::Tensor& image, int level);
 

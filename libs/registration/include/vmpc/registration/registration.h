@@ -1,5 +1,5 @@
 #pragma once
-/// The registration interface (SPEC section 8) and its convention (SPEC
+/// The registration interface (docs/design.md section 8) and its convention (docs/design.md
 /// section 5):  R(I_a, I_b) = F with  Î_b(p) = I_a(p + F(p))  (bilinear; see
 /// vmpc/flow/warp.h), so a pixel d designated in I_b is found in I_a at
 /// d + F(d).  The planner batches every (camera, start/goal) pair into one

@@ -1,5 +1,5 @@
 #pragma once
-/// The registration network of the paper (section on registration; SPEC
+/// The registration network of the paper (section on registration; docs/design.md
 /// section 5): the two images stacked on channels; 3 convolutions each
 /// followed by bilinear down-sampling ×0.5, then 3 convolutions each followed
 /// by bilinear up-sampling ×2, stride 1 everywhere, and a convolution to the

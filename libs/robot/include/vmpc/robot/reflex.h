@@ -1,5 +1,5 @@
 #pragma once
-/// The palmar grasp reflex (SPEC section 2): the gripper is not an action.
+/// The palmar grasp reflex (docs/design.md section 2): the gripper is not an action.
 /// It closes when the normalised wrist height drops below `zthresh` and, with
 /// `reopen`, opens again once the wrist is above it with nothing grasped.
 /// Off: the gripper stays open (pushing data).

@@ -1,5 +1,5 @@
 #pragma once
-/// The robot interface (SPEC section 8).  The MuJoCo simulation and the
+/// The robot interface (docs/design.md section 8).  The MuJoCo simulation and the
 /// Sawyer implement it with the same calls; collection, deploy and the
 /// benchmark see only this.
 ///

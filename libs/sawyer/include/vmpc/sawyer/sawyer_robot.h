@@ -1,5 +1,5 @@
 #pragma once
-/// The Sawyer backend of the robot interface (SPEC sections 2 and 8), over
+/// The Sawyer backend of the robot interface (docs/design.md sections 2 and 8), over
 /// ROS 1 to Intera.  Built with -DVMPC_WITH_ROS=ON; no ROS type leaks into
 /// this header.
 ///
@@ -132,7 +132,7 @@ struct SawyerOptions {
   double neutral_duration = 3.0;    ///< s for the move to neutral
   double settle_timeout = 1.0;      ///< s to wait for the endpoint to reach the target
   double position_tolerance = 0.01; ///< m
-  double max_frame_age = 0.6;       ///< s (SPEC section 2)
+  double max_frame_age = 0.6;       ///< s (docs/design.md section 2)
   double max_frame_skew = 0.06;     ///< s between the cameras' frames
   /// A camera whose last this many frames were the same image is frozen
   /// (a driver that re-sends its last frame with new stamps); 0 = no check.

@@ -1,4 +1,4 @@
-# Intera 5.x joint command (field list from SPEC section 2).  vmpc streams it
+# Intera 5.x joint command (field list from docs/design.md section 2).  vmpc streams it
 # in POSITION_MODE on /robot/limb/right/joint_command.
 Header header
 int32 mode

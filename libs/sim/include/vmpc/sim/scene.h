@@ -34,7 +34,7 @@ void VisitFields(V& v, CameraSpec& c) {
 
 struct ObjectOptions {
   int count = 2;
-  double length_min = 0.03;   ///< each box of the L: 0.03–0.1 m (SPEC)
+  double length_min = 0.03;   ///< each box of the L: 0.03–0.1 m (docs/design.md section 2)
   double length_max = 0.10;
   double width = 0.025;       ///< box cross-section, m
   double height = 0.04;

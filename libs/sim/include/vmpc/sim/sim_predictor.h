@@ -1,5 +1,5 @@
 #pragma once
-/// The simulator as the model (SPEC section 10): a Predictor that answers
+/// The simulator as the model (docs/design.md section 10): a Predictor that answers
 /// "what would happen" by running MuJoCo itself from the live state of a
 /// SimRobot — the benchmark's upper bound, against which every learned model
 /// is measured (the authors' `mj_gtruth_plan`).

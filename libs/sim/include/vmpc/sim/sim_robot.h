@@ -97,8 +97,8 @@ void ValidateSimRobotOptions(const SimRobotOptions& options);
 /// or when no GL context can be made.
 std::unique_ptr<robot::Robot> MakeSimRobot(const SimRobotOptions& options);
 
-/// Projects a world point into a camera at an image of H×W pixels, in SPEC
-/// pixel coordinates ((x, y), centre of the top-left pixel at (0, 0)).
+/// Projects a world point into a camera at an image of H×W pixels, in the
+/// pixel coordinates of docs/design.md ((x, y), centre of the top-left pixel at (0, 0)).
 /// `cam_pos` and `cam_xmat` as MuJoCo's mjData (row-major 3×3, columns the
 /// camera axes; the camera looks along −z).  Returns false behind the camera.
 bool ProjectPoint(const double point[3], const double cam_pos[3], const double cam_xmat[9], double fovy_deg, int H,

@@ -1,5 +1,5 @@
 #pragma once
-/// A control task (SPEC section 8): per camera a goal image with the goal
+/// A control task (docs/design.md section 8): per camera a goal image with the goal
 /// points d_g and, optionally, a start image with the designated points d_0.
 /// A simulated task also carries its scene seed, task set, which object and
 /// the object's start and goal poses, so that `deploy` can rebuild the scene.
@@ -33,7 +33,7 @@
 
 namespace vmpc::task {
 
-/// (x, y) pixel at the stored size (SPEC pixel order).
+/// (x, y) pixel at the stored size (docs/design.md pixel order).
 using Point = std::array<double, 2>;
 
 struct CameraTask {
@@ -81,7 +81,7 @@ void ValidateTask(const Task& task, const std::string& source);
 void CheckTaskMatchesRobot(const Task& task, const std::vector<std::string>& cameras, int height, int width,
                            const std::string& source);
 
-/// A task set of the benchmark (SPEC section 9): the object's start-to-goal
+/// A task set of the benchmark (docs/design.md section 9): the object's start-to-goal
 /// distance is drawn uniformly from [distance_min, distance_max].
 struct TaskSetOptions {
   std::string name;

@@ -34,7 +34,7 @@ void WritePng(const std::string& path, const Image& image);
 /// Reads a PNG/JPEG as RGB.  @throws vmpc::Error naming the path.
 Image ReadImage(const std::string& path);
 
-/// Draws a cross-hair marker centred at sub-pixel (x, y) (SPEC pixel order).
+/// Draws a cross-hair marker centred at sub-pixel (x, y) (docs/design.md pixel order).
 void DrawMarker(Image& image, double x, double y, std::array<std::uint8_t, 3> rgb, int size = 3);
 /// Writes a short label in the top-left corner.
 void DrawLabel(Image& image, const std::string& text, std::array<std::uint8_t, 3> rgb = {255, 255, 255});
