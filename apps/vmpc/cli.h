@@ -1,7 +1,10 @@
 #pragma once
 // Flags every subcommand shares: --config, --set, --log-level, --threads.
 #include <atomic>
+#include <charconv>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -34,6 +37,23 @@ ConfigReader StartCommand(const CommonFlags& flags);
 template <typename T>
 CLI::Option* AddKeyFlag(CLI::App* cmd, CommonFlags& common, const std::string& flag, const std::string& key,
                         const std::string& help) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // read here, not by CLI11, whose 64-bit conversion saturates out-of-range values silently
+    return cmd->add_option_function<std::string>(
+        flag,
+        [&common, key, flag](const std::string& text) {
+          T value{};
+          const char* end = text.data() + text.size();
+          const auto [stop, ec] = std::from_chars(text.data(), end, value);
+          if (ec != std::errc() || stop != end)
+            throw CLI::ValidationError(flag, "'" + (text.size() > 40 ? text.substr(0, 40) + "..." : text) +
+                                                 "' is not an integer from " +
+                                                 std::to_string(std::numeric_limits<T>::min()) + " to " +
+                                                 std::to_string(std::numeric_limits<T>::max()));
+          common.key_flags.push_back(key + "=" + fields_detail::Value(value));
+        },
+        help + " (" + key + ")");
+  }
   return cmd->add_option_function<T>(
       flag,
       [&common, key](const T& value) {

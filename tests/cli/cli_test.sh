@@ -23,6 +23,9 @@ out=$("$vmpc" synth --out "$tmp/d" --trajectories 4 --seed 5 --cameras 2 2>&1); 
 check "synth refuses another seed" test $rc -eq 1
 check "synth refusal names file" contains "$out" "traj_000000.h5 was written with another synth config or seed"
 check "effective config reparses" "$vmpc" synth --config "$tmp/d/config.toml" --out "$tmp/d" --log-level warn
+out=$("$vmpc" synth --out "$tmp/s" --trajectories 1 --seed 18446744073709551615 2>&1); rc=$?
+check "a seed beyond int64: exit 1, nothing written" test $rc -eq 1 -a ! -e "$tmp/s"
+check "a seed beyond int64: message" contains "$out" "--seed: '18446744073709551615' is not an integer from -9223372036854775808 to 9223372036854775807"
 
 # inspect summarises and writes a contact sheet
 out=$("$vmpc" inspect "$tmp/d" --sheet "$tmp/sheet.png" 2>&1)

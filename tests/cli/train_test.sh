@@ -20,6 +20,10 @@ check "no silent overwrite" test $rc -eq 1
 check "overwrite message" contains "$out" "already holds a training run (checkpoint.pt); pass --resume"
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/p" --steps 5 --resume "${tiny[@]}" 2>&1)
 check "resume" contains "$out" "steps 3 -> 5"
+# integer flags out of range are errors naming the flag, never saturated
+out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/q" --steps 99999999999999999999 "${tiny[@]}" 2>&1); rc=$?
+check "--steps out of range: exit 1, nothing written" test $rc -eq 1 -a ! -e "$tmp/q"
+check "--steps out of range: message" contains "$out" "--steps: '99999999999999999999' is not an integer from -9223372036854775808 to 9223372036854775807"
 # growth: the trained run widened (the conv-LSTM levels by a whole multiple), at its step count
 out=$("$vmpc" train-predictor --data "$tmp/d" --out "$tmp/g" --grow-from "$tmp/p" --steps 7 "${tiny[@]}" \
   --set 'model.encoder_widths=[6,8,8]' --set 'model.decoder_widths=[8,4]' 2>&1)

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -282,9 +283,11 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       row.emplace_back("steps_per_s", rate);
       if (writer) metrics->Write(result.last_step, "train", row);
       if (o.show_progress && writer) {
-        const double eta = rate > 0 ? (o.steps - result.last_step) / rate : 0;
+        // minutes:seconds, held under 10^12 s so that any step count prints as a number
+        const auto eta = static_cast<long long>(
+            std::min(rate > 0 ? static_cast<double>(o.steps - result.last_step) / rate : 0.0, 1e12));
         log->info("step {}/{}  {}  {:.2f} steps/s  ETA {}:{:02d}", result.last_step, o.steps, Describe(m), rate,
-                  static_cast<int>(eta / 60), static_cast<int>(eta) % 60);
+                  eta / 60, static_cast<int>(eta % 60));
       }
       last_log = now;
       steps_at_last_log = result.last_step;
