@@ -216,6 +216,7 @@ void CemPlanner::ShiftWarmStart() {
   shifted.head(dim_ - a) = s.tail(dim_ - a);
   shifted.tail(a).setZero();
   WarmStd(shifted, InitialStd(), a, options_.warm_start_std_scale);
+  if (options_.reset_std) shifted = InitialStd();
   mean_ = m;
   std_ = shifted;
   cov_ = std_.array().square().matrix().asDiagonal();
@@ -248,6 +249,7 @@ Eigen::VectorXd CemPlanner::ShiftByStep(const Eigen::VectorXd& macro) const {
 void CemPlanner::ShiftWarmStartByStep() {
   Eigen::VectorXd s = stddev();
   WarmStd(s, InitialStd(), options_.action_dim, options_.warm_start_std_scale);
+  if (options_.reset_std) s = InitialStd();
   mean_ = ShiftByStep(mean_);
   std_ = s;
   cov_ = std_.array().square().matrix().asDiagonal();

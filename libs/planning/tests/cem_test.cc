@@ -104,6 +104,22 @@ TEST(Cem, WarmStartShiftsTheMeanAndKeepsTheLastStepsVariance) {
   }
 }
 
+TEST(Cem, ResetStdPutsTheInitialStdBackAtEveryWarmStart) {
+  CemOptions o;
+  o.reset_std = true;
+  CemPlanner cem(o);
+  Bowl cost(Centre20(), Eigen::VectorXd::Constant(20, 10.0));
+  cem.Plan(cost);
+  EXPECT_LT(cem.stddev()[0], 0.9 * o.initial_std[0]) << "the refit shrinks it";
+  const Eigen::VectorXd mean = cem.mean();
+  cem.ShiftWarmStart();
+  for (int i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(cem.stddev()[i], o.initial_std[i % 4]);
+  EXPECT_DOUBLE_EQ(cem.mean()[0], mean[4]);  // the mean shifts as without it
+  cem.Plan(cost);
+  cem.ShiftWarmStartByStep();
+  for (int i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(cem.stddev()[i], o.initial_std[i % 4]);
+}
+
 TEST(Cem, PerStepWarmStartRegroupsByAveraging) {
   CemOptions o;
   o.macro_actions = 2;

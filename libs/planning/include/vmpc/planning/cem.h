@@ -57,6 +57,9 @@ struct CemOptions {
   double keep_elites = 0;
   /// The distribution's mean (clipped) is one sample of the last iteration.
   bool sample_mean = false;
+  /// A warm start puts every macro-action's standard deviation back at the
+  /// initial one (iCEM) instead of scaling the refit one by warm_start_std_scale.
+  bool reset_std = false;
   std::uint64_t seed = 0;
 };
 
@@ -76,6 +79,7 @@ void VisitFields(V& v, CemOptions& o) {
   v("cem.noise_beta", o.noise_beta);
   v("cem.keep_elites", o.keep_elites);
   v("cem.sample_mean", o.sample_mean);
+  v("cem.reset_std", o.reset_std);
 }
 
 /// n sequences of T steps of Gaussian noise with a 1/f^β power spectrum
@@ -103,7 +107,8 @@ class CemPlanner {
   void Reset();
   /// Replanning every macro-action: shift the mean by one macro-action, mean
   /// 0 at the new last one; the std of all but the last scaled by
-  /// warm_start_std_scale, the last at the initial std.
+  /// warm_start_std_scale, the last at the initial std (all of it initial
+  /// with reset_std).
   void ShiftWarmStart();
   /// Replanning every real step: the mean expanded to per-step actions,
   /// shifted by one step, padded with a zero step, re-grouped into blocks of
