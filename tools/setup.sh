@@ -18,7 +18,7 @@ packages=(
   # headless GL for MuJoCo (EGL surfaceless, OSMesa fallback)
   libegl-dev libgl-dev libopengl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libosmesa6-dev
   # plots and inspection
-  python3-matplotlib hdf5-tools
+  python3-matplotlib hdf5-tools python3-h5py   # h5py: the CLI test writes a data set back from Python
 )
 if [[ "${VMPC_WITH_ROS:-OFF}" == "ON" ]]; then
   packages+=(libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev

@@ -33,6 +33,16 @@ check "inspect exit 0" test $? -eq 0
 check "inspect counts" contains "$out" "4 valid, 0 invalid"
 check "inspect cameras" contains "$out" "2 (front, side)"
 check "inspect sheet" test -s "$tmp/sheet.png"
+# a data set fixed in Python: h5py writes str attributes as variable-length UTF-8
+mkdir -p "$tmp/py" && cp "$tmp/d/traj_000000.h5" "$tmp/py/"
+/usr/bin/python3 -c "
+import h5py, sys
+with h5py.File(sys.argv[1], 'r+') as f:
+    f.attrs['camera_names'] = ['front', 'c\u00e4m']
+    f.attrs['robot'] = 'sim'
+" "$tmp/py/traj_000000.h5"
+out=$("$vmpc" inspect "$tmp/py" 2>&1)
+check "h5py-written strings read" contains "$out" "2 (front, cäm)"
 echo garbage > "$tmp/d/traj_000009.h5"
 out=$("$vmpc" inspect "$tmp/d" 2>&1)
 check "inspect reports invalid" contains "$out" "4 valid, 1 invalid"

@@ -110,8 +110,6 @@ std::vector<hsize_t> ToH(const std::vector<std::uint64_t>& v) { return {v.begin(
 
 // --- attributes -----------------------------------------------------------
 
-H5::StrType VarString() { return H5::StrType(H5::PredType::C_S1, H5T_VARIABLE); }
-
 // Strings are written fixed-length, inside the attribute (and so under the
 // object header's checksum): variable-length strings live in the global
 // heap, which has no checksum, and a corrupt heap can hang libhdf5.  Files of
@@ -190,12 +188,13 @@ struct AttrReader {
       }
       return out;
     }
-    auto st = VarString();
+    // read in the file's own string type: its character set (UTF-8, as h5py
+    // writes a list of str; ASCII) cannot be converted by HDF5 into the other
     std::vector<char*> ptrs(n, nullptr);
-    a.read(st, ptrs.data());
+    a.read(fixed, ptrs.data());
     std::vector<std::string> out;
     for (char* p : ptrs) out.emplace_back(p ? p : "");
-    H5Dvlen_reclaim(st.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
+    H5Dvlen_reclaim(fixed.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
     return out;
   }
   std::int64_t Int(const char* name) {

@@ -273,6 +273,25 @@ TEST_F(IoTest, ActionBoundsThatAreNotABoxAreRefused) {
   }
 }
 
+// What h5py writes for str values: variable-length UTF-8 strings, a scalar
+// (robot, config_hash) and a list (camera_names), read as written.
+TEST_F(IoTest, VariableLengthUtf8StringsAsH5pyWritesThemAreRead) {
+  {
+    H5::H5File f(path_, H5F_ACC_RDWR);
+    H5::StrType utf8(H5::PredType::C_S1, H5T_VARIABLE);
+    utf8.setCset(H5T_CSET_UTF8);
+    f.removeAttr("camera_names");
+    const char* names[2] = {"front", "c\xc3\xa4m"};  // "cäm"
+    hsize_t n = 2;
+    f.createAttribute("camera_names", utf8, H5::DataSpace(1, &n)).write(utf8, names);
+    f.removeAttr("robot");
+    f.createAttribute("robot", utf8, H5::DataSpace(H5S_SCALAR)).write(utf8, std::string("sim"));
+  }
+  const TrajectoryInfo info = ReadTrajectoryInfo(path_);
+  EXPECT_EQ(info.meta.camera_names, (std::vector<std::string>{"front", "c\xc3\xa4m"}));
+  EXPECT_EQ(info.meta.robot, "sim");
+}
+
 // Only regular files are trajectories: a FIFO would block the reader forever,
 // a symlink loop once aborted the whole index.
 TEST_F(IoTest, NotARegularFile) {
