@@ -8,6 +8,9 @@ add_test(NAME cli.train COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_test.
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.deploy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/deploy_test.sh $<TARGET_FILE:vmpc>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# bad flags, config values, paths and task files from a fixed seed (docs/reliability.md)
+add_test(NAME cli.fuzz COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/fuzz_test.py $<TARGET_FILE:vmpc>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 if(VMPC_WITH_ROS)
   add_test(NAME cli.sawyer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sawyer_test.sh $<TARGET_FILE:vmpc> $<TARGET_FILE:fake_sawyer>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -2,7 +2,11 @@
 """Plot a benchmark's episodes.csv as the paper's curves: for each cost, the
 fraction of tasks whose final distance to the goal is under each threshold.
 
-    tools/plot_benchmark.py out/episodes.csv [-o out/curves.png]
+    tools/plot_benchmark.py out/episodes.csv [-o out/curves.png] [--success-px PX]
+
+The success line is at the run's deploy.success_px, read from the config.toml
+beside episodes.csv (the benchmark's effective config) unless --success-px;
+none without either.
 
 One panel per unit: pixels at 48x64 in the first camera (with the success
 threshold marked) and centimetres (simulation's true distance); one line per
@@ -34,6 +38,18 @@ def load(path):
     return rows
 
 
+def success_px_of(config):
+    """deploy.success_px of the run's effective config; None (no line) without one."""
+    if not os.path.exists(config):
+        return None
+    try:
+        import tomllib
+        with open(config, "rb") as f:
+            return float(tomllib.load(f)["deploy"]["success_px"])
+    except (OSError, KeyError, ValueError, ImportError) as e:
+        sys.exit(f"{config}: no deploy.success_px ({e}); pass --success-px")
+
+
 def curve(values, thresholds):
     n = len(values)
     return [sum(v <= t for v in values) / n for t in thresholds]
@@ -43,9 +59,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("episodes")
     ap.add_argument("-o", "--out", help="PNG (default: curves.png next to the csv)")
-    ap.add_argument("--success-px", type=float, default=15.0)
+    ap.add_argument("--success-px", type=float, help="the success line (default: deploy.success_px of config.toml "
+                    "beside the csv)")
     args = ap.parse_args()
     rows = load(args.episodes)
+    if args.success_px is None:
+        args.success_px = success_px_of(os.path.join(os.path.dirname(os.path.abspath(args.episodes)), "config.toml"))
     out = args.out or os.path.join(os.path.dirname(os.path.abspath(args.episodes)), "curves.png")
 
     by_cost = collections.OrderedDict()
@@ -64,7 +83,7 @@ def main():
             ax.plot(thresholds, curve(vals, thresholds), label=f"{cost} ({len(vals)} tasks)", linewidth=2)
         ref = [s[0] if col == "final_px" else s[1] for s in starts.values()]
         ax.plot(thresholds, curve(ref, thresholds), "k--", linewidth=1, label="start distance")
-        if col == "final_px":
+        if col == "final_px" and args.success_px is not None:
             ax.axvline(args.success_px, color="grey", linestyle=":", label=f"success ({args.success_px:g} px)")
         ax.set_xlabel(f"final distance to the goal, {unit}")
         ax.set_ylabel("fraction of tasks within")

@@ -23,6 +23,27 @@ std::atomic<bool>* StopFlag() {
   return &g_stop;
 }
 
+std::string CutLongLines(const std::string& message, std::size_t max_line) {
+  std::string out;
+  std::size_t begin = 0;
+  while (begin <= message.size()) {
+    std::size_t end = message.find('\n', begin);
+    if (end == std::string::npos) end = message.size();
+    std::size_t n = end - begin;
+    if (n > max_line) {
+      std::size_t keep = max_line;
+      while (keep > 0 && (static_cast<unsigned char>(message[begin + keep]) & 0xC0) == 0x80) --keep;  // whole UTF-8
+      out.append(message, begin, keep);
+      out += "... (" + std::to_string(n - keep) + " more characters)";
+    } else {
+      out.append(message, begin, n);
+    }
+    if (end == message.size()) break;
+    out += '\n';
+    begin = end + 1;
+  }
+  return out;
+}
 
 void AddCommonFlags(CLI::App* cmd, CommonFlags& flags, const std::string& default_config) {
   flags.config = default_config;

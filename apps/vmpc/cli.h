@@ -71,6 +71,11 @@ void AddKeySwitch(CLI::App* cmd, CommonFlags& common, const std::string& name, c
 /// handlers on first use.
 std::atomic<bool>* StopFlag();
 
+/// An error message fit for a terminal: every line longer than `max_line`
+/// characters is cut there and says how much was left out (a 10 MB config
+/// value is not echoed whole).
+std::string CutLongLines(const std::string& message, std::size_t max_line = 1000);
+
 /// "vmpc <version>".
 std::string ProgramVersion();
 

@@ -48,105 +48,41 @@ std::string PlotScript() {
   return std::filesystem::exists(source) ? source : std::string();
 }
 
-/// Plots the curves with matplotlib: run without a shell, so that no
-/// character of `out` is interpreted.
-void Plot(const std::string& out) {
+/// Plots the curves with matplotlib, the success line at the config's
+/// `success_px`: run without a shell, so that no character of `out` is interpreted.
+void Plot(const std::string& out, double success_px) {
   const std::string script = PlotScript(), python = "/usr/bin/python3";
   if (script.empty() || !std::filesystem::exists(python)) {
     Logger("benchmark")->warn("no plot: tools/plot_benchmark.py (share/vmpc or {}/tools) or {} is missing",
                               VMPC_SOURCE_DIR, python);
     return;
   }
-  const std::vector<std::string> argv = {python, script, out + "/episodes.csv", "-o", out + "/curves.png"};
+  std::ostringstream px;
+  px.precision(17);
+  px << success_px;
+  const std::vector<std::string> argv = {python, script, out + "/episodes.csv", "-o", out + "/curves.png",
+                                         "--success-px", px.str()};
   if (RunProgram(argv) != 0)
     Logger("benchmark")->warn("the plot failed ({} {}); the table is in {}/summary.md", python, script, out);
 }
 
 /// Prints the table, plots, and the exit code (130 if interrupted).
-int Finish(const std::string& out, const deploy::BenchmarkReport& r) {
+int Finish(const std::string& out, const deploy::BenchmarkReport& r, double success_px) {
   std::cout << "benchmark: " << out << ": " << r.ran << " episodes run, " << r.reused << " reused\n\n"
             << ReadTextFile(out + "/summary.md");
   if (r.interrupted) {
     std::cout << "\ninterrupted: rerun the same command to run the missing episodes\n";
     return 130;
   }
-  Plot(out);
+  Plot(out, success_px);
   return 0;
 }
 
 // the tracker's box against the robot's images, before anything is written
 void CheckTracker(const deploy::BenchmarkOptions& o, const robot::Robot& robot) {
-  if (std::find(o.costs.begin(), o.costs.end(), "tracker") != o.costs.end())
-    deploy::CheckTrackerOptions(o.runner.tracker, robot.image_height(), robot.image_width());
-}
-
-/// The real-robot benchmark: every task file with every cost; the operator
-/// sets up each start scene, marks the start point(s) where the task has
-/// none, and marks where the object ended on the final frame.  Resumable per
-/// episode, the same episodes.csv / summary.md as in simulation (task set
-/// "real", no cm).
-deploy::BenchmarkReport RunRealBenchmark(const deploy::BenchmarkOptions& o, const std::vector<std::string>& files,
-                                         robot::Robot& robot, const deploy::Models& models) {
-  auto log = Logger("benchmark");
-  deploy::BenchmarkReport report;
-  for (size_t i = 0; i < files.size(); ++i) {
-    const task::Task base = task::ReadTask(files[i]);
-    task::CheckTaskMatchesRobot(base, robot.camera_names(), robot.image_height(), robot.image_width(), files[i]);
-    const std::string stem = std::filesystem::path(files[i]).stem().string();
-    for (const std::string& cost : o.costs) {
-      if (o.stop && o.stop->load()) {
-        report.interrupted = true;
-        break;
-      }
-      const std::string dir = o.out_dir + "/episodes/" + stem + "/" + cost;
-      if (std::filesystem::exists(dir + "/row.csv")) {
-        report.rows.push_back(deploy::ReadEpisodesCsv(dir + "/row.csv").at(0));
-        ++report.reused;
-        continue;
-      }
-      std::printf("\n=== task %s (%zu/%zu), cost %s: set up the start scene, then press Enter ", stem.c_str(), i + 1,
-                  files.size(), cost.c_str());
-      std::fflush(stdout);
-      std::string line;
-      VMPC_CHECK(static_cast<bool>(std::getline(std::cin, line)), "no answer on stdin (the benchmark asks the operator "
-                 "to set up every start scene); rerun to continue where it stopped");
-      task::Task t = base;
-      const robot::Observation first = robot.Observe();
-      if (!t.has_start()) {
-        const auto pts = AskPoints(robot, first, "the object to move (d_0)", std::cin);
-        for (size_t v = 0; v < pts.size(); ++v) t.cameras[v].start_points = {pts[v]};
-      }
-      MakeDirs(dir);
-      const deploy::EpisodeResult r = deploy::RunTaskEpisode(robot, models, cost, t, o.runner, dir);
-      if (r.end == deploy::EpisodeEnd::kInterrupted) {
-        report.interrupted = true;
-        break;
-      }
-      std::printf("episode ended (%s); the final frame is %s/frames/final.png\n", r.EndName().c_str(), dir.c_str());
-      const auto final_pts = AskPoints(robot, robot.Observe(), "where the object is now", std::cin);
-      deploy::EpisodeRow row;
-      row.task_set = "real";
-      row.task = static_cast<int>(i);
-      row.cost = cost;
-      const task::Point& g = t.cameras[0].goal_points[0];
-      row.start_px = std::hypot(t.cameras[0].start_points[0][0] - g[0], t.cameras[0].start_points[0][1] - g[1]);
-      row.final_px = std::hypot(final_pts[0][0] - g[0], final_pts[0][1] - g[1]);
-      row.start_cm = row.final_cm = -1;
-      row.success = row.final_px < o.runner.episode.success_px;
-      row.steps = r.steps;
-      row.plan_s = r.plan_seconds_mean;
-      row.end = r.EndName();
-      deploy::WriteEpisodesCsv(dir + "/row.csv", {row});
-      report.rows.push_back(row);
-      ++report.ran;
-      log->info("task {} cost {}: final distance {:.1f} px (operator), {}", stem, cost, row.final_px,
-                row.success ? "success" : "failure");
-    }
-    if (report.interrupted) break;
-  }
-  deploy::WriteEpisodesCsv(o.out_dir + "/episodes.csv", report.rows);
-  WriteTextFile(o.out_dir + "/summary.md", deploy::SummaryMarkdown(report.rows, o.runner.episode.success_px));
-  return report;
+  for (const deploy::Cost c : deploy::ParseCosts(o.costs))
+    if (deploy::InfoOf(c).needs_tracker)
+      deploy::CheckTrackerOptions(o.runner.tracker, robot.image_height(), robot.image_width());
 }
 
 int RunBenchmarkCommand(const BenchmarkFlags& f) {
@@ -173,11 +109,12 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   const torch::Device device = training::ParseDevice(o.runner.device);
   const int sim_workers = o.runner.sim_predictor_workers;
   cfg.CheckAllUsed();
-  for (const auto& c : o.costs) deploy::CheckCostName(c);
   bool needs_registration = false;
-  for (const auto& c : o.costs) needs_registration = needs_registration || c == "registration";
+  for (const deploy::Cost c : deploy::ParseCosts(o.costs))
+    needs_registration = needs_registration || deploy::InfoOf(c).needs_registration;
   VMPC_CHECK(!needs_registration || !f.registration.empty(),
              "the registration cost needs --registration runs/NAME (or leave it out with --costs)");
+  CheckModelsScene(setup, cfg.source(), f.predictor, needs_registration ? f.registration : "");
   o.out_dir = f.out;
   o.make_robot = setup.make;
   const std::string pred = f.predictor, reg = needs_registration ? f.registration : "";
@@ -190,15 +127,24 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   o.stop = StopFlag();
   o.runner.episode.stop = StopFlag();
   if (setup.name != "sim") {
-    for (const auto& c : o.costs)
-      VMPC_CHECK(c != "oracle", "--costs: oracle needs the simulator's true positions; leave it out on --robot ",
-                 setup.name);
+    for (const deploy::Cost c : deploy::ParseCosts(o.costs))
+      VMPC_CHECK(!deploy::InfoOf(c).needs_truth, "--costs: ", deploy::InfoOf(c).name, " needs the simulator's true "
+                 "positions; leave it out on --robot ", setup.name);
     auto robot = o.make_robot();
     CheckTracker(o, *robot);
     const deploy::Models models = o.load_models(*robot);
     const DirLock lock(f.out, "benchmark");
     WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
-    return Finish(f.out, RunRealBenchmark(o, task_files, *robot, models));
+    deploy::BenchmarkOperator op;
+    op.wait_for_scene = [] {
+      std::string line;
+      VMPC_CHECK(static_cast<bool>(std::getline(std::cin, line)), "no answer on stdin (the benchmark asks the operator "
+                 "to set up every start scene); rerun to continue where it stopped");
+    };
+    op.mark = [&robot = *robot](const robot::Observation& frame, const std::string& what) {
+      return AskPoints(robot, frame, what, std::cin);
+    };
+    return Finish(f.out, deploy::RunRealBenchmark(o, task_files, *robot, models, op), o.runner.episode.success_px);
   }
   {
     // refuse mismatched models before the first episode, not in a worker
@@ -208,7 +154,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   }
   const DirLock lock(f.out, "benchmark");
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
-  return Finish(f.out, deploy::RunBenchmark(o));
+  return Finish(f.out, deploy::RunBenchmark(o), o.runner.episode.success_px);
 }
 
 }  // namespace

@@ -30,7 +30,8 @@ struct DeployFlags {
 
 int RunDeploy(const DeployFlags& f) {
   ConfigReader cfg = StartCommand(f.common);
-  deploy::CheckCostName(f.cost);
+  const deploy::Cost cost = deploy::ParseCost(f.cost);
+  const deploy::CostInfo& info = deploy::InfoOf(cost);
   const RobotSetup setup = ReadRobot(cfg, "deploy.robot", StopFlag());
   const deploy::RunnerOptions options = [&] {
     deploy::RunnerOptions o = ReadRunnerOptions(cfg);
@@ -41,31 +42,32 @@ int RunDeploy(const DeployFlags& f) {
   const torch::Device device = training::ParseDevice(options.device);
   const int sim_workers = options.sim_predictor_workers;
   cfg.CheckAllUsed();
-  VMPC_CHECK(f.cost != "registration" || !f.registration.empty(),
-             "--cost registration needs --registration runs/NAME (a run folder of `vmpc train-registration`)");
+  CheckModelsScene(setup, cfg.source(), f.predictor, info.needs_registration ? f.registration : "");
+  VMPC_CHECK(!info.needs_registration || !f.registration.empty(), "--cost ", info.name,
+             " needs --registration runs/NAME (a run folder of `vmpc train-registration`)");
 
   VMPC_CHECK(setup.name == "sim" || !f.task.empty(), "--robot ", setup.name, " needs --task FILE (make one with "
              "`vmpc make-task --robot ", setup.name, " --out task.toml`); --task-seed generates simulated tasks only");
   auto robot = setup.make();
   task::Task task = ResolveTask(*robot, f.task, f.task_seed, f.task_set, options.episode.success_px);
   const std::string task_source = f.task.empty() ? "the generated task" : f.task;
-  task::CheckTaskMatchesRobot(task, robot->camera_names(), robot->image_height(), robot->image_width(), task_source);
+  deploy::CheckTaskForRobot(task, *robot, task_source);
   // d_0 from --point, or (a real robot, whose first frame becomes I_0) clicked on that frame
   if (!f.points.empty() || (robot->privileged() == nullptr && !task.has_start())) {
     const auto pts = PointsFromFlagsOrClicks(f.points, *robot, robot->Observe(), "the object to move (d_0)");
     for (size_t v = 0; v < pts.size(); ++v) task.cameras[v].start_points = {pts[v]};
   }
   task::ValidateTask(task, task_source);
-  if (f.cost == "tracker") deploy::CheckTrackerOptions(options.tracker, robot->image_height(), robot->image_width());
+  if (info.needs_tracker) deploy::CheckTrackerOptions(options.tracker, robot->image_height(), robot->image_width());
   // a model that does not fit is refused before anything is written
   const deploy::Models models =
-      LoadModelsFor(f.predictor, f.cost == "registration" ? f.registration : "", device, *robot, sim_workers);
-  if (IsSimPredictor(f.predictor) && f.cost == "propagation")
+      LoadModelsFor(f.predictor, info.needs_registration ? f.registration : "", device, *robot, sim_workers);
+  if (IsSimPredictor(f.predictor) && cost == deploy::Cost::kPropagation)
     std::printf("deploy: --predictor sim: the propagation cost is then the exact propagation (the simulator carries "
                 "the distribution)\n");
   const DirLock lock(f.out, "deploy");
   WriteTextFile(f.out + "/config.toml", cfg.EffectiveToml());
-  const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, f.cost, task, options, f.out);
+  const deploy::EpisodeResult r = deploy::RunTaskEpisode(*robot, models, cost, task, options, f.out);
   std::printf("deploy: %s: cost %s, %d steps (%s), final distance %.1f px%s, %s; %.2f s per replan (%d replans)\n",
               f.out.c_str(), f.cost.c_str(), r.steps, r.EndName().c_str(), r.final_px[0],
               r.final_cm >= 0 ? (" / " + std::to_string(r.final_cm).substr(0, 5) + " cm").c_str() : "",

@@ -20,6 +20,7 @@ struct InspectFlags {
   int rows = 6;
   int every = 5;
   bool mark_objects = false;
+  bool no_images = false;
 };
 
 struct Range {
@@ -66,12 +67,13 @@ int RunInspect(const InspectFlags& flags) {
   cfg.CheckAllUsed();
   VMPC_CHECK(flags.rows >= 1 && flags.every >= 1, "--rows and --every must be >= 1");
   dataset::DatasetIndex index = dataset::IndexDataset(flags.dir);
-  // every file's actions and states are read (a NaN, a short field): a file that fails is invalid, not summarised
+  // every field of every file is read (a NaN, a short field, an image chunk that fails its checksum): a file that
+  // fails is invalid, not summarised
   dataset::TrajectoryWindow w;
   std::vector<dataset::TrajectoryInfo> valid;
   for (auto& info : index.trajectories) {
     try {
-      dataset::ReadWindow(info, 0, info.dims.T, w, /*with_images=*/false);
+      dataset::ReadWindow(info, 0, info.dims.T, w, /*with_images=*/!flags.no_images);
       valid.push_back(std::move(info));
     } catch (const Error& e) {
       index.invalid.emplace_back(info.path, e.what());
@@ -81,10 +83,15 @@ int RunInspect(const InspectFlags& flags) {
   std::cout << "dataset       " << flags.dir << "\n";
   std::cout << "trajectories  " << index.trajectories.size() << " valid, " << index.invalid.size() << " invalid, "
             << index.partial.size() << " partial (interrupted writes)\n";
+  std::cout << "checked       " << (flags.no_images ? "every field of every file but the images (--no-images)"
+                                                    : "every field of every file, each image chunk decoded")
+            << "\n";
   for (const auto& [path, why] : index.invalid) std::cout << "  invalid: " << why << "\n";
+  // one rule: exit 0 only for a data set whose every trajectory file is valid, and that has one
+  const int status = index.trajectories.empty() || !index.invalid.empty() ? 1 : 0;
   if (index.trajectories.empty()) {
     std::cout << "(no valid trajectories)\n";
-    return index.invalid.empty() ? 0 : 1;
+    return status;
   }
   const auto& first = index.trajectories.front();
   int tmin = std::numeric_limits<int>::max(), tmax = 0;
@@ -129,20 +136,22 @@ int RunInspect(const InspectFlags& flags) {
     std::cout << "contact sheet " << flags.sheet << " (rows: trajectory × camera, columns: every " << flags.every
               << " frames)\n";
   }
-  return 0;
+  return status;
 }
 
 }  // namespace
 
 Runner AddInspect(CLI::App& app) {
   auto flags = std::make_shared<InspectFlags>();
-  CLI::App* cmd = app.add_subcommand("inspect", "summarise a dataset directory; --sheet writes a contact sheet");
+  CLI::App* cmd = app.add_subcommand("inspect", "summarise a dataset directory; --sheet writes a contact sheet. "
+                                     "Exits 0 when every trajectory file is valid and there is at least one, else 1");
   AddCommonFlags(cmd, flags->common, "");
   cmd->add_option("dir", flags->dir, "dataset directory")->required();
   cmd->add_option("--sheet", flags->sheet, "write a contact sheet PNG here");
   cmd->add_option("--rows", flags->rows, "trajectories in the sheet")->capture_default_str();
   cmd->add_option("--every", flags->every, "frame step between sheet columns")->capture_default_str();
   cmd->add_flag("--mark-objects", flags->mark_objects, "mark obj_pixels in the sheet (magenta)");
+  cmd->add_flag("--no-images", flags->no_images, "check every field but the images (faster on a large data set)");
   return [flags] { return RunInspect(*flags); };
 }
 

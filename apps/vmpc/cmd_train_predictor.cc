@@ -69,7 +69,7 @@ int RunTrainPredictor(const TrainPredictorFlags& grow) {
     loop.resume = true;  // from the checkpoint that `start` writes
   }
   return RunTrainTask(
-      task, loop, cfg, dist,
+      task, loop, cfg, data, dist,
       [&task] {
         const auto [model_l1, copy_l1] = task.ValidationL1();
         return StrCat("; validation L1 ", model_l1, " (copy-last ", copy_l1, ")");

@@ -23,8 +23,9 @@ int RunTrainRegistration(const TrainFlags& flags) {
   cfg.CheckAllUsed();
   registration::CheckOptions(m, cfg.source());
 
-  training::RegistrationTask task(m, o, ParseDataFlags(flags.data), device);
-  return RunTrainTask(task, loop, cfg, dist);
+  const auto data = ParseDataFlags(flags.data);
+  training::RegistrationTask task(m, o, data, device);
+  return RunTrainTask(task, loop, cfg, data, dist);
 }
 
 }  // namespace

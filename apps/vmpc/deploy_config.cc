@@ -1,10 +1,12 @@
 #include "deploy_config.h"
 
+#include "sim_config.h"
+
 #include <cmath>
 
 #include "vmpc/config/fields.h"
 #include "vmpc/core/error.h"
-#include "vmpc/sim/sim_predictor.h"
+#include "vmpc/deploy/sim_predictor.h"
 #include "vmpc/sim/sim_robot.h"
 
 namespace vmpc::app {
@@ -40,13 +42,20 @@ void AddModelFlags(CLI::App* cmd, CommonFlags& common, std::string& predictor, s
 
 bool IsSimPredictor(const std::string& predictor) { return predictor == "sim"; }
 
+void CheckModelsScene(const RobotSetup& setup, const std::string& config_source, const std::string& predictor,
+                      const std::string& registration_dir) {
+  if (!predictor.empty() && !IsSimPredictor(predictor))
+    CheckRunScene(setup.scene, config_source, predictor, "predictor run");
+  if (!registration_dir.empty()) CheckRunScene(setup.scene, config_source, registration_dir, "registration run");
+}
+
 deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,
                              const robot::Robot& robot, int sim_workers) {
   if (!IsSimPredictor(predictor)) return deploy::LoadModels(predictor, registration_dir, device, robot);
   VMPC_CHECK(sim::AsSimWorld(robot) != nullptr, "--predictor sim runs the simulator as the model; it needs --robot sim, "
              "not --robot ", robot.name(), " (give a predictor run folder)");
   deploy::Models m = deploy::LoadModels("", registration_dir, device, robot);
-  m.predictor = std::make_shared<sim::SimPredictor>(robot, sim::SimPredictorOptions{sim_workers});
+  m.predictor = std::make_shared<deploy::SimPredictor>(robot, deploy::SimPredictorOptions{sim_workers});
   return m;
 }
 

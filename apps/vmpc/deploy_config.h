@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli.h"
+#include "robot_config.h"
 #include "vmpc/config/config_reader.h"
 #include "vmpc/deploy/runner.h"
 #include "vmpc/task/task.h"
@@ -16,11 +17,16 @@ namespace vmpc::app {
 deploy::RunnerOptions ReadRunnerOptions(ConfigReader& cfg);
 
 /// `--predictor DIR` (a learned run folder) or `--predictor sim` (the
-/// simulator as the model, sim::SimPredictor on `sim_workers` threads), and
+/// simulator as the model, deploy::SimPredictor on `sim_workers` threads), and
 /// `registration_dir` unless empty.  @throws vmpc::Error naming the flag: sim
 /// with a robot that is not simulated, or a run folder that does not fit.
 deploy::Models LoadModelsFor(const std::string& predictor, const std::string& registration_dir, c10::Device device,
                              const robot::Robot& robot, int sim_workers);
+/// The robot's scene (`config_source`'s [sim]) against the one each model's
+/// training data were collected in (the run folders' scene.toml), before
+/// anything runs.  @throws vmpc::Error naming the first key that differs.
+void CheckModelsScene(const RobotSetup& setup, const std::string& config_source, const std::string& predictor,
+                      const std::string& registration_dir);
 /// The flags deploy and benchmark share: --predictor (required), --registration,
 /// --device and --steps (deploy.device, deploy.steps).
 void AddModelFlags(CLI::App* cmd, CommonFlags& common, std::string& predictor, std::string& registration);

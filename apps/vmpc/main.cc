@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
                "(visual MPC with registration-based retrying, Ebert et al. CoRL 2018)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", ProgramVersion());
+  app.failure_message(  // before the subcommands, which copy it
+      [](const CLI::App* a, const CLI::Error& e) { return CutLongLines(CLI::FailureMessage::simple(a, e)); });
 
   std::map<std::string, Runner> runners;
   runners["collect"] = AddCollect(app);
@@ -35,10 +37,10 @@ int main(int argc, char** argv) {
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub->get_name())();
   } catch (const vmpc::Error& e) {
-    std::cerr << "vmpc: error: " << e.what() << "\n";
+    std::cerr << "vmpc: error: " << CutLongLines(e.what()) << "\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "vmpc: internal error: " << e.what() << "\n";
+    std::cerr << "vmpc: internal error: " << CutLongLines(e.what()) << "\n";
     return 3;
   }
   return 0;

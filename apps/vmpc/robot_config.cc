@@ -48,6 +48,7 @@ RobotSetup ReadRobot(ConfigReader& cfg, const std::string& key, const std::atomi
                "(or remove the section)");
     const sim::SimRobotOptions o = ReadSimRobotOptions(cfg);
     s.reflex = o.reflex.enabled;
+    s.scene = SceneLines(o.scene);
     s.make = [o] { return sim::MakeSimRobot(o); };
     return s;
   }

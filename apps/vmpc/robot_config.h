@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "vmpc/config/config_reader.h"
 #include "vmpc/robot/robot.h"
@@ -15,6 +16,8 @@ struct RobotSetup {
   std::string name;  ///< "sim" or "sawyer"
   std::function<std::unique_ptr<robot::Robot>()> make;
   bool reflex = false;  ///< reflex.enabled
+  /// sim: the scene as SceneLines (checked against the models' data); empty for a real robot.
+  std::vector<std::string> scene;
 };
 
 /// Reads the robot named by `key` and its section.  `stop` (Ctrl-C) ends a

@@ -1,5 +1,7 @@
 #include "train_config.h"
 
+#include "sim_config.h"
+
 #include "vmpc/config/fields.h"
 
 #include <signal.h>
@@ -61,7 +63,8 @@ distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg) {
 }
 
 int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
-                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary,
+                 const std::vector<training::DataSource>& data, const distributed::DistributedOptions& dist,
+                 const std::function<std::string()>& summary,
                  const std::function<void()>& start) {
   std::unique_ptr<distributed::ProcessGroup> group;
   if (dist.enabled()) {
@@ -75,6 +78,9 @@ int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, con
     lock.emplace(loop.out_dir, task.name());
     RemoveStalePartials(loop.out_dir);  // a checkpoint's temporary left by a kill or a full disk
     WriteTextFile((std::filesystem::path(loop.out_dir) / "config.toml").string(), cfg.EffectiveToml());
+    std::vector<std::string> dirs;
+    for (const auto& d : data) dirs.push_back(d.dir);
+    RecordDataScene(dirs, loop.out_dir);
   }
   if (start) {
     VMPC_CHECK(group == nullptr, "internal: a run's start step runs in one process");

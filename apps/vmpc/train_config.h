@@ -33,11 +33,13 @@ distributed::DistributedOptions ReadDistributedOptions(ConfigReader& cfg);
 /// Joins the process group when WORLD_SIZE > 1, writes the effective config
 /// into the run folder (rank 0), runs the loop with SIGINT/SIGTERM as the
 /// stop flag, prints "<name>: <out>: steps a -> b at r steps/s<summary()>"
-/// and returns the exit code (1 diverged, 130 interrupted).  `start`, if
-/// given, runs once the run folder is locked and before the loop (one process
-/// only): it may write the checkpoint the loop then resumes.
+/// and returns the exit code (1 diverged, 130 interrupted).  The run folder
+/// records the scene of `data` (RecordDataScene).  `start`, if given, runs
+/// once the run folder is locked and before the loop (one process only): it
+/// may write the checkpoint the loop then resumes.
 int RunTrainTask(training::TrainTask& task, training::TrainLoopOptions loop, const ConfigReader& cfg,
-                 const distributed::DistributedOptions& dist, const std::function<std::string()>& summary = {},
+                 const std::vector<training::DataSource>& data, const distributed::DistributedOptions& dist,
+                 const std::function<std::string()>& summary = {},
                  const std::function<void()>& start = {});
 
 }  // namespace vmpc::app

@@ -174,7 +174,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   VMPC_CHECK(o.planner_draws >= 1, "benchmark.planner_draws must be >= 1, got ", o.planner_draws);
   VMPC_CHECK(o.make_robot && o.load_models, "benchmark: make_robot and load_models must be set");
   for (const auto& s : o.task_sets) task::TaskSetByName(s, o.runner.episode.success_px);
-  for (const auto& c : o.costs) CheckCostName(c);
+  ParseCosts(o.costs);
   auto log = Logger("benchmark");
   MakeDirs(o.out_dir + "/episodes");
 
@@ -241,7 +241,7 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
           ro.episode.seed = BenchmarkPlannerSeed(seed, it.draw);
           ro.episode.stop = o.stop;
           const std::string dir = folder(it, cost);
-          const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, ro, dir);
+          const EpisodeResult r = RunTaskEpisode(*robot, models, ParseCost(cost), task, ro, dir);
           if (r.end == EpisodeEnd::kInterrupted) return;
           EpisodeRow row;
           row.task_set = it.set;
@@ -288,6 +288,72 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
       if (f != done.end()) report.rows.push_back(f->second);
     }
   report.interrupted = report.rows.size() < total;
+  WriteEpisodesCsv(o.out_dir + "/episodes.csv", report.rows);
+  WriteTextFile(o.out_dir + "/summary.md", SummaryMarkdown(report.rows, o.runner.episode.success_px));
+  return report;
+}
+
+BenchmarkReport RunRealBenchmark(const BenchmarkOptions& o, const std::vector<std::string>& files,
+                                 robot::Robot& robot, const Models& models, const BenchmarkOperator& op) {
+  for (const Cost c : ParseCosts(o.costs))
+    VMPC_CHECK(!InfoOf(c).needs_truth, "--costs: ", InfoOf(c).name, " needs the simulator's true positions; leave it "
+               "out on a real robot");
+  VMPC_CHECK(op.wait_for_scene && op.mark, "benchmark: a real robot's benchmark needs its operator's callbacks");
+  auto log = Logger("benchmark");
+  BenchmarkReport report;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const task::Task base = task::ReadTask(files[i]);
+    task::CheckTaskMatchesRobot(base, robot.camera_names(), robot.image_height(), robot.image_width(), files[i]);
+    const std::string stem = fs::path(files[i]).stem().string();
+    for (const std::string& cost : o.costs) {
+      if (o.stop && o.stop->load()) {
+        report.interrupted = true;
+        break;
+      }
+      const std::string dir = o.out_dir + "/episodes/" + stem + "/" + cost;
+      if (fs::exists(dir + "/row.csv")) {
+        report.rows.push_back(ReadEpisodesCsv(dir + "/row.csv").at(0));
+        ++report.reused;
+        continue;
+      }
+      std::printf("\n=== task %s (%zu/%zu), cost %s: set up the start scene, then press Enter ", stem.c_str(), i + 1,
+                  files.size(), cost.c_str());
+      std::fflush(stdout);
+      op.wait_for_scene();
+      task::Task t = base;
+      const robot::Observation first = robot.Observe();
+      if (!t.has_start()) {
+        const auto pts = op.mark(first, "the object to move (d_0)");
+        for (size_t v = 0; v < pts.size(); ++v) t.cameras[v].start_points = {pts[v]};
+      }
+      MakeDirs(dir);
+      const EpisodeResult r = RunTaskEpisode(robot, models, ParseCost(cost), t, o.runner, dir);
+      if (r.end == EpisodeEnd::kInterrupted) {
+        report.interrupted = true;
+        break;
+      }
+      std::printf("episode ended (%s); the final frame is %s/frames/final.png\n", r.EndName().c_str(), dir.c_str());
+      const auto final_pts = op.mark(robot.Observe(), "where the object is now");
+      EpisodeRow row;
+      row.task_set = "real";
+      row.task = static_cast<int>(i);
+      row.cost = cost;
+      const task::Point& g = t.cameras[0].goal_points[0];
+      row.start_px = std::hypot(t.cameras[0].start_points[0][0] - g[0], t.cameras[0].start_points[0][1] - g[1]);
+      row.final_px = std::hypot(final_pts[0][0] - g[0], final_pts[0][1] - g[1]);
+      row.start_cm = row.final_cm = -1;
+      row.success = row.final_px < o.runner.episode.success_px;
+      row.steps = r.steps;
+      row.plan_s = r.plan_seconds_mean;
+      row.end = r.EndName();
+      WriteEpisodesCsv(dir + "/row.csv", {row});
+      report.rows.push_back(row);
+      ++report.ran;
+      log->info("task {} cost {}: final distance {:.1f} px (operator), {}", stem, cost, row.final_px,
+                row.success ? "success" : "failure");
+    }
+    if (report.interrupted) break;
+  }
   WriteEpisodesCsv(o.out_dir + "/episodes.csv", report.rows);
   WriteTextFile(o.out_dir + "/summary.md", SummaryMarkdown(report.rows, o.runner.episode.success_px));
   return report;

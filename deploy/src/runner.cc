@@ -18,15 +18,41 @@ std::string Join(const std::vector<std::string>& v) {
 
 }  // namespace
 
+const std::vector<CostInfo>& Costs() {
+  //                                 cost                  name            registration truth  tracker plans
+  static const std::vector<CostInfo> costs = {{Cost::kRegistration, "registration", true, false, false, true},
+                                              {Cost::kPropagation, "propagation", false, false, false, true},
+                                              {Cost::kTracker, "tracker", false, false, true, true},
+                                              {Cost::kOracle, "oracle", false, true, false, true},
+                                              {Cost::kDoNothing, "do-nothing", false, true, false, false}};
+  return costs;
+}
+
+const CostInfo& InfoOf(Cost cost) {
+  for (const auto& c : Costs())
+    if (c.cost == cost) return c;
+  Fail("internal: a cost without its row in Costs()");
+}
+
 const std::vector<std::string>& CostNames() {
-  static const std::vector<std::string> names = {"registration", "propagation", "tracker", "oracle", "do-nothing"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& c : Costs()) n.push_back(c.name);
+    return n;
+  }();
   return names;
 }
 
-void CheckCostName(const std::string& name) {
-  for (const auto& n : CostNames())
-    if (n == name) return;
+Cost ParseCost(const std::string& name) {
+  for (const auto& c : Costs())
+    if (name == c.name) return c.cost;
   Fail("--cost '", name, "' is not a cost; valid costs are: ", Join(CostNames()));
+}
+
+std::vector<Cost> ParseCosts(const std::vector<std::string>& names) {
+  std::vector<Cost> costs;
+  for (const auto& n : names) costs.push_back(ParseCost(n));
+  return costs;
 }
 
 void CheckModelMatchesRobot(const ModelSpec& m, const robot::Robot& robot) {
@@ -44,6 +70,33 @@ void CheckModelMatchesRobot(const ModelSpec& m, const robot::Robot& robot) {
                m.what, " was trained with ", names[k], " in [", m.action_low[k], ", ", m.action_high[k],
                "] but the robot's action space has [", ws.action_low[k], ", ", ws.action_high[k],
                "]; use the workspace the data were collected with");
+}
+
+namespace {
+
+// What CheckTaskForRobot checks but the scene
+void CheckTaskFits(const task::Task& task, robot::Robot& robot, const std::string& source) {
+  task::CheckTaskMatchesRobot(task, robot.camera_names(), robot.image_height(), robot.image_width(), source);
+  VMPC_CHECK(robot.privileged() == nullptr || task.sim.present, source,
+             " has no [sim] table (the scene it was made in): a simulated robot could neither rebuild the scene nor "
+             "judge success from the true object position; make the task with `vmpc make-task --robot sim`, or use "
+             "--task-seed");
+}
+
+// The simulated robot in the task's start scene; a scene that differs names `source`
+robot::Observation ResetTo(const task::Task& task, robot::Robot& robot, const std::string& source) {
+  try {
+    return task::ResetToTask(robot, task);
+  } catch (const Error& e) {
+    Fail(source, ": ", e.what());
+  }
+}
+
+}  // namespace
+
+void CheckTaskForRobot(const task::Task& task, robot::Robot& robot, const std::string& source) {
+  CheckTaskFits(task, robot, source);
+  if (robot.privileged() != nullptr) ResetTo(task, robot, source);
 }
 
 Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
@@ -70,18 +123,18 @@ Models LoadModels(const std::string& predictor_dir, const std::string& registrat
   return m;
 }
 
-EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, const std::string& cost,
-                             const task::Task& task, const RunnerOptions& o, const std::string& out_dir) {
-  CheckCostName(cost);
+EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, Cost cost, const task::Task& task,
+                             const RunnerOptions& o, const std::string& out_dir) {
+  const CostInfo& info = InfoOf(cost);
   VMPC_CHECK(models.predictor != nullptr, "deploy: no predictor loaded (--predictor)");
-  task::CheckTaskMatchesRobot(task, robot.camera_names(), robot.image_height(), robot.image_width(), "the task");
+  CheckTaskFits(task, robot, "the task");
   EpisodeRun run;
   run.robot = &robot;
   run.predictor = models.predictor.get();
   run.task = &task;
   run.out_dir = out_dir;
-  if (robot.privileged() != nullptr && task.sim.present) {
-    run.first = task::ResetToTask(robot, task);
+  if (robot.privileged() != nullptr) {
+    run.first = ResetTo(task, robot, "the task");
     run.truth = SimObjectTruth(robot, task.sim.object);
     robot::SimPrivileged* sim = robot.privileged();
     const int object = task.sim.object;
@@ -90,27 +143,28 @@ EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, const st
   } else {
     run.first = robot.Observe();
   }
+  VMPC_CHECK(!info.needs_registration || models.registration != nullptr, "--cost ", info.name, " needs a registration "
+             "model: pass --registration runs/NAME (train one with `vmpc train-registration`)");
+  if (info.needs_truth && run.truth == nullptr) {
+    if (cost == Cost::kDoNothing)
+      Fail("--cost do-nothing is the simulated benchmark's baseline (zero actions, scored by the simulator); it needs "
+           "a simulated task on --robot sim");
+    Fail("--cost ", info.name, " needs the simulation's true object positions (a simulated task on --robot sim); use "
+         "registration, propagation or tracker on a real robot");
+  }
   std::unique_ptr<PointEstimator> est;
-  if (cost == "registration") {
-    VMPC_CHECK(models.registration != nullptr, "--cost registration needs a registration model: pass --registration "
-                                               "runs/NAME (train one with `vmpc train-registration`)");
-    est = MakeRegistrationEstimator(*models.registration, o.registration);
-  } else if (cost == "propagation") {
-    est = MakePropagationEstimator(*models.predictor, DeriveSeed(o.episode.seed, {0x9e0}));
-  } else if (cost == "tracker") {
-    est = MakeTrackerEstimator(o.tracker);
-  } else if (cost == "do-nothing") {
-    VMPC_CHECK(run.truth != nullptr, "--cost do-nothing is the simulated benchmark's baseline (zero actions, scored "
-                                     "by the simulator); it needs a simulated task on --robot sim");
-    est = MakeOracleEstimator(run.truth);  // only for the logged estimates; nothing is planned
-  } else {
-    VMPC_CHECK(run.truth != nullptr, "--cost oracle needs the simulation's true object positions (a simulated task "
-                                     "on --robot sim); use registration, propagation or tracker on a real robot");
-    est = MakeOracleEstimator(run.truth);
+  switch (cost) {
+    case Cost::kRegistration: est = MakeRegistrationEstimator(*models.registration, o.registration); break;
+    case Cost::kPropagation:
+      est = MakePropagationEstimator(*models.predictor, DeriveSeed(o.episode.seed, {0x9e0}));
+      break;
+    case Cost::kTracker: est = MakeTrackerEstimator(o.tracker); break;
+    case Cost::kOracle: est = MakeOracleEstimator(run.truth); break;
+    case Cost::kDoNothing: est = MakeOracleEstimator(run.truth); break;  // only for the logged estimates
   }
   run.estimator = est.get();
   EpisodeOptions episode = o.episode;
-  episode.do_nothing = cost == "do-nothing";
+  episode.do_nothing = !info.plans;
   return RunEpisode(run, episode);
 }
 

@@ -70,7 +70,7 @@ TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
   EXPECT_EQ(ErrorOf([&] { CheckModelMatchesRobot(m, *robot); }),
             "predictor run runs/p was trained with dx in [-0.07, 0.05] but the robot's action space has [-0.07, "
             "0.07]; use the workspace the data were collected with");
-  EXPECT_EQ(ErrorOf([] { CheckCostName("sift"); }),
+  EXPECT_EQ(ErrorOf([] { ParseCost("sift"); }),
             "--cost 'sift' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing");
 
   TempDir dir;
@@ -80,6 +80,27 @@ TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
             std::string::npos);
   testing::SaveTinyModels(dir.path());
   EXPECT_NO_THROW(LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot));
+}
+
+// One row per cost, each name parsed back to its cost; what each needs.
+TEST(Runner, EveryCostHasOneRow) {
+  std::vector<std::string> names;
+  for (const CostInfo& c : Costs()) {
+    EXPECT_EQ(ParseCost(c.name), c.cost);
+    EXPECT_EQ(&InfoOf(c.cost), &c);
+    names.push_back(c.name);
+  }
+  EXPECT_EQ(names, CostNames());
+  EXPECT_EQ(names, (std::vector<std::string>{"registration", "propagation", "tracker", "oracle", "do-nothing"}));
+  EXPECT_TRUE(InfoOf(Cost::kRegistration).needs_registration);
+  EXPECT_FALSE(InfoOf(Cost::kPropagation).needs_registration);
+  EXPECT_TRUE(InfoOf(Cost::kOracle).needs_truth);
+  EXPECT_TRUE(InfoOf(Cost::kDoNothing).needs_truth);
+  EXPECT_FALSE(InfoOf(Cost::kDoNothing).plans);
+  EXPECT_TRUE(InfoOf(Cost::kTracker).needs_tracker);
+  EXPECT_EQ(ParseCosts({"oracle", "tracker"}), (std::vector<Cost>{Cost::kOracle, Cost::kTracker}));
+  EXPECT_EQ(ErrorOf([] { ParseCosts({"oracle", "Oracle"}); }),
+            "--cost 'Oracle' is not a cost; valid costs are: registration, propagation, tracker, oracle, do-nothing");
 }
 
 // The whole path with learned (untrained, tiny) models on a generated task:
@@ -96,9 +117,10 @@ TEST(Runner, RunsEveryCostOnASimulatedTask) {
   o.episode.cem.samples = {20, 20};
   o.episode.cem.elite_fraction = 0.1;
   o.episode.plan_previews = 1;
-  for (const std::string& cost : CostNames()) {
+  for (const CostInfo& info : Costs()) {
+    const std::string cost = info.name;
     const std::string out = dir.path() + "/" + cost;
-    const EpisodeResult r = RunTaskEpisode(*robot, models, cost, task, o, out);
+    const EpisodeResult r = RunTaskEpisode(*robot, models, info.cost, task, o, out);
     EXPECT_EQ(r.steps, 4) << cost;
     EXPECT_EQ(r.replans, cost == "do-nothing" ? 0 : 2) << cost;
     EXPECT_TRUE(r.final_px_true);
@@ -116,9 +138,17 @@ TEST(Runner, RunsEveryCostOnASimulatedTask) {
     }
   }
   const Models no_reg{models.predictor, nullptr};
-  EXPECT_EQ(ErrorOf([&] { RunTaskEpisode(*robot, no_reg, "registration", task, o, dir.path() + "/x"); }),
+  EXPECT_EQ(ErrorOf([&] { RunTaskEpisode(*robot, no_reg, Cost::kRegistration, task, o, dir.path() + "/x"); }),
             "--cost registration needs a registration model: pass --registration runs/NAME (train one with `vmpc "
             "train-registration`)");
+  // in simulation success comes from the true object position only: a task without its scene is refused
+  task::Task no_scene = task;
+  no_scene.sim = {};
+  EXPECT_EQ(ErrorOf([&] { RunTaskEpisode(*robot, models, Cost::kRegistration, no_scene, o, dir.path() + "/y"); }),
+            "the task has no [sim] table (the scene it was made in): a simulated robot could neither rebuild the "
+            "scene nor judge success from the true object position; make the task with `vmpc make-task --robot "
+            "sim`, or use --task-seed");
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/y"));
 }
 
 }  // namespace

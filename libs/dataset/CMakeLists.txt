@@ -1,6 +1,6 @@
 vmpc_library(dataset
   SOURCES src/schema.cc src/io.cc src/index.cc src/loader.cc src/synth.cc
-  PUBLIC_DEPS vmpc::core ${TORCH_LIBRARIES}
+  PUBLIC_DEPS vmpc::core vmpc::robot ${TORCH_LIBRARIES}
   PRIVATE_DEPS HDF5::HDF5 ZLIB::ZLIB)
 target_include_directories(vmpc_dataset PUBLIC ${TORCH_INCLUDE_DIRS})
 

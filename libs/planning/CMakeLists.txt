@@ -4,4 +4,4 @@ vmpc_library(planning
 
 vmpc_test(planning
   SOURCES tests/cem_test.cc
-  DEPS vmpc::planning)
+  DEPS vmpc::planning vmpc::robot)

@@ -43,9 +43,31 @@ with h5py.File(sys.argv[1], 'r+') as f:
 " "$tmp/py/traj_000000.h5"
 out=$("$vmpc" inspect "$tmp/py" 2>&1)
 check "h5py-written strings read" contains "$out" "2 (front, cäm)"
+# a flipped byte in one image chunk: inspect decodes every chunk, so the file is invalid
+mkdir -p "$tmp/flip" && cp "$tmp/d/traj_000001.h5" "$tmp/flip/"
+/usr/bin/python3 -c "
+import h5py, sys
+with h5py.File(sys.argv[1], 'r') as f:
+    info = f['images'].id.get_chunk_info(1)
+with open(sys.argv[1], 'r+b') as g:
+    g.seek(info.byte_offset + info.size // 2); b = g.read(1)[0]
+    g.seek(info.byte_offset + info.size // 2); g.write(bytes([b ^ 0xff]))
+" "$tmp/flip/traj_000001.h5"
+out=$("$vmpc" inspect "$tmp/flip" 2>&1); rc=$?
+check "a corrupt image chunk: exit 1" test $rc -eq 1
+check "a corrupt image chunk: invalid" contains "$out" "0 valid, 1 invalid"
+check "a corrupt image chunk: named" contains "$out" "traj_000001.h5"
+out=$("$vmpc" inspect "$tmp/flip" --no-images 2>&1); rc=$?
+check "--no-images says what it checked" contains "$out" "every field of every file but the images (--no-images)"
+check "--no-images: the rest is valid" test $rc -eq 0
 echo garbage > "$tmp/d/traj_000009.h5"
-out=$("$vmpc" inspect "$tmp/d" 2>&1)
+out=$("$vmpc" inspect "$tmp/d" 2>&1); rc=$?
 check "inspect reports invalid" contains "$out" "4 valid, 1 invalid"
+check "inspect: one invalid file, exit 1" test $rc -eq 1
+mkdir -p "$tmp/empty"
+out=$("$vmpc" inspect "$tmp/empty" 2>&1); rc=$?
+check "inspect: an empty directory, exit 1" test $rc -eq 1
+check "inspect: an empty directory, said" contains "$out" "(no valid trajectories)"
 
 # config errors name the key and the file
 printf '[synth]\nseed = 1\nsigma_zz = 2\n' > "$tmp/bad.toml"
@@ -60,6 +82,15 @@ check "bad value message" contains "$out" "synth.num_cameras must be 1 or 2, got
 out=$("$vmpc" synth --out "$tmp/e" --log-level loud 2>&1)
 check "bad log level" contains "$out" "valid values are: trace, debug, info, warn, error, off"
 check "no output on error" test ! -e "$tmp/e/traj_000000.h5"
+# a 100 kB value is not echoed whole, neither by the config reader nor by the flag parser
+huge=$(head -c 100000 /dev/zero | tr '\0' x)
+out=$("$vmpc" synth --out "$tmp/e" --set "$huge=1" 2>&1); rc=$?
+check "huge --set: exit 1" test $rc -eq 1
+check "huge --set: cut" contains "$out" " more characters)"
+check "huge --set: short" test "${#out}" -lt 3000
+out=$("$vmpc" synth --out "$tmp/e" --log-level "$huge" 2>&1); rc=$?
+check "huge flag value: exit 1" test $rc -eq 1
+check "huge flag value: cut" test "${#out}" -lt 3000 -a "${#out}" -gt 0
 
 # one run per output directory: a second writer is refused while the first holds the lock
 mkdir -p "$tmp/locked"

@@ -17,6 +17,24 @@ check "other config refused" test $rc -eq 1
 check "other config message" contains "$out" "was collected with another config"
 check "saved config kept" grep -q "seed = 0" "$tmp/d/config.toml"
 
+# a run folder records the scene its data were collected in; deploy refuses another before anything runs
+"$vmpc" train-predictor --data "$tmp/d" --out "$tmp/p" --steps 1 --set 'model.encoder_widths=[4,4,4]' \
+  --set 'model.decoder_widths=[4,4]' --set train.horizon=3 --set train.batch_size=2 --set train.val_batches=1 \
+  --set train.strip_samples=1 --set train.loader_threads=0 --log-level warn >/dev/null
+check "the run records its data's scene" grep -q "^sim.objects.count = 2$" "$tmp/p/scene.toml"
+scene=(--set 'sim.cameras=["front","side"]' --set sim.objects.count=2 --set sim.objects.width=0.025
+       --set sim.finger_open=0 --set render.native_height=48 --set render.native_width=64)
+out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task-seed 1 --out "$tmp/x" --dry-run "${scene[@]}" \
+  --set 'cem.samples=[20]' --log-level warn 2>&1)
+check "the data's scene: deploy runs" test $? -eq 0
+out=$("$vmpc" deploy --predictor "$tmp/p" --cost oracle --task-seed 1 --out "$tmp/y" --dry-run "${scene[@]}" \
+  --set sim.objects.width=0.04 2>&1); rc=$?
+check "another scene: exit 1" test $rc -eq 1
+check "another scene: the key and both values" contains "$out" "predictor run $tmp/p was trained on data collected in \
+another scene: sim.objects.width is 0.025 there ($tmp/p/scene.toml) but 0.04 in \
+configs/deploy/sim.toml"
+check "another scene: nothing written" test ! -e "$tmp/y"
+
 out=$("$vmpc" collect --out "$tmp/e" --set 'sim.cameras=["front","top"]' 2>&1)
 check "unknown camera" contains "$out" "unknown camera name 'top' in sim.cameras; define sim.camera.top.position and sim.camera.top.lookat, or use one of: front, side"
 out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.count=0 2>&1)

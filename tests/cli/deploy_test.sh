@@ -56,6 +56,13 @@ check "camera mismatch" contains "$out" "the task's cameras [front] are not the 
 sed -e 's/^goal_image = "short3_goal_side.png"/goal_image = "gone.png"/' "$tmp/t/short3.toml" > "$tmp/t/gone.toml"
 out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost oracle --task "$tmp/t/gone.toml" --out "$tmp/x" 2>&1)
 check "missing goal image" contains "$out" "camera.side.goal_image = \"gone.png\": no such image"
+sed -e '/^\[sim\]/,$d' "$tmp/t/short3.toml" > "$tmp/t/nosim.toml"
+out=$("$vmpc" deploy "${two[@]}" --predictor "$tmp/p" --cost registration --registration "$tmp/r" \
+  --task "$tmp/t/nosim.toml" --out "$tmp/x" 2>&1); rc=$?
+check "a task without its scene on the simulator: exit 1" test $rc -eq 1
+check "a task without its scene on the simulator: message" contains "$out" \
+  "$tmp/t/nosim.toml has no [sim] table (the scene it was made in)"
+check "nothing written on error" test ! -e "$tmp/x"
 "$vmpc" synth --out "$tmp/small" --trajectories 2 --cameras 2 --set synth.image_height=24 --set synth.image_width=32 \
   --log-level warn >/dev/null
 "$vmpc" train-predictor --data "$tmp/small" --out "$tmp/p24" --steps 1 --set 'model.encoder_widths=[4,4,4]' \

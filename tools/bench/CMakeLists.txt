@@ -10,6 +10,6 @@ target_link_libraries(bench_registration PRIVATE vmpc::registration vmpc::core v
 add_executable(bench_planning planning_bench.cc)
 target_link_libraries(bench_planning PRIVATE vmpc::deploy vmpc::core vmpc::runtime)
 add_executable(bench_sim_predictor sim_predictor_bench.cc)
-target_link_libraries(bench_sim_predictor PRIVATE vmpc::sim vmpc::flow vmpc::core vmpc::runtime)
+target_link_libraries(bench_sim_predictor PRIVATE vmpc::deploy vmpc::sim vmpc::flow vmpc::core vmpc::runtime)
 add_executable(bench_vs_pytorch vs_pytorch_bench.cc)
 target_link_libraries(bench_vs_pytorch PRIVATE vmpc::predictor vmpc::flow vmpc::core vmpc::runtime)

@@ -24,6 +24,7 @@
 #include "vmpc/deploy/predictor_cost.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
+#include "vmpc/robot/workspace.h"
 #include "vmpc/runtime/runtime.h"
 
 using namespace vmpc;
@@ -104,6 +105,9 @@ int main(int argc, char** argv) {
     for (const std::vector<int>& samples : sample_sets)
     for (const int batch : sizes) {
       planning::CemOptions co;
+      const robot::Workspace ws;  // the simulator's action space
+      co.action_low.assign(ws.action_low.begin(), ws.action_low.end());
+      co.action_high.assign(ws.action_high.begin(), ws.action_high.end());
       co.samples = samples;
       co.elite_fraction = samples[1] >= 200 ? 0.05 : 0.1;
       planning::CemPlanner cem(co);

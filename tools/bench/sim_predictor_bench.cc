@@ -16,7 +16,7 @@
 #include "vmpc/core/random.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/runtime/runtime.h"
-#include "vmpc/sim/sim_predictor.h"
+#include "vmpc/deploy/sim_predictor.h"
 #include "vmpc/sim/sim_robot.h"
 
 using namespace vmpc;
@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
   const auto px = robot->privileged()->ObjectPixels()[0][0];
   const int H = robot->image_height(), W = robot->image_width(), T = 15;
 
-  auto run = [&](int samples, int workers, sim::SimPredictorTimes& parts) {
-    sim::SimPredictor model(*robot, {workers});
+  auto run = [&](int samples, int workers, deploy::SimPredictorTimes& parts) {
+    deploy::SimPredictor model(*robot, {workers});
     double total = 0;
     for (int done = 0; done < samples; done += 200) {
       const int64_t B = std::min(200, samples - done);
@@ -74,9 +74,9 @@ int main(int argc, char** argv) {
   for (int samples : {800, 400})
     for (int workers : {1, 2}) {
       double best = 1e30;
-      sim::SimPredictorTimes best_parts;
+      deploy::SimPredictorTimes best_parts;
       for (int r = 0; r < repeats; ++r) {
-        sim::SimPredictorTimes parts;
+        deploy::SimPredictorTimes parts;
         const double s = run(samples, workers, parts);
         if (s < best) {
           best = s;

@@ -214,7 +214,8 @@ bool TrainTask::GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& opt
 
 TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::atomic<bool>* stop) {
   VMPC_CHECK(o.steps >= 0 && o.log_every >= 1 && o.eval_every >= 1 && o.checkpoint_every >= 1,
-             "training: steps must be >= 0 and log_every, eval_every, checkpoint_every >= 1");
+             "train.steps must be >= 0 and train.log_every, train.eval_every and train.checkpoint_every >= 1, got ",
+             o.steps, ", ", o.log_every, ", ", o.eval_every, " and ", o.checkpoint_every);
   VMPC_CHECK(std::isfinite(o.max_minutes) && o.max_minutes >= 0 && o.max_minutes <= 60 * 24 * 366,
              "--max-minutes must be in [0, 527040] (0 = no limit), got ", o.max_minutes);
   auto log = Logger(task.name());

@@ -1,5 +1,8 @@
 #include "vmpc/config/config_reader.h"
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -17,6 +20,12 @@ struct ConfigReader::State {
   std::set<std::string> overridden;  // keys set on the command line
   std::set<std::string> used;        // keys asked for
   toml::table effective;
+  std::map<std::string, std::string> origin;  // leaf key -> the included file that set it (not the top file's)
+  // where a key's value came from, for messages
+  std::string Where(const std::string& key) const {
+    const auto it = origin.find(key);
+    return it == origin.end() ? source : it->second + " (included by " + source + ")";
+  }
 };
 
 namespace {
@@ -51,10 +60,30 @@ const char* TypeName(const toml::node& node) {
   }
 }
 
+// Why a value of the right TOML type was refused, for the message.
+std::string WhyRefused(const toml::node& node, bool int32) {
+  if (const auto* a = node.as_array()) {
+    for (auto&& e : *a)
+      if (std::string why = WhyRefused(e, int32); !why.empty()) return why;
+    return "";
+  }
+  if (node.is_floating_point() && !std::isfinite(node.as_floating_point()->get())) return " (numbers must be finite)";
+  if (int32 && node.is_integer()) {
+    const std::int64_t v = node.as_integer()->get();
+    if (v < INT32_MIN || v > INT32_MAX) return " (out of range: -2147483648 to 2147483647)";
+  }
+  return "";
+}
+
 std::string Show(const toml::node& node) {
   std::ostringstream os;
   node.visit([&](auto&& n) { os << n; });
-  std::string s = os.str();  // strings come quoted, TOML-style: 'wide'
+  std::string s;  // strings come quoted, TOML-style: 'wide'; a long array on one line
+  for (const char c : os.str()) {
+    if (c == '\n') continue;
+    if (c == ' ' && !s.empty() && s.back() == ' ') continue;
+    s += c;
+  }
   return s.size() > 60 ? s.substr(0, 57) + "..." : s;
 }
 
@@ -128,7 +157,7 @@ struct Traits<double> {
   static bool From(const toml::node& n, double& out) {
     if (n.is_floating_point()) {
       out = n.as_floating_point()->get();
-      return true;
+      return std::isfinite(out);  // no key wants nan or inf
     }
     if (n.is_integer()) {
       out = static_cast<double>(n.as_integer()->get());
@@ -205,8 +234,87 @@ ConfigReader ConfigReader::FromString(std::string_view text, const std::string& 
   return ConfigReader(std::move(state));
 }
 
+namespace {
+
+toml::table ParseFile(const std::string& path) {
+  const std::string text = ReadTextFile(path);
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    Fail(path, ":", where.line, ":", where.column, ": TOML syntax error: ", e.description());
+  }
+}
+
+// `over` merged into `base`: tables key by key, any other value replaces; each leaf's file recorded
+void MergeInto(toml::table& base, const toml::table& over, const std::string& prefix, const std::string& file,
+               std::map<std::string, std::string>& origin) {
+  for (auto&& [k, v] : over) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    toml::node* mine = base.get(k.str());
+    if (v.is_table() && mine != nullptr && mine->is_table()) {
+      MergeInto(*mine->as_table(), *v.as_table(), key, file, origin);
+      continue;
+    }
+    // a replaced table's leaves no longer come from where they did
+    for (auto it = origin.lower_bound(key + "."); it != origin.end() && it->first.rfind(key + ".", 0) == 0;)
+      it = origin.erase(it);
+    base.insert_or_assign(k.str(), v);
+    std::vector<std::string> leaves;
+    if (v.is_table())
+      CollectLeaves(*v.as_table(), key, leaves);
+    else
+      leaves.push_back(key);
+    for (const auto& leaf : leaves) origin[leaf] = file;
+  }
+}
+
+// The file's table over the tables of the files it includes, in their order
+toml::table LoadWithIncludes(const std::string& path, std::vector<std::string>& chain,
+                             std::map<std::string, std::string>& origin) {
+  std::error_code ec;
+  const std::string id = std::filesystem::weakly_canonical(path, ec).string();
+  if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
+    std::string cycle;
+    for (const auto& c : chain) cycle += c + " -> ";
+    Fail(path, ": include cycle: ", cycle, id, "; a config may include a file only once on its way");
+  }
+  chain.push_back(id);
+  toml::table own = ParseFile(path);
+  toml::table out;
+  if (const toml::node* inc = own.get("include")) {
+    std::vector<std::string> names;
+    bool ok = inc->is_string() || inc->is_array();
+    if (inc->is_string()) names.push_back(inc->as_string()->get());
+    if (const auto* a = inc->as_array())
+      for (auto&& e : *a) {
+        ok = ok && e.is_string();
+        if (e.is_string()) names.push_back(e.as_string()->get());
+      }
+    VMPC_CHECK(ok, path, ": include must be a file name or a list of them (relative to this file), got ",
+               TypeName(*inc), " ", Show(*inc));
+    for (const auto& name : names) {
+      const std::string file = (std::filesystem::path(path).parent_path() / name).lexically_normal().string();
+      VMPC_CHECK(std::filesystem::exists(file), path, ": include = \"", name, "\": no such file ", file);
+      MergeInto(out, LoadWithIncludes(file, chain, origin), "", file, origin);
+    }
+    own.erase("include");
+  }
+  MergeInto(out, own, "", path, origin);
+  chain.pop_back();
+  return out;
+}
+
+}  // namespace
+
 ConfigReader ConfigReader::FromFile(const std::string& path) {
-  return FromString(ReadTextFile(path), path);
+  auto state = std::make_unique<State>();
+  state->source = path;
+  std::vector<std::string> chain;
+  state->table = LoadWithIncludes(path, chain, state->origin);
+  for (auto it = state->origin.begin(); it != state->origin.end();)  // the top file's keys are named by `source`
+    it = it->second == path ? state->origin.erase(it) : std::next(it);
+  return ConfigReader(std::move(state));
 }
 
 void ConfigReader::Override(const std::string& assignment) {
@@ -249,8 +357,9 @@ T ConfigReader::Get(const std::string& key, const T& fallback) {
     if (!Traits<T>::From(*node, out)) {
       const std::string where = state_->overridden.count(key)
                                     ? "--set " + key + " (overriding " + state_->source + ")"
-                                    : state_->source;
-      Fail(where, ": key '", key, "' must be ", NameOf<T>(), ", got ", TypeName(*node), " ", Show(*node));
+                                    : state_->Where(key);
+      Fail(where, ": key '", key, "' must be ", NameOf<T>(), ", got ", TypeName(*node), " ", Show(*node),
+           std::is_same_v<T, std::string> || std::is_same_v<T, bool> ? "" : WhyRefused(*node, std::is_same_v<T, int>));
     }
   }
   InsertAt(state_->effective, SplitKey(key), Traits<T>::To(out), key);
@@ -274,7 +383,7 @@ void ConfigReader::CheckAllUsed() const {
   for (size_t i = 0; i < unknown.size(); ++i) {
     const std::string& key = unknown[i];
     const bool cli = state_->overridden.count(key) > 0;
-    msg << (i ? "\n" : "") << (cli ? "--set " + key : state_->source) << ": unknown key '" << key << "'";
+    msg << (i ? "\n" : "") << (cli ? "--set " + key : state_->Where(key)) << ": unknown key '" << key << "'";
     // the known keys of the same section help to spot a typo
     const auto dot = key.rfind('.');
     const std::string section = dot == std::string::npos ? "" : key.substr(0, dot + 1);

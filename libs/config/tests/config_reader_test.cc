@@ -1,5 +1,9 @@
 #include "vmpc/config/config_reader.h"
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "vmpc/core/error.h"
@@ -113,6 +117,63 @@ TEST(ConfigReader, FingerprintDependsOnValuesNotSource) {
   const std::string before = a.Fingerprint();
   a.Get<int>("y", 2);  // a default read counts too
   EXPECT_NE(a.Fingerprint(), before);
+}
+
+// Out-of-range and non-finite numbers are refused with the reason.
+TEST(ConfigReader, NumbersOutOfTheirRangeAreNamed) {
+  auto cfg = ConfigReader::FromString("n = 99999999999\nx = nan\nv = [1.0, inf]\n", "c.toml");
+  EXPECT_EQ(ErrorOf([&] { cfg.Get<int>("n", 0); }),
+            "c.toml: key 'n' must be an integer, got an integer 99999999999 (out of range: -2147483648 to 2147483647)");
+  EXPECT_EQ(cfg.Get<std::int64_t>("n", 0), 99999999999);
+  EXPECT_EQ(ErrorOf([&] { cfg.Get<double>("x", 0); }),
+            "c.toml: key 'x' must be a number, got a float nan (numbers must be finite)");
+  EXPECT_EQ(ErrorOf([&] { cfg.Get<std::vector<double>>("v", {}); }),
+            "c.toml: key 'v' must be an array of numbers, got an array [ 1.0, inf ] (numbers must be finite)");
+}
+
+// include: the base first, this file's keys over it, tables merged key by
+// key; nested includes; the same values as one flat file; messages name the
+// file that set the key; cycles and missing files refused.
+TEST(ConfigReader, IncludeReadsTheBaseUnderThisFile) {
+  testing::TempDir dir;
+  MakeDirs(dir.path() + "/base");
+  WriteTextFile(dir.path() + "/base/deploy.toml", "[deploy]\nsteps = 50\nseed = 0\n[cem]\nsamples = [60, 40]\n");
+  WriteTextFile(dir.path() + "/base/mid.toml", "include = \"deploy.toml\"\n[deploy]\nsteps = 120\n");
+  WriteTextFile(dir.path() + "/bench.toml",
+                "include = \"base/mid.toml\"\n[benchmark]\ntasks = 2\n[deploy]\nseed = 3\n[cem]\nbad = \"x\"\n");
+  auto cfg = ConfigReader::FromFile(dir.path() + "/bench.toml");
+  EXPECT_EQ(cfg.Get<int>("deploy.steps", 0), 120);
+  EXPECT_EQ(cfg.Get<int>("deploy.seed", 0), 3);
+  EXPECT_EQ(cfg.Get<std::vector<double>>("cem.samples", {}), (std::vector<double>{60, 40}));
+  EXPECT_EQ(cfg.Get<int>("benchmark.tasks", 0), 2);
+  auto flat = ConfigReader::FromString(
+      "[deploy]\nsteps = 120\nseed = 3\n[cem]\nsamples = [60, 40]\n[benchmark]\ntasks = 2\n", "flat.toml");
+  flat.Get<int>("deploy.steps", 0);
+  flat.Get<int>("deploy.seed", 0);
+  flat.Get<std::vector<double>>("cem.samples", {});
+  flat.Get<int>("benchmark.tasks", 0);
+  const auto body = [](const std::string& toml) { return toml.substr(toml.find('\n') + 1); };  // past "source: ..."
+  EXPECT_EQ(body(cfg.EffectiveToml()), body(flat.EffectiveToml()));
+  EXPECT_EQ(cfg.Fingerprint(), flat.Fingerprint());
+  EXPECT_EQ(ErrorOf([&] { cfg.CheckAllUsed(); }), dir.path() + "/bench.toml: unknown key 'cem.bad'; valid keys in [cem] "
+                                                  "are: samples");
+  WriteTextFile(dir.path() + "/base/deploy.toml", "[deploy]\nsteps = 50\nseed = \"zero\"\n");
+  auto typed = ConfigReader::FromFile(dir.path() + "/base/mid.toml");
+  EXPECT_EQ(ErrorOf([&] { typed.Get<int>("deploy.seed", 0); }),
+            dir.path() + "/base/deploy.toml (included by " + dir.path() +
+                "/base/mid.toml): key 'deploy.seed' must be an integer, got a string 'zero'");
+
+  WriteTextFile(dir.path() + "/a.toml", "include = \"b.toml\"\n");
+  WriteTextFile(dir.path() + "/b.toml", "include = [\"a.toml\"]\n");
+  const std::string cycle = ErrorOf([&] { ConfigReader::FromFile(dir.path() + "/a.toml"); });
+  EXPECT_NE(cycle.find(": include cycle: "), std::string::npos) << cycle;
+  WriteTextFile(dir.path() + "/c.toml", "include = \"gone.toml\"\n");
+  EXPECT_EQ(ErrorOf([&] { ConfigReader::FromFile(dir.path() + "/c.toml"); }),
+            dir.path() + "/c.toml: include = \"gone.toml\": no such file " + dir.path() + "/gone.toml");
+  WriteTextFile(dir.path() + "/d.toml", "include = 3\n");
+  EXPECT_EQ(ErrorOf([&] { ConfigReader::FromFile(dir.path() + "/d.toml"); }),
+            dir.path() + "/d.toml: include must be a file name or a list of them (relative to this file), got an "
+                         "integer 3");
 }
 
 TEST(ConfigReader, RequireNamesMissingKey) {

@@ -8,9 +8,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "vmpc/core/error.h"
 
@@ -56,6 +58,11 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 }
 
 std::string ReadTextFile(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  // a FIFO or a device would block or never end: only regular files are read
+  VMPC_CHECK(!fs::exists(st) || fs::is_regular_file(st), "cannot read ", path, ": ",
+             fs::is_directory(st) ? "a directory, not a file" : "not a regular file (a FIFO, socket or device)");
   std::ifstream in(path, std::ios::binary);
   VMPC_CHECK(in.good(), "cannot read ", path, ": ", fs::exists(path) ? std::strerror(errno) : "no such file");
   std::ostringstream ss;
@@ -69,7 +76,16 @@ void MakeDirs(const std::string& path) {
   VMPC_CHECK(!ec, "cannot create directory ", path, ": ", ec.message());
 }
 
-DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode) {
+DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode)
+    : dir_(dir), uncaught_(std::uncaught_exceptions()) {
+  if (mode == Mode::kExclusive) {
+    std::error_code ec;
+    for (fs::path p = fs::absolute(dir, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+         p = p.parent_path()) {
+      created_ = p.string();
+      if (p == p.parent_path()) break;
+    }
+  }
   MakeDirs(dir);
   const std::string path = (fs::path(dir) / ".vmpc.lock").string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -96,7 +112,25 @@ DirLock::DirLock(const std::string& dir, const std::string& what, Mode mode) {
 }
 
 DirLock::~DirLock() {
+  if (fd_ >= 0 && !created_.empty() && std::uncaught_exceptions() > uncaught_) RemoveIfRefused();
   if (fd_ >= 0) ::close(fd_);
+}
+
+void DirLock::RemoveIfRefused() noexcept {
+  std::error_code ec;
+  std::vector<fs::path> written;
+  for (const auto& e : fs::directory_iterator(dir_, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name != ".vmpc.lock" && name != "config.toml") return;  // the run wrote something: keep it all
+    written.push_back(e.path());
+  }
+  if (ec) return;
+  for (const auto& p : written) fs::remove(p, ec);
+  // the directories this lock created, innermost first; fs::remove leaves a non-empty one
+  const fs::path top = fs::path(created_);
+  for (fs::path p = fs::absolute(dir_, ec).lexically_normal(); !p.empty(); p = p.parent_path()) {
+    if (!fs::remove(p, ec) || p == top || p == p.parent_path()) break;
+  }
 }
 
 void RemoveStalePartials(const std::string& dir) {

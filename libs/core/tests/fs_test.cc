@@ -1,9 +1,12 @@
 #include "vmpc/core/fs.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -45,6 +48,26 @@ TEST(AtomicFile, MissingFileNamesPath) {
   }
 }
 
+// A FIFO would block the read for ever (no writer) and a directory has no
+// text: both are refused by name instead.
+TEST(AtomicFile, OnlyRegularFilesAreRead) {
+  testing::TempDir dir;
+  const std::string fifo = dir.path() + "/config.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  try {
+    ReadTextFile(fifo);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot read " + fifo + ": not a regular file (a FIFO, socket or device)");
+  }
+  try {
+    ReadTextFile(dir.path());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot read " + dir.path() + ": a directory, not a file");
+  }
+}
+
 // Two runs never write into one directory: the second is refused with the
 // first's pid; shards (shared locks) may share it with each other only.
 TEST(DirLock, SecondWriterIsRefusedUntilTheFirstEnds) {
@@ -69,6 +92,35 @@ TEST(DirLock, SecondWriterIsRefusedUntilTheFirstEnds) {
     EXPECT_THROW(DirLock(out, "collect"), Error);
   }
   EXPECT_NO_THROW(DirLock(out, "collect"));
+}
+
+// A run refused while it holds the lock (an exception) leaves no --out behind:
+// the directories the lock created go, with the lock and the effective config;
+// a directory that was there, or that holds anything else, stays whole.
+TEST(DirLock, ARefusedRunRemovesWhatItCreated) {
+  testing::TempDir dir;
+  const auto refused = [](const std::string& out, const std::vector<std::string>& files) {
+    try {
+      const DirLock lock(out, "deploy");
+      for (const auto& f : files) std::ofstream(out + "/" + f) << "x";
+      Fail("refused");
+    } catch (const Error&) {
+    }
+  };
+  refused(dir.path() + "/new/a/b", {"config.toml"});
+  EXPECT_FALSE(fs::exists(dir.path() + "/new"));
+  EXPECT_TRUE(fs::exists(dir.path()));
+  fs::create_directories(dir.path() + "/there");
+  refused(dir.path() + "/there/run", {});
+  EXPECT_FALSE(fs::exists(dir.path() + "/there/run"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/there"));
+  refused(dir.path() + "/there", {"config.toml"});
+  EXPECT_TRUE(fs::exists(dir.path() + "/there/config.toml"));  // not this lock's to remove
+  refused(dir.path() + "/worked", {"config.toml", "metrics.csv"});
+  EXPECT_TRUE(fs::exists(dir.path() + "/worked/metrics.csv"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/worked/config.toml"));
+  { const DirLock ok(dir.path() + "/ended", "deploy"); }
+  EXPECT_TRUE(fs::exists(dir.path() + "/ended"));  // a run that ended keeps its folder
 }
 
 // A temporary whose process is gone (a kill, a full disk) is removed; one of

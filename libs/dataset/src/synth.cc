@@ -14,7 +14,7 @@ namespace {
 
 /// dz bound: the robots' default action space (robot::Workspace), so that
 /// models trained on synthetic data fit the simulated robot.
-constexpr double kMaxZ = 0.2;
+constexpr double kMaxZ = robot::kActionHigh[2];
 
 struct Square {
   double x, y;  // centre in pixels (camera 0)

@@ -16,11 +16,13 @@ void ValidateCemOptions(const CemOptions& c) {
   VMPC_CHECK(c.elite_fraction > 0 && c.elite_fraction <= 1 && elites_min >= 2, "cem.elite_fraction ", c.elite_fraction,
              " leaves fewer than 2 elites in an iteration; raise it or the sample counts");
   const auto dims = static_cast<size_t>(c.action_dim);
-  VMPC_CHECK(c.initial_std.size() == dims && c.action_low.size() == dims && c.action_high.size() == dims,
+  const bool bounds = !c.action_low.empty() || !c.action_high.empty();  // unset in a config: the robot's come later
+  VMPC_CHECK(c.initial_std.size() == dims && (!bounds || (c.action_low.size() == dims && c.action_high.size() == dims)),
              "cem: initial_std, action_low and action_high need ", c.action_dim, " values each");
   for (size_t k = 0; k < dims; ++k) {
     VMPC_CHECK(c.initial_std[k] > 0, "cem.initial_std must be > 0, got ", c.initial_std[k]);
-    VMPC_CHECK(c.action_low[k] < c.action_high[k], "cem: action_low[", k, "] must be below action_high[", k, "]");
+    VMPC_CHECK(!bounds || c.action_low[k] < c.action_high[k], "cem: action_low[", k, "] must be below action_high[", k,
+               "]");
   }
   VMPC_CHECK(c.ridge >= 0 && c.warm_start_std_scale > 0, "cem: ridge must be >= 0 and warm_start_std_scale > 0");
   VMPC_CHECK(std::isfinite(c.noise_beta) && c.noise_beta >= 0 && c.noise_beta <= 4, "cem.noise_beta must be in [0, 4] "
@@ -80,6 +82,8 @@ Eigen::MatrixXd ColoredNoise(int n, int T, double beta, Rng& rng) {
 
 CemPlanner::CemPlanner(CemOptions o) : options_(std::move(o)), rng_(options_.seed) {
   const CemOptions& c = options_;
+  VMPC_CHECK(!c.action_low.empty() && !c.action_high.empty(), "cem: action_low and action_high are not set: give "
+             "the planner the robot's action space (robot.workspace().action_low and action_high)");
   ValidateCemOptions(c);
   dim_ = c.macro_actions * c.action_dim;
   low_.resize(dim_);

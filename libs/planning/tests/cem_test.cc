@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "vmpc/core/error.h"
+#include "vmpc/robot/workspace.h"
 #include "vmpc/testing/error_of.h"
 
 namespace vmpc::planning {
@@ -26,6 +27,15 @@ class Bowl : public CostFunction {
  private:
   Eigen::VectorXd c_, w_;
 };
+
+// The planner's defaults in the simulator's action space (the robot's workspace, as an episode sets it).
+CemOptions Defaults() {
+  CemOptions o;
+  const robot::Workspace ws;
+  o.action_low.assign(ws.action_low.begin(), ws.action_low.end());
+  o.action_high.assign(ws.action_high.begin(), ws.action_high.end());
+  return o;
+}
 
 CemOptions OneD() {
   CemOptions o;
@@ -57,7 +67,7 @@ Eigen::VectorXd Centre20() {
 
 TEST(Cem, Solves20DShiftedBowlWithThePapersSettings) {
   for (bool full : {false, true}) {
-    CemOptions o;  // 5 × 4, 400/200/200 samples, 5 % elites
+    CemOptions o = Defaults();  // 5 × 4, 400/200/200 samples, 5 % elites
     o.full_covariance = full;
     o.samples = {400, 200, 200, 200, 200, 200};  // a replan warm-started twice
     CemPlanner cem(o);
@@ -88,7 +98,7 @@ TEST(Cem, RespectsTheActionBounds) {
 }
 
 TEST(Cem, WarmStartShiftsTheMeanAndKeepsTheLastStepsVariance) {
-  CemOptions o;
+  CemOptions o = Defaults();
   CemPlanner cem(o);
   Bowl cost(Centre20(), Eigen::VectorXd::Constant(20, 10.0));
   cem.Plan(cost);
@@ -105,7 +115,7 @@ TEST(Cem, WarmStartShiftsTheMeanAndKeepsTheLastStepsVariance) {
 }
 
 TEST(Cem, ResetStdPutsTheInitialStdBackAtEveryWarmStart) {
-  CemOptions o;
+  CemOptions o = Defaults();
   o.reset_std = true;
   CemPlanner cem(o);
   Bowl cost(Centre20(), Eigen::VectorXd::Constant(20, 10.0));
@@ -121,7 +131,7 @@ TEST(Cem, ResetStdPutsTheInitialStdBackAtEveryWarmStart) {
 }
 
 TEST(Cem, PerStepWarmStartRegroupsByAveraging) {
-  CemOptions o;
+  CemOptions o = Defaults();
   o.macro_actions = 2;
   o.action_dim = 1;
   o.repeat = 3;
@@ -142,7 +152,7 @@ TEST(Cem, PerStepWarmStartRegroupsByAveraging) {
 }
 
 TEST(Cem, SameSeedSamePlan) {
-  CemPlanner a(CemOptions{}), b(CemOptions{});
+  CemPlanner a(Defaults()), b(Defaults());
   Bowl c1(Centre20(), Eigen::VectorXd::Ones(20)), c2(Centre20(), Eigen::VectorXd::Ones(20));
   EXPECT_EQ(a.Plan(c1).best, b.Plan(c2).best);
 }
@@ -169,7 +179,7 @@ constexpr const char* kDefaultPlan = "0.21221566143006354 -0.040078748933596829 
 TEST(Cem, TheDefaultsPlanAsBefore) {
   // CEM without iCEM's options, pinned to the digits of the planner before
   // they existed: the same draws, the same plan
-  CemPlanner cem(CemOptions{});
+  CemPlanner cem(Defaults());
   Bowl cost(Centre20(), Eigen::VectorXd::Constant(20, 10.0));
   const CemResult r = cem.Plan(cost);
   EXPECT_EQ(StrCat(std::setprecision(17), r.best_cost, " ", r.best[0], " ", r.best[19]), kDefaultPlan);
@@ -218,7 +228,7 @@ TEST(Cem, ColoredNoiseHasTheSpectrumAskedFor) {
 }
 
 TEST(Cem, ColoredNoiseStillSolvesThe20DBowl) {
-  CemOptions o;
+  CemOptions o = Defaults();
   o.noise_beta = 2.5;
   o.samples = {400, 200, 200, 200, 200, 200};
   CemPlanner cem(o);
@@ -230,7 +240,7 @@ TEST(Cem, ColoredNoiseStillSolvesThe20DBowl) {
 }
 
 TEST(Cem, KeptElitesAreScoredAgainInTheNextPopulation) {
-  CemOptions o;
+  CemOptions o = Defaults();
   o.samples = {100, 80, 64};
   o.elite_fraction = 0.1;
   o.keep_elites = 0.3;
@@ -290,15 +300,15 @@ TEST(Cem, TheMeanIsSampledInTheLastIteration) {
 }
 
 TEST(Cem, BadOptionsAreClearErrors) {
-  CemOptions o;
+  CemOptions o = Defaults();
   o.elite_fraction = 0.001;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem.elite_fraction 0.001 leaves fewer than 2 elites in an iteration; raise it or the sample counts");
-  o = CemOptions();
+  o = Defaults();
   o.initial_std = {0.1};
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem: initial_std, action_low and action_high need 4 values each");
-  o = CemOptions();
+  o = Defaults();
   o.noise_beta = 5;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem.noise_beta must be in [0, 4] (0 = white noise; iCEM uses 2 to 3), got 5");
@@ -306,7 +316,7 @@ TEST(Cem, BadOptionsAreClearErrors) {
   o.full_covariance = true;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem.noise_beta > 0 samples a diagonal Gaussian: set cem.full_covariance = false");
-  o = CemOptions();
+  o = Defaults();
   o.keep_elites = 1.5;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem.keep_elites must be in [0, 1] (a fraction of the elites), got 1.5");
@@ -317,6 +327,9 @@ TEST(Cem, BadOptionsAreClearErrors) {
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { CemPlanner p(o); }),
             "cem: 41 kept elites and the mean leave no new sample in an iteration of 20; lower cem.keep_elites or "
             "raise cem.samples");
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { CemPlanner p(CemOptions{}); }),
+            "cem: action_low and action_high are not set: give the planner the robot's action space "
+            "(robot.workspace().action_low and action_high)");
 }
 
 }  // namespace

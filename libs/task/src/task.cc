@@ -38,7 +38,11 @@ viz::Image ReadTaskImage(const std::string& task_path, const std::string& key, c
   const fs::path p = fs::path(task_path).parent_path() / file;
   VMPC_CHECK(fs::exists(p), task_path, ": ", key, " = \"", file, "\": no such image (", p.string(),
              "); paths are relative to the task file");
-  return viz::ReadImage(p.string());
+  try {
+    return viz::ReadImage(p.string());
+  } catch (const Error& e) {
+    Fail(task_path, ": ", key, " = \"", file, "\": ", e.what());
+  }
 }
 
 std::string PointsToml(const std::vector<Point>& pts) {
@@ -92,9 +96,12 @@ Task ReadTask(const std::string& path) {
   }
   if (cfg.Has("sim.seed")) {
     t.sim.present = true;
+    // the scene's 64-bit seed, written as TOML's signed integer (two's complement)
     t.sim.seed = static_cast<std::uint64_t>(cfg.Require<std::int64_t>("sim.seed"));
     t.sim.task_set = cfg.Get<std::string>("sim.task_set", "");
-    t.sim.object = static_cast<int>(cfg.Require<std::int64_t>("sim.object"));
+    const std::int64_t object = cfg.Require<std::int64_t>("sim.object");
+    VMPC_CHECK(object >= 0 && object < 1000, path, ": sim.object must be an object's index (>= 0), got ", object);
+    t.sim.object = static_cast<int>(object);
     t.sim.start_pose.position = ReadArray<3>(cfg, "sim.start_position", path);
     t.sim.goal_pose.position = ReadArray<3>(cfg, "sim.goal_position", path);
     t.sim.goal_pose.quaternion = ReadArray<4>(cfg, "sim.goal_quaternion", path);
@@ -138,6 +145,13 @@ void ValidateTask(const Task& t, const std::string& source) {
     finite(t.sim.start_pose.quaternion, "start_quaternion");
     finite(t.sim.goal_pose.position, "goal_position");
     finite(t.sim.goal_pose.quaternion, "goal_quaternion");
+    auto unit = [&](const auto& q, const char* field) {
+      const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      VMPC_CHECK(std::abs(n - 1) < 1e-3, source, ": sim.", field, " has norm ", n, "; a rotation is a unit "
+                 "quaternion [w, x, y, z]");
+    };
+    unit(t.sim.start_pose.quaternion, "start_quaternion");
+    unit(t.sim.goal_pose.quaternion, "goal_quaternion");
   }
 }
 

@@ -116,7 +116,9 @@ TEST(Task, NonFiniteSimPoseIsRefused) {
   const auto at = text.find("goal_position = [");
   text.replace(at, text.find('\n', at) - at, "goal_position = [0.1, nan, 0.02]");
   WriteTextFile(path, text);
-  EXPECT_EQ(ErrorOf([&] { ReadTask(path); }), path + ": sim.goal_position holds nan; every value must be finite");
+  // refused where the file is read (no number key takes nan), naming the file and the key
+  EXPECT_EQ(ErrorOf([&] { ReadTask(path); }), path + ": key 'sim.goal_position' must be an array of numbers, got an "
+                                                     "array [ 0.10000000000000001, nan, 0.02] (numbers must be finite)");
 }
 
 TEST(Task, BadFilesGiveClearErrors) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -54,6 +55,10 @@ void WritePng(const std::string& path, const Image& image) {
 }
 
 Image ReadImage(const std::string& path) {
+  std::error_code ec;
+  // a FIFO would block the read for ever: only regular files are images
+  VMPC_CHECK(!std::filesystem::exists(path, ec) || std::filesystem::is_regular_file(path, ec), path,
+             ": not a regular file (a directory, FIFO or device); an image is a PNG or JPEG file");
   cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
   VMPC_CHECK(!bgr.empty(), path, ": cannot read as an image (missing file or unknown format)");
   Image img(bgr.rows, bgr.cols);

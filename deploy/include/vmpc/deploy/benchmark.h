@@ -81,6 +81,25 @@ std::uint64_t BenchmarkPlannerSeed(std::uint64_t task_seed, int draw);
 /// @throws vmpc::Error on bad options (unknown set or cost, no tasks).
 BenchmarkReport RunBenchmark(const BenchmarkOptions& options);
 
+/// The operator of a real-robot benchmark: answers when the start scene is
+/// set up, and marks points on a frame (clicks, or typed "cam:x,y").
+struct BenchmarkOperator {
+  /// Returns once the operator has set up the start scene (the prompt is printed before).
+  /// @throws vmpc::Error when no answer can come (end of input).
+  std::function<void()> wait_for_scene;
+  /// One point per camera on `frame`, where `what` is (the object to move, where it ended).
+  std::function<std::vector<task::Point>(const robot::Observation& frame, const std::string& what)> mark;
+};
+
+/// The real-robot benchmark: every task file with every cost of `options`;
+/// the operator sets up each start scene, marks the start point(s) where the
+/// task has none and where the object ended on the final frame.  Resumable
+/// per episode, the same episodes.csv / summary.md as in simulation (task set
+/// "real", no cm).  `options.make_robot`/`load_models` are not used.
+/// @throws vmpc::Error on a task that does not fit the robot, or a cost that needs the simulator.
+BenchmarkReport RunRealBenchmark(const BenchmarkOptions& options, const std::vector<std::string>& task_files,
+                                 robot::Robot& robot, const Models& models, const BenchmarkOperator& op);
+
 /// episodes.csv, written atomically; and back.  @throws vmpc::Error naming
 /// the file, line and column on a malformed file.
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeRow>& rows);

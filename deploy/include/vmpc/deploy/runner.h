@@ -4,7 +4,7 @@
 /// running one task's episode into a folder.
 ///
 ///   Models m = LoadModels("runs/pred", "runs/reg", c10::kCPU, *robot);
-///   EpisodeResult r = RunTaskEpisode(*robot, m, "registration", task, options, "out/ep0");
+///   EpisodeResult r = RunTaskEpisode(*robot, m, Cost::kRegistration, task, options, "out/ep0");
 #include <c10/core/Device.h>
 
 #include <memory>
@@ -16,12 +16,31 @@
 
 namespace vmpc::deploy {
 
-/// The costs of docs/design.md section 6, by name.
-/// do-nothing (zero actions, sim only) is the baseline row every simulated
-/// benchmark table shows, which must be at 0 %.
-const std::vector<std::string>& CostNames();  // registration, propagation, tracker, oracle, do-nothing
+/// The costs of docs/design.md section 6.  do-nothing (zero actions, sim
+/// only) is the baseline row every simulated benchmark table shows, which
+/// must be at 0 %.
+enum class Cost { kRegistration, kPropagation, kTracker, kOracle, kDoNothing };
+
+/// One row per cost: its name and what it needs.  Its estimator is made in
+/// one place (RunTaskEpisode's switch).
+struct CostInfo {
+  Cost cost;
+  const char* name;         ///< as flags, configs, folders and episodes.csv write it
+  bool needs_registration;  ///< a registration run folder (--registration)
+  bool needs_truth;         ///< the simulator's true object positions: simulation only
+  bool needs_tracker;       ///< the tracker's options, checked against the images
+  bool plans;               ///< false: zero actions, nothing planned (the baseline)
+};
+
+/// Every cost, in the order tables list them.
+const std::vector<CostInfo>& Costs();
+const CostInfo& InfoOf(Cost cost);
+/// The costs' names in the order of Costs(): registration, propagation, tracker, oracle, do-nothing.
+const std::vector<std::string>& CostNames();
 /// @throws vmpc::Error listing the valid names.
-void CheckCostName(const std::string& name);
+Cost ParseCost(const std::string& name);
+/// Each name parsed, in their order.  @throws vmpc::Error as ParseCost.
+std::vector<Cost> ParseCosts(const std::vector<std::string>& names);
 
 struct Models {
   std::shared_ptr<predictor::Predictor> predictor;
@@ -52,7 +71,7 @@ struct RunnerOptions {
   RegistrationEstimatorOptions registration;
   /// Where the learned models run: cpu, cuda, cuda:N (the app parses it).
   std::string device = "cpu";
-  /// `--predictor sim`: the simulator-as-the-model's threads (sim::SimPredictorOptions).
+  /// `--predictor sim`: the simulator-as-the-model's threads (deploy::SimPredictorOptions).
   int sim_predictor_workers = 1;
 };
 
@@ -66,12 +85,19 @@ void VisitFields(V& v, RunnerOptions& o) {
   v("sim_predictor.workers", o.sim_predictor_workers);
 }
 
+/// The task fits the robot (cameras, image size) and, on a simulated robot,
+/// carries the scene it was made in ([sim]), which the robot rebuilds with
+/// the task's object where the task says (the robot is reset to it): in
+/// simulation success is judged only from the true object position.
+/// @throws vmpc::Error naming `source`.
+void CheckTaskForRobot(const task::Task& task, robot::Robot& robot, const std::string& source);
+
 /// Puts the robot into the task's start (simulation: its scene; a real
 /// robot: the current view), makes the cost's estimator, runs the episode
 /// into `out_dir`.  @throws vmpc::Error on a cost the models or the robot
 /// cannot serve (registration without a registration model, oracle on a
 /// real robot) or a task that does not fit the robot.
-EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, const std::string& cost,
+EpisodeResult RunTaskEpisode(robot::Robot& robot, const Models& models, Cost cost,
                              const task::Task& task, const RunnerOptions& options, const std::string& out_dir);
 
 }  // namespace vmpc::deploy

@@ -21,8 +21,12 @@ namespace vmpc {
 
 class ConfigReader {
  public:
-  /// Parses a TOML file.  @throws vmpc::Error naming the file (and line) on a
-  /// missing file or a syntax error.
+  /// Parses a TOML file.  A top-level `include = "base.toml"` (or a list,
+  /// later ones winning) reads those files first, relative to this one, and
+  /// this file's keys over theirs (tables merged key by key, any other value
+  /// replaced); includes nest, a cycle is an error.  Messages about a key
+  /// name the file that set it.  @throws vmpc::Error naming the file (and
+  /// line) on a missing file, a syntax error or an include cycle.
   static ConfigReader FromFile(const std::string& path);
   /// Parses TOML text; `source` names it in messages.
   static ConfigReader FromString(std::string_view toml, const std::string& source);

@@ -55,12 +55,20 @@ class DirLock {
   /// Creates `dir` if needed.  @throws vmpc::Error naming the directory and
   /// the pid of the run that holds it.
   DirLock(const std::string& dir, const std::string& what, Mode mode = Mode::kExclusive);
+  /// Left by an exception (a refused run) while the directory holds nothing
+  /// but the lock and the effective config, an exclusive lock removes the
+  /// directories it created: a refused run leaves no `--out` behind.  Any
+  /// other file keeps the directory and everything in it.
   ~DirLock();
   DirLock(const DirLock&) = delete;
   DirLock& operator=(const DirLock&) = delete;
 
  private:
+  void RemoveIfRefused() noexcept;
   int fd_ = -1;
+  std::string dir_;
+  std::string created_;  ///< the topmost directory this lock created, or empty
+  int uncaught_ = 0;     ///< std::uncaught_exceptions() at construction
 };
 
 /// Removes `dir`'s AtomicFile temporaries whose process is gone (left by a

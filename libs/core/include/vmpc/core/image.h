@@ -11,6 +11,11 @@
 
 namespace vmpc {
 
+/// The stored image size of the data, the models and the robots wherever a
+/// config does not say otherwise (docs/design.md section 3: the paper's 48×64).
+inline constexpr int kStoredImageHeight = 48;
+inline constexpr int kStoredImageWidth = 64;
+
 struct Image {
   int height = 0;
   int width = 0;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
+
 namespace vmpc::dataset {
 
 inline constexpr int kSchemaVersion = 1;
@@ -66,8 +68,8 @@ struct TrajectoryMeta {
   int schema_version = kSchemaVersion;
   std::string robot;                      ///< "sim", "sawyer", "synthetic"
   std::vector<std::string> camera_names;  ///< C names
-  int image_height = 48;
-  int image_width = 64;
+  int image_height = kStoredImageHeight;
+  int image_width = kStoredImageWidth;
   std::array<float, kActionDim> action_low{};
   std::array<float, kActionDim> action_high{};
   bool reflex = false;     ///< grasp reflex on during collection

@@ -10,15 +10,17 @@
 #include <cstdint>
 #include <string>
 
+#include "vmpc/core/image.h"
 #include "vmpc/dataset/schema.h"
+#include "vmpc/robot/workspace.h"
 
 namespace vmpc::dataset {
 
 struct SynthOptions {
   std::uint64_t seed = 0;
   int num_cameras = 1;   ///< 1 or 2; camera 1 sees the scene mirrored left-right
-  int image_height = 48;
-  int image_width = 64;
+  int image_height = kStoredImageHeight;
+  int image_width = kStoredImageWidth;
   int macro_actions = 10;  ///< 10 × repeat 3 = 30 actions, 31 frames
   int action_repeat = 3;
   int num_objects = 2;     ///< squares besides the gripper
@@ -27,8 +29,8 @@ struct SynthOptions {
   double sigma_xy = 0.035;
   double sigma_z = 0.08;
   double sigma_yaw = 0.17453292519943295;  ///< π/18
-  double max_xy = 0.07;
-  double max_yaw = 0.7853981633974483;     ///< π/4
+  double max_xy = robot::kActionHigh[0];   ///< the robots' action space
+  double max_yaw = robot::kActionHigh[3];  ///< π/4
   /// Workspace half-extent in metres (x, y) around the image centre.
   double workspace_x = 0.13;
   double workspace_y = 0.09;

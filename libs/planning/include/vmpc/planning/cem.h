@@ -37,11 +37,10 @@ struct CemOptions {
   double ridge = 1e-4;  ///< added to the full covariance's diagonal
   /// Initial standard deviation per action dimension (repeated over macro-actions).
   std::vector<double> initial_std = {0.035, 0.035, 0.08, 0.17453292519943295};
-  /// Bounds of the sampled actions.  A deploy episode sets them from the
-  /// robot's `workspace()` (the one source of the action space); these
-  /// defaults are the simulator's, for the planner on its own.
-  std::vector<double> action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
-  std::vector<double> action_high = {0.07, 0.07, 0.2, 0.785398163397448};
+  /// Bounds of the sampled actions, action_dim values each: the robot's
+  /// action space, whose one source is its `workspace()` (a deploy episode
+  /// copies them in).  Not config keys; empty until set.
+  std::vector<double> action_low, action_high;
   bool redraw_out_of_bounds = false;  ///< false: clip; true: re-draw (up to 10 times, then clip)
   double warm_start_std_scale = 0.2;  ///< all but the last macro-action (code)
   // iCEM's refinements (Pinneri et al. 2020; docs/design.md, "The planner"),
@@ -87,7 +86,8 @@ void VisitFields(V& v, CemOptions& o) {
 /// expectation, rows = sequences; β = 0 is white noise.
 Eigen::MatrixXd ColoredNoise(int n, int T, double beta, Rng& rng);
 
-/// @throws vmpc::Error naming the option that is out of range.
+/// @throws vmpc::Error naming the option that is out of range (the action
+/// bounds only where set: a config's options get the robot's later).
 void ValidateCemOptions(const CemOptions& options);
 
 struct CemResult {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
 #include "vmpc/dataset/index.h"
 #include "vmpc/predictor/predictor.h"
 #include "vmpc/predictor/video_predictor.h"
@@ -21,8 +22,8 @@ namespace vmpc::predictor {
 
 struct PredictorRunInfo {
   std::vector<std::string> camera_names;
-  int image_height = 48;
-  int image_width = 64;
+  int image_height = kStoredImageHeight;
+  int image_width = kStoredImageWidth;
   std::array<float, 4> action_low{}, action_high{};
   dataset::NormStats stats;
 };

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
 #include "vmpc/registration/registration.h"
 #include "vmpc/registration/registration_net.h"
 
@@ -15,8 +16,8 @@ namespace vmpc::registration {
 
 struct RegistrationRunInfo {
   std::vector<std::string> camera_names;
-  int image_height = 48;
-  int image_width = 64;
+  int image_height = kStoredImageHeight;
+  int image_width = kStoredImageWidth;
 };
 
 /// The run folder's [data] table (vmpc/config/fields.h).

@@ -13,12 +13,17 @@ namespace vmpc::robot {
 /// (x, y, z, yaw) of the end effector.
 using Target = std::array<double, 4>;
 
+/// Limits of one action (dx, dy, dz, dyaw) of the robots here, the
+/// simulator's and the Sawyer's: ±7 cm, ±20 cm, ±45° (docs/design.md section 2).
+inline constexpr Target kActionLow = {-0.07, -0.07, -0.2, -0.785398163397448};
+inline constexpr Target kActionHigh = {0.07, 0.07, 0.2, 0.785398163397448};
+
 struct Workspace {
   Target low = {-0.2, -0.2, 0.01, -3.14159265358979};
   Target high = {0.2, 0.2, 0.16, 3.14159265358979};
   /// Limits of one action (dx, dy, dz, dyaw); the data's action bounds.
-  Target action_low = {-0.07, -0.07, -0.2, -0.785398163397448};
-  Target action_high = {0.07, 0.07, 0.2, 0.785398163397448};
+  Target action_low = kActionLow;
+  Target action_high = kActionHigh;
 
   /// @throws vmpc::Error if any low >= high or an action bound excludes 0.
   void Validate() const;

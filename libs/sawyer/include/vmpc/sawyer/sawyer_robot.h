@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
 #include "vmpc/robot/reflex.h"
 #include "vmpc/robot/robot.h"
 #include "vmpc/robot/workspace.h"
@@ -116,8 +117,7 @@ struct SawyerOptions {
   /// Per robot: the box every target is clipped to (base frame, m and rad).
   robot::Workspace workspace{{0.45, -0.18, 0.18, -1.5707963267948966},
                              {0.80, 0.18, 0.35, 1.5707963267948966},
-                             {-0.07, -0.07, -0.2, -0.785398163397448},
-                             {0.07, 0.07, 0.2, 0.785398163397448}};
+                             robot::kActionLow, robot::kActionHigh};
   /// Reset: the start pose is drawn in this fraction of the x, y box around
   /// its centre, at the top of the z range, with |yaw| <= start_yaw.
   double start_spread = 0.8;
@@ -149,7 +149,7 @@ struct SawyerOptions {
   std::string reset_topic = "/robot/set_super_reset";
 
   std::vector<CameraSource> cameras = {{"front", "/front_camera/image_raw"}, {"side", "/side_camera/image_raw"}};
-  int image_height = 48, image_width = 64;
+  int image_height = kStoredImageHeight, image_width = kStoredImageWidth;
   GripperOptions gripper;
   robot::ReflexOptions reflex;
   /// Set (e.g. by Ctrl-C): the step in progress ends with kStopped, the arm holds.

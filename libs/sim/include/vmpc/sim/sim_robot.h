@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "vmpc/core/image.h"
 #include "vmpc/robot/reflex.h"
 #include "vmpc/robot/robot.h"
 #include "vmpc/sim/gl_context.h"
@@ -25,8 +26,8 @@ namespace vmpc::sim {
 struct SimRobotOptions {
   SceneOptions scene;
   robot::ReflexOptions reflex;
-  int image_height = 48;  ///< stored size; the native render is area-resized to it
-  int image_width = 64;
+  int image_height = kStoredImageHeight;  ///< stored size; the native render is area-resized to it
+  int image_width = kStoredImageWidth;
   GlBackend backend = GlBackend::kAuto;
   bool render = true;  ///< false: observations carry no images (physics benchmarks)
   /// Physics sub-steps per action with the control target interpolated from

@@ -1,4 +1,4 @@
-#include "vmpc/sim/sim_predictor.h"
+#include "vmpc/deploy/sim_predictor.h"
 
 #include <mujoco/mujoco.h>
 #include <torch/torch.h>
@@ -13,11 +13,11 @@
 #include "vmpc/flow/warp.h"
 #include "vmpc/sim/sim_robot.h"
 
-namespace vmpc::sim {
+namespace vmpc::deploy {
 namespace {
 
-SimRobotOptions OneObject() {
-  SimRobotOptions o;
+sim::SimRobotOptions OneObject() {
+  sim::SimRobotOptions o;
   o.scene.objects.count = 1;
   // a 4 cm cube (both boxes of the L 4 × 4 cm): its centre of mass lies on it, so
   // the rays through the delta at its projected centre all hit it (an L's may not)
@@ -73,7 +73,7 @@ predictor::PredictorInput Input(const robot::Robot& robot, const std::vector<rob
 }
 
 TEST(SimPredictor, DeltaOnAPushedObjectFollowsItAndTheTableStaysPut) {
-  auto robot = MakeSimRobot(OneObject());
+  auto robot = sim::MakeSimRobot(OneObject());
   const auto obs = SetUpPush(*robot);
   const auto actions = PushActions(obs);
   auto* sim = robot->privileged();
@@ -96,7 +96,7 @@ TEST(SimPredictor, DeltaOnAPushedObjectFollowsItAndTheTableStaysPut) {
   ASSERT_EQ(out.states.sizes(), (std::vector<int64_t>{1, T, 5}));
 
   // the truth: a second robot through the same actions
-  auto truth = MakeSimRobot(OneObject());
+  auto truth = sim::MakeSimRobot(OneObject());
   SetUpPush(*truth);
   for (const auto& a : actions) truth->Step(a);
   const auto end = truth->privileged()->ObjectPixels();
@@ -115,9 +115,9 @@ TEST(SimPredictor, DeltaOnAPushedObjectFollowsItAndTheTableStaysPut) {
 }
 
 TEST(SimPredictor, AnArmInFrontOfAnObjectDoesNotCarryItsMass) {
-  SimRobotOptions o = OneObject();
+  sim::SimRobotOptions o = OneObject();
   o.scene.cameras.resize(1);  // front, at (0, -0.46, 0.46) looking at the origin
-  auto robot = MakeSimRobot(o);
+  auto robot = sim::MakeSimRobot(o);
   auto obs = SetUpPush(*robot);
   // the palm (tip + 7.5 cm) on the camera's ray to the object's centre (0, 0.02, 0.02)
   for (const auto& a : Through({obs.state[0], obs.state[1], obs.state[2], obs.state[3]},
@@ -126,7 +126,7 @@ TEST(SimPredictor, AnArmInFrontOfAnObjectDoesNotCarryItsMass) {
   auto* sim = robot->privileged();
   const auto px = sim->ObjectPixels()[0][0];
   // the premise: the camera sees the gripper at the object's pixel
-  const auto* world = AsSimWorld(*robot);
+  const auto* world = sim::AsSimWorld(*robot);
   const mjModel* m = world->mj_model();
   const mjData* d = world->mj_data();
   const int cam = world->camera_ids()[0];
@@ -151,9 +151,9 @@ TEST(SimPredictor, AnArmInFrontOfAnObjectDoesNotCarryItsMass) {
 }
 
 TEST(SimPredictor, MassThatLeavesTheImageIsDropped) {
-  SimRobotOptions o = OneObject();
+  sim::SimRobotOptions o = OneObject();
   o.scene.cameras = {{"narrow", {0.0, -0.46, 0.46}, {0.0, 0.02, 0.0}, 8.0}};  // sees ~6 cm around the object
-  auto robot = MakeSimRobot(o);
+  auto robot = sim::MakeSimRobot(o);
   const auto obs = SetUpPush(*robot);
   const auto actions = PushActions(obs);  // pushes the object ~10 cm along +y, out of this view
   const auto start = robot->privileged()->ObjectPixels()[0][0];
@@ -161,7 +161,7 @@ TEST(SimPredictor, MassThatLeavesTheImageIsDropped) {
   auto points = torch::tensor({start[0], start[1], 4.0, 44.0}, torch::kFloat32).reshape({1, 2, 2});
   const auto dist = (0.5 * flow::SplatPoints(points, 48, 64).sum(1, true)).unsqueeze(0);  // [1, 1, 1, H, W]
   const auto out = SimPredictor(*robot).Predict(Input(*robot, actions, dist));
-  auto truth = MakeSimRobot(o);
+  auto truth = sim::MakeSimRobot(o);
   SetUpPush(*truth);
   for (const auto& a : actions) truth->Step(a);
   const auto end = truth->privileged()->ObjectPixels()[0][0];
@@ -174,9 +174,9 @@ TEST(SimPredictor, MassThatLeavesTheImageIsDropped) {
 }
 
 TEST(SimPredictor, LeavesTheLiveRobotUntouchedAndDoesNotDependOnTheWorkers) {
-  auto robot = MakeSimRobot(OneObject());
+  auto robot = sim::MakeSimRobot(OneObject());
   const auto obs = SetUpPush(*robot);
-  const auto* world = AsSimWorld(*robot);
+  const auto* world = sim::AsSimWorld(*robot);
   ASSERT_NE(world, nullptr);
   const mjModel* m = world->mj_model();
   const mjData* d = world->mj_data();
@@ -224,4 +224,4 @@ TEST(SimPredictor, NeedsTheSimulatedRobot) {
 }
 
 }  // namespace
-}  // namespace vmpc::sim
+}  // namespace vmpc::deploy

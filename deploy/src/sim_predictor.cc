@@ -1,4 +1,4 @@
-#include "vmpc/sim/sim_predictor.h"
+#include "vmpc/deploy/sim_predictor.h"
 
 #include <mujoco/mujoco.h>
 #include <torch/torch.h>
@@ -13,7 +13,7 @@
 #include "vmpc/flow/warp.h"
 #include "vmpc/sim/sim_robot.h"
 
-namespace vmpc::sim {
+namespace vmpc::deploy {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -43,14 +43,14 @@ void Splat(float* map, int H, int W, double x, double y, float mass) {
 
 struct SimPredictor::Impl {
   const robot::Robot& robot;
-  const SimWorld& world;
+  const sim::SimWorld& world;
   SimPredictorOptions options;
   const mjModel* m = nullptr;
   std::vector<mjData*> data;  // one per worker
   std::vector<int> cameras;
   int H = 0, W = 0;
 
-  Impl(const robot::Robot& r, const SimWorld& w, SimPredictorOptions o) : robot(r), world(w), options(o) {
+  Impl(const robot::Robot& r, const sim::SimWorld& w, SimPredictorOptions o) : robot(r), world(w), options(o) {
     m = world.mj_model();
     for (int i = 0; i < options.workers; ++i) data.push_back(mj_makeData(m));
     cameras = world.camera_ids();
@@ -115,7 +115,7 @@ struct SimPredictor::Impl {
 };
 
 SimPredictor::SimPredictor(const robot::Robot& robot, SimPredictorOptions options) {
-  const SimWorld* world = AsSimWorld(robot);
+  const sim::SimWorld* world = sim::AsSimWorld(robot);
   VMPC_CHECK(world != nullptr, "--predictor sim needs the simulated robot, but the robot is '", robot.name(),
              "'; use a learned predictor run folder with --robot ", robot.name());
   VMPC_CHECK(options.workers >= 1 && options.workers <= 64, "sim predictor: workers must be in [1, 64], got ",
@@ -155,7 +155,7 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
 
   at::Tensor out_dist = K > 0 ? torch::zeros({B, T, V, K, H, W}, torch::kFloat32) : at::Tensor();
   at::Tensor states = torch::zeros({B, T, 5}, torch::kFloat32);
-  const SimWorld::Control control = s.world.control();
+  const sim::SimWorld::Control control = s.world.control();
   const mjData* live = s.world.mj_data();
 
   std::vector<SimPredictorTimes> worker_times(s.data.size());
@@ -175,7 +175,7 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
       for (int64_t b = w; b < B; b += static_cast<int64_t>(s.data.size())) {
         auto t0 = Clock::now();
         mj_copyData(d, s.m, live);
-        SimWorld::Control c = control;
+        sim::SimWorld::Control c = control;
         tm.copy += Since(t0);
         for (int64_t t = 0; t < T; ++t) {
           t0 = Clock::now();
@@ -197,7 +197,7 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
                 double p[3];
                 for (int i = 0; i < 3; ++i)
                   p[i] = bx[i] + br[3 * i] * an.local[0] + br[3 * i + 1] * an.local[1] + br[3 * i + 2] * an.local[2];
-                visible = ProjectPoint(p, &d->cam_xpos[3 * cam], &d->cam_xmat[9 * cam], s.m->cam_fovy[cam], H, W, xy);
+                visible = sim::ProjectPoint(p, &d->cam_xpos[3 * cam], &d->cam_xmat[9 * cam], s.m->cam_fovy[cam], H, W, xy);
               }
               if (!visible) continue;
               for (int64_t k = 0; k < K; ++k) {
@@ -238,4 +238,4 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
   return out;
 }
 
-}  // namespace vmpc::sim
+}  // namespace vmpc::deploy

@@ -1,11 +1,12 @@
 #pragma once
 /// The simulator as the model (docs/design.md section 10): a Predictor that answers
 /// "what would happen" by running MuJoCo itself from the live state of a
-/// SimRobot — the benchmark's upper bound, against which every learned model
+/// SimRobot — the benchmark's upper bound (in deploy, not in libs/sim, so that
+/// the simulator does not depend on the predictor's library), against which every learned model
 /// is measured (the authors' `mj_gtruth_plan`).
 ///
 ///   auto robot = sim::MakeSimRobot(options);
-///   sim::SimPredictor model(*robot, {.workers = 2});
+///   deploy::SimPredictor model(*robot, {.workers = 2});
 ///   PredictorOutput out = model.Predict(input);   // the planner's call
 ///
 /// Contract, beyond the Predictor interface's shapes:
@@ -38,7 +39,7 @@
 #include "vmpc/predictor/predictor.h"
 #include "vmpc/robot/robot.h"
 
-namespace vmpc::sim {
+namespace vmpc::deploy {
 
 struct SimPredictorOptions {
   int workers = 1;
@@ -70,4 +71,4 @@ class SimPredictor : public predictor::Predictor {
   SimPredictorTimes times_;
 };
 
-}  // namespace vmpc::sim
+}  // namespace vmpc::deploy
