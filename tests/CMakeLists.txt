@@ -16,4 +16,5 @@ if(VMPC_WITH_ROS)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
 get_property(cli_tests DIRECTORY PROPERTY TESTS)
-set_tests_properties(${cli_tests} PROPERTIES ENVIRONMENT "VMPC_THREADS=1")
+# the longest tests of the suite: started first (a high COST), so that the unit tests fill the other core
+set_tests_properties(${cli_tests} PROPERTIES ENVIRONMENT "VMPC_THREADS=1" COST 1000)

@@ -15,26 +15,17 @@
 
 #include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
+#include "vmpc/training/train_options.h"
 
 namespace vmpc::training {
 
-struct PredictorTrainOptions {
+struct PredictorTrainOptions : TrainOptions {
   int context = 2;
   int horizon = 15;
-  int batch_size = 16;
-  double learning_rate = 1e-3;
-  /// Step decay (ours; none in the anchors' configs): from each of these steps
-  /// on (increasing), the learning rate is multiplied by lr_decay_factor.
-  std::vector<std::int64_t> lr_decay_steps;
-  double lr_decay_factor = 0.5;
   double kl_weight = 1e-3;
   double tv_weight = 1e-3;
   double state_weight = 1e-3;
   double schedule_k = 900;  ///< scheduled sampling decay; <= 0: always feed predictions
-  std::uint64_t seed = 0;
-  int loader_threads = 2;
-  double validation_fraction = 0.1;
-  int val_batches = 4;
   int strip_samples = 3;
   /// validation sequences in the strips and the video: those of the first
   /// validation batch whose frames change the most over the horizon
@@ -52,7 +43,6 @@ struct PredictorTrainOptions {
   /// obj_pixels choose the windows; only object_weight puts them in the loss), the rest in
   /// the order read.  Validation is unchanged.
   std::string window_sampling = "uniform";
-  double object_motion_share = 0.5;
   /// Ours, simulated data only: > 0 adds object_weight × the mean expected
   /// distance (px) of each recorded object's designated pixel from the object
   /// — a delta at its centre in the last context frame, moved by the model
@@ -66,24 +56,16 @@ struct PredictorTrainOptions {
 /// The config's keys, once (vmpc/config/fields.h).
 template <class V>
 void VisitFields(V& v, PredictorTrainOptions& o) {
+  VisitFields(v, static_cast<TrainOptions&>(o));
   v("train.context", o.context);
   v("train.horizon", o.horizon);
-  v("train.batch_size", o.batch_size);
-  v("train.learning_rate", o.learning_rate);
-  v("train.lr_decay_steps", o.lr_decay_steps);
-  v("train.lr_decay_factor", o.lr_decay_factor);
   v("train.kl_weight", o.kl_weight);
   v("train.tv_weight", o.tv_weight);
   v("train.state_weight", o.state_weight);
   v("train.schedule_k", o.schedule_k);
-  v("train.seed", o.seed);
-  v("train.loader_threads", o.loader_threads);
-  v("train.validation_fraction", o.validation_fraction);
-  v("train.val_batches", o.val_batches);
   v("train.strip_samples", o.strip_samples);
   v("train.strip_sequences", o.strip_sequences);
   v("train.window_sampling", o.window_sampling);
-  v("train.object_motion_share", o.object_motion_share);
   v("train.object_weight", o.object_weight);
   v("train.gan_weight", o.gan_weight);
   v("train.gan_learning_rate", o.gan_learning_rate);

@@ -17,16 +17,12 @@
 #include "vmpc/registration/loss.h"
 #include "vmpc/training/train_data.h"
 #include "vmpc/training/train_loop.h"
+#include "vmpc/training/train_options.h"
 
 namespace vmpc::training {
 
-struct RegistrationTrainOptions {
-  int batch_size = 16;
-  double learning_rate = 1e-4;
-  /// Step decay (ours; none in the paper's config): from each of these steps
-  /// on (increasing), the learning rate is multiplied by lr_decay_factor.
-  std::vector<std::int64_t> lr_decay_steps;
-  double lr_decay_factor = 0.5;
+struct RegistrationTrainOptions : TrainOptions {
+  RegistrationTrainOptions() { learning_rate = 1e-4; }  // the paper's rate
   double smoothness_weight = 0.1;
   /// > 0: edge-aware smoothness, exp(−edge · |∇I|) per pixel (ours; 0 = the paper)
   double smoothness_edge_weight = 0;
@@ -47,7 +43,6 @@ struct RegistrationTrainOptions {
   /// with h <= h_max in which a recorded object moved more than 1 px (the
   /// dataset's obj_pixels choose the pair; the loss never sees them).
   std::string pair_sampling = "uniform";
-  double object_motion_share = 0.5;
   /// > 0 (ours, simulated data only; 0 = the paper's self-supervised loss):
   /// adds this weight × the end-point error, in pixels, of the flow at each
   /// recorded object centre (obj_pixels) against where the simulator put that
@@ -63,20 +58,13 @@ struct RegistrationTrainOptions {
   /// checkpoint replaces them.
   std::string init_from;
   int window = 0;  ///< the window each pair is drawn from (only its frames are read); 0 = the shortest trajectory
-  std::uint64_t seed = 0;
-  int loader_threads = 2;
-  double validation_fraction = 0.1;
-  int val_batches = 4;
   std::vector<int> track_horizons = {1, 2, 4, 8, 16};
 };
 
 /// The config's keys, once (vmpc/config/fields.h); track_horizons is not one.
 template <class V>
 void VisitFields(V& v, RegistrationTrainOptions& o) {
-  v("train.batch_size", o.batch_size);
-  v("train.learning_rate", o.learning_rate);
-  v("train.lr_decay_steps", o.lr_decay_steps);
-  v("train.lr_decay_factor", o.lr_decay_factor);
+  VisitFields(v, static_cast<TrainOptions&>(o));
   v("train.smoothness_weight", o.smoothness_weight);
   v("train.smoothness_edge_weight", o.smoothness_edge_weight);
   v("train.photometric", o.photometric);
@@ -88,14 +76,9 @@ void VisitFields(V& v, RegistrationTrainOptions& o) {
   v("curriculum.h_max", o.curriculum.h_cap);
   v("curriculum.ramp_steps", o.curriculum.ramp_steps);
   v("train.pair_sampling", o.pair_sampling);
-  v("train.object_motion_share", o.object_motion_share);
   v("train.object_flow_weight", o.object_flow_weight);
   v("train.init_from", o.init_from);
   v("train.window", o.window);
-  v("train.seed", o.seed);
-  v("train.loader_threads", o.loader_threads);
-  v("train.validation_fraction", o.validation_fraction);
-  v("train.val_batches", o.val_batches);
 }
 
 /// One example's frames: t and t + h of its window.
