@@ -18,7 +18,7 @@ struct ExplorationOptions {
   double sigma_z = 0.08;                 ///< m
   double sigma_yaw = 0.17453292519943295;  ///< π/18
   double max_xy = robot::kActionHigh[0];   ///< clip, m (the robots' action space)
-  double max_yaw = robot::kActionHigh[3];  ///< clip, π/4
+  double max_yaw = 0.7853981633974483;     ///< clip, π/4 (1 ulp above kActionHigh[3]; data hashes keep it)
 };
 
 /// The config's keys, once (vmpc/config/fields.h).

@@ -30,7 +30,7 @@ struct SynthOptions {
   double sigma_z = 0.08;
   double sigma_yaw = 0.17453292519943295;  ///< π/18
   double max_xy = robot::kActionHigh[0];   ///< the robots' action space
-  double max_yaw = robot::kActionHigh[3];  ///< π/4
+  double max_yaw = 0.7853981633974483;     ///< π/4 (1 ulp above kActionHigh[3]; data hashes keep it)
   /// Workspace half-extent in metres (x, y) around the image centre.
   double workspace_x = 0.13;
   double workspace_y = 0.09;
