@@ -127,9 +127,7 @@ int RunBenchmarkCommand(const BenchmarkFlags& f) {
   o.stop = StopFlag();
   o.runner.episode.stop = StopFlag();
   if (setup.name != "sim") {
-    for (const deploy::Cost c : deploy::ParseCosts(o.costs))
-      VMPC_CHECK(!deploy::InfoOf(c).needs_truth, "--costs: ", deploy::InfoOf(c).name, " needs the simulator's true "
-                 "positions; leave it out on --robot ", setup.name);
+    deploy::CheckCostsForRealRobot(o.costs);  // before the robot is connected
     auto robot = o.make_robot();
     CheckTracker(o, *robot);
     const deploy::Models models = o.load_models(*robot);

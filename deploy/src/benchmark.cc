@@ -293,11 +293,15 @@ BenchmarkReport RunBenchmark(const BenchmarkOptions& o) {
   return report;
 }
 
-BenchmarkReport RunRealBenchmark(const BenchmarkOptions& o, const std::vector<std::string>& files,
-                                 robot::Robot& robot, const Models& models, const BenchmarkOperator& op) {
-  for (const Cost c : ParseCosts(o.costs))
+void CheckCostsForRealRobot(const std::vector<std::string>& costs) {
+  for (const Cost c : ParseCosts(costs))
     VMPC_CHECK(!InfoOf(c).needs_truth, "--costs: ", InfoOf(c).name, " needs the simulator's true positions; leave it "
                "out on a real robot");
+}
+
+BenchmarkReport RunRealBenchmark(const BenchmarkOptions& o, const std::vector<std::string>& files,
+                                 robot::Robot& robot, const Models& models, const BenchmarkOperator& op) {
+  CheckCostsForRealRobot(o.costs);
   VMPC_CHECK(op.wait_for_scene && op.mark, "benchmark: a real robot's benchmark needs its operator's callbacks");
   auto log = Logger("benchmark");
   BenchmarkReport report;

@@ -91,6 +91,10 @@ struct BenchmarkOperator {
   std::function<std::vector<task::Point>(const robot::Observation& frame, const std::string& what)> mark;
 };
 
+/// Every cost can run without the simulator's truth.  @throws vmpc::Error
+/// naming the first that cannot (oracle, do-nothing).
+void CheckCostsForRealRobot(const std::vector<std::string>& costs);
+
 /// The real-robot benchmark: every task file with every cost of `options`;
 /// the operator sets up each start scene, marks the start point(s) where the
 /// task has none and where the object ended on the final frame.  Resumable
