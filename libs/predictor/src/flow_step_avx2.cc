@@ -20,31 +20,12 @@
 #include <vector>
 
 #include "flow_step_kernel.h"
+#include "upsample_kernel.h"
 
 extern "C" __m256 Sleef_expf8_u10(__m256);  // libsleef, what ATen's Vectorized<float>::exp calls
 
 namespace vmpc::predictor::detail {
 namespace {
-
-struct Linear {  // one output coordinate of the bilinear up-sampling
-  int64_t i0, i1;
-  float w0, w1;
-};
-
-// ATen's area_pixel_compute_source_index + compute_indices_weights_linear
-// (align_corners = false, sizes given, no scale)
-std::vector<Linear> UpsampleWeights(int64_t in, int64_t out) {
-  std::vector<Linear> r(static_cast<size_t>(out));
-  const float scale = static_cast<float>(in) / static_cast<float>(out);
-  for (int64_t d = 0; d < out; ++d) {
-    float src = scale * (static_cast<float>(d) + 0.5f) - 0.5f;
-    if (src < 0) src = 0;
-    const auto i0 = static_cast<int64_t>(src);
-    const float lambda = std::min(std::max(src - static_cast<float>(i0), 0.0f), 1.0f);
-    r[static_cast<size_t>(d)] = {i0, i0 + (i0 < in - 1 ? 1 : 0), 1.0f - lambda, lambda};
-  }
-  return r;
-}
 
 // the heads' ×2 up-sampling: along the width for all rows, then one
 // full-resolution row at a time along the height

@@ -74,6 +74,14 @@ LearnedPredictor::LearnedPredictor(VideoPredictor net, PredictorRunInfo info, to
              " cameras");
   net_->to(device_);
   net_->eval();
+  // on the CPU the convolution weights channels-last: oneDNN's own layout, so that
+  // every convolution's output stays in it and no call reorders (docs/design.md,
+  // "Speed"); the values are unchanged
+  if (device_.is_cpu()) {
+    torch::NoGradGuard g;
+    for (auto& p : net_->parameters())
+      if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  }
 }
 
 void LearnedPredictor::Save(const std::string& dir, VideoPredictor& net, const PredictorRunInfo& info) {

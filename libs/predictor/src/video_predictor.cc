@@ -7,6 +7,7 @@
 #include "vmpc/flow/warp.h"
 
 #include "flow_step.h"
+#include "upsample.h"
 
 namespace vmpc::predictor {
 namespace F = torch::nn::functional;
@@ -18,6 +19,8 @@ namespace {
 torch::Tensor Act(const torch::Tensor& x) { return torch::leaky_relu(x, 0.2); }
 
 torch::Tensor Up2(const torch::Tensor& x, int64_t H, int64_t W) {
+  // the trainer's plain layout: one separable pass each way (upsample.h)
+  if (H == 2 * x.size(2) && W == 2 * x.size(3) && detail::Upsample2xApplies(x)) return detail::Upsample2x(x);
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kBilinear).align_corners(false));
 }
 
@@ -467,6 +470,15 @@ double VideoPredictorImpl::MacsPerFrame() const {
   // compositing and warping: ~4 MACs per bilinear sample, 3 channels per candidate
   const double full = static_cast<double>(o.height() * o.width());
   macs += full * 3 * num_masks() * (o.transform() == "flow" ? 4 : o.cdna_kernel_size() * o.cdna_kernel_size());
+  // the learned prior's frame encoder runs at every predicted frame (the
+  // inference network q only in training: not counted)
+  if (o.nz() > 0 && o.prior() == "learned") {
+    double pin = 3;
+    for (int64_t i = 0; i < std::min<int64_t>(levels, 3); ++i) {
+      macs += px[i] * pin * enc[i] * k2;
+      pin = enc[i];
+    }
+  }
   return macs;
 }
 

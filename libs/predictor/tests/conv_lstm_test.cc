@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "flow_step.h"
+#include "lstm_gates.h"
+
 namespace vmpc::predictor {
 namespace {
 
@@ -20,6 +23,54 @@ TEST(ConvLstm, ShapesAndABoundedState) {
   auto [h0, c0] = cell->forward(x, std::nullopt);
   EXPECT_TRUE(torch::equal(h0, h));
   EXPECT_FALSE(torch::allclose(h2, h));
+}
+
+// Without gradients and with channels-last weights (the planner's network) the
+// gates run as one fused pass: the numbers of ATen's chain to float rounding,
+// with and without layer norm, from zeros and from a state, over three steps.
+TEST(ConvLstm, TheFusedGatesGiveTheChainsNumbers) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernels";
+  for (const bool layer_norm : {true, false})
+    for (const int64_t hidden : {8, 16, 4}) {  // 4: not a multiple of 8, ATen's chain either way
+      torch::manual_seed(3);
+      ConvLstmCell cell(ConvLstmCellOptions(5, hidden).kernel_size(3).layer_norm(layer_norm));
+      if (layer_norm) {
+        torch::NoGradGuard g;
+        cell->norm->weight.uniform_(0.5, 1.5);
+        cell->norm->bias.uniform_(-0.5, 0.5);
+      }
+      const auto x = torch::randn({3, 5, 6, 8}) * 2;
+      torch::NoGradGuard g;
+      std::vector<LstmState> plain, fused;
+      for (int t = 0; t < 3; ++t)
+        plain.push_back(cell->forward(x * (t + 1), t ? std::optional<LstmState>(plain.back()) : std::nullopt));
+      for (auto& p : cell->parameters())
+        if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+      const auto x_cl = x.contiguous(torch::MemoryFormat::ChannelsLast);
+      for (int t = 0; t < 3; ++t)
+        fused.push_back(cell->forward(x_cl * (t + 1), t ? std::optional<LstmState>(fused.back()) : std::nullopt));
+      for (int t = 0; t < 3; ++t) {
+        const auto& [h0, c0] = plain[t];
+        const auto& [h1, c1] = fused[t];
+        EXPECT_LT((h0 - h1).abs().max().item<double>(), 1e-5) << layer_norm << " " << hidden << " step " << t;
+        EXPECT_LT((c0 - c1).abs().max().item<double>(), 1e-5) << layer_norm << " " << hidden << " step " << t;
+        EXPECT_GT(c1.abs().max().item<double>(), 0.1);
+      }
+      // where the fused pass applies: channels-last gates, hidden a multiple of 8, no gradient
+      const auto gates = torch::randn({2, 4 * hidden, 3, 8});
+      EXPECT_EQ(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast), nullptr, nullptr, nullptr,
+                                       0, hidden).has_value(), hidden % 8 == 0) << hidden;
+      EXPECT_FALSE(detail::FusedLstmGates(gates, nullptr, nullptr, nullptr, 0, hidden).has_value());
+      if (layer_norm)  // the cell's own γ and β (parameters: they require a gradient, which no-grad mode skips)
+        EXPECT_EQ(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast), nullptr,
+                                         &cell->norm->weight, &cell->norm->bias, 1e-5, hidden).has_value(),
+                  hidden % 8 == 0) << hidden;
+      {
+        torch::AutoGradMode on(true);
+        EXPECT_FALSE(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast).requires_grad_(),
+                                            nullptr, nullptr, nullptr, 0, hidden).has_value());
+      }
+    }
 }
 
 }  // namespace

@@ -67,6 +67,35 @@ TEST(LearnedPredictor, WithoutFramesGivesTheSameDistributionsAndStates) {
   }
 }
 
+// On the CPU the planner's network holds its convolution weights channels-last
+// (oneDNN's layout): the same predictions as the plain layout, to float rounding.
+TEST(LearnedPredictor, ChannelsLastWeightsPredictWhatThePlainLayoutPredicts) {
+  for (bool shared : {true, false}) {
+    VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).encoder_lstm({1, 1, 1})
+                           .decoder_widths({8, 4}).nz(2).prior("learned").shared_views(shared));
+    LearnedPredictor p(net, Info(), torch::kCPU);
+    int64_t four_d = 0;
+    for (const auto& w : p.net()->parameters())
+      if (w.dim() == 4) {
+        ++four_d;
+        EXPECT_TRUE(w.is_contiguous(torch::MemoryFormat::ChannelsLast) && !w.is_contiguous()) << w.sizes();
+      }
+    EXPECT_GT(four_d, 10);
+    PredictorInput lean = Input(3);
+    lean.want_frames = false;
+    const auto fast = p.Predict(Input(3)), fast_lean = p.Predict(lean);
+    {
+      torch::NoGradGuard g;
+      for (auto& w : p.net()->parameters()) w.set_data(w.contiguous());
+    }
+    const auto plain = p.Predict(Input(3)), plain_lean = p.Predict(lean);
+    EXPECT_LT((fast.frames - plain.frames).abs().max().item<double>(), 1e-5) << shared;
+    EXPECT_LT((fast.distributions - plain.distributions).abs().max().item<double>(), 1e-5) << shared;
+    EXPECT_LT((fast.states - plain.states).abs().max().item<double>(), 1e-5) << shared;
+    EXPECT_LT((fast_lean.distributions - plain_lean.distributions).abs().max().item<double>(), 1e-5) << shared;
+  }
+}
+
 TEST(LearnedPredictor, SaveLoadKeepsTheLearnedPriorAndPerCameraNetworks) {
   vmpc::testing::TempDir dir;
   VideoPredictor net(VideoPredictorOptions(2, 16, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).nz(2)

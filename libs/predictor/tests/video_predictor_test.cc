@@ -167,6 +167,9 @@ TEST(VideoPredictor, MaskInitialisation) {
 TEST(VideoPredictor, CountsMacs) {
   VideoPredictor net(Small());
   EXPECT_GT(net->MacsPerFrame(), 1e3);
+  // the learned prior's frame encoder (3x3, 3 -> 4 -> 8 -> 8 at 8x12, 4x6, 2x3) runs at every frame
+  VideoPredictor learned(Small().prior("learned"));
+  EXPECT_EQ(learned->MacsPerFrame() - net->MacsPerFrame(), 96 * 3 * 4 * 9 + 24 * 4 * 8 * 9 + 6 * 8 * 8 * 9);
 }
 
 TEST(VideoPredictor, BadOptionsAreClearErrors) {

@@ -53,6 +53,8 @@ torch::Tensor DenormalizeStates(const torch::Tensor& x, const dataset::NormStats
 
 class LearnedPredictor : public Predictor {
  public:
+  /// On the CPU the net's convolution weights are made channels-last (in place:
+  /// `net` is shared), the layout the planner's convolutions run fastest in.
   LearnedPredictor(VideoPredictor net, PredictorRunInfo info, torch::Device device);
   /// Loads `<dir>/model.pt` and `<dir>/predictor.toml`.
   /// @throws vmpc::Error naming the missing or bad file.
