@@ -1,6 +1,6 @@
 #pragma once
 // The conv-LSTM's gate chain in one pass (lstm_gates_kernel.h), where it
-// applies: conv_lstm.cc calls it, conv_lstm_test.cc checks it.
+// applies: conv_lstm.cc calls it.
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>

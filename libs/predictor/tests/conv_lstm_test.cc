@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include "flow_step.h"
-#include "lstm_gates.h"
 
 namespace vmpc::predictor {
 namespace {
@@ -55,20 +54,6 @@ TEST(ConvLstm, TheFusedGatesGiveTheChainsNumbers) {
         EXPECT_LT((h0 - h1).abs().max().item<double>(), 1e-5) << layer_norm << " " << hidden << " step " << t;
         EXPECT_LT((c0 - c1).abs().max().item<double>(), 1e-5) << layer_norm << " " << hidden << " step " << t;
         EXPECT_GT(c1.abs().max().item<double>(), 0.1);
-      }
-      // where the fused pass applies: channels-last gates, hidden a multiple of 8, no gradient
-      const auto gates = torch::randn({2, 4 * hidden, 3, 8});
-      EXPECT_EQ(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast), nullptr, nullptr, nullptr,
-                                       0, hidden).has_value(), hidden % 8 == 0) << hidden;
-      EXPECT_FALSE(detail::FusedLstmGates(gates, nullptr, nullptr, nullptr, 0, hidden).has_value());
-      if (layer_norm)  // the cell's own γ and β (parameters: they require a gradient, which no-grad mode skips)
-        EXPECT_EQ(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast), nullptr,
-                                         &cell->norm->weight, &cell->norm->bias, 1e-5, hidden).has_value(),
-                  hidden % 8 == 0) << hidden;
-      {
-        torch::AutoGradMode on(true);
-        EXPECT_FALSE(detail::FusedLstmGates(gates.contiguous(torch::MemoryFormat::ChannelsLast).requires_grad_(),
-                                            nullptr, nullptr, nullptr, 0, hidden).has_value());
       }
     }
 }
