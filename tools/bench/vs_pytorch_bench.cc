@@ -41,6 +41,7 @@
 
 #include "vmpc/config/config_reader.h"
 #include "vmpc/config/fields.h"
+#include "vmpc/core/image.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/runtime/runtime.h"
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
       return BenchFail("--make-run needs --config FILE (a train config's [model]) and --cameras 1 to 16");
     try {
       ConfigReader cfg = ConfigReader::FromFile(config);
-      VideoPredictorOptions m(cameras, 48, 64);
+      VideoPredictorOptions m(cameras, kStoredImageHeight, kStoredImageWidth);
       ReadFields(cfg, m);  // [model] only; the file's other tables are not read
       torch::manual_seed(0);
       VideoPredictor net(m);
