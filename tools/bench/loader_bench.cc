@@ -4,9 +4,14 @@
 // (LoaderOptions::pick_frames), synchronous, in the same run.
 //
 //   build/bin/bench_loader [--trajectories 64] [--batches 40] [--dir DIR]
+//
+// DIR (default /tmp/vmpc_bench_loader) must be new, empty or one this bench
+// wrote before (it leaves a marker file there): the synthetic trajectories
+// overwrite traj_000000.h5, ... and would destroy a data set.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -29,9 +34,18 @@ int main(int argc, char** argv) {
   process.log_level = "warn";
   SetUpProcess(process);
 
+  const std::string marker = dir + "/.vmpc_bench_loader";
+  if (std::filesystem::is_directory(dir) && !std::filesystem::is_empty(dir) && !std::filesystem::exists(marker)) {
+    std::fprintf(stderr,
+                 "bench_loader: --dir %s holds files this bench did not write; it overwrites traj_000000.h5, ... "
+                 "with synthetic trajectories: give a new or empty directory\n",
+                 dir.c_str());
+    return 2;
+  }
   dataset::SynthOptions synth;
   synth.num_cameras = 2;
   MakeDirs(dir);
+  WriteTextFile(marker, "written by bench_loader: synthetic trajectories, safe to delete\n");
   for (int i = 0; i < trajectories; ++i) {
     const std::string path = dir + "/" + dataset::TrajectoryFileName(i);
     dataset::WriteTrajectory(path, dataset::SynthTrajectory(synth, i));

@@ -47,6 +47,9 @@ class Twin(torch.nn.Module):
         self.nf = model["num_flows"]
         self.levels = len(model["encoder_widths"])
         self.lstm = list(model["encoder_lstm"])
+        # conv-LSTMs added to a level's output through a per-channel scale (empty lists: none)
+        self.enc_added = list(model.get("encoder_added_lstm", [])) or [0] * self.levels
+        self.dec_added = list(model.get("decoder_added_lstm", [])) or [0] * (self.levels - 1)
         self.layer_norm = model["layer_norm"]
         self.pad = model["kernel_size"] // 2
         self.keep_frames = True  # False: frames not stacked (the planner's cost reads distributions)
@@ -77,6 +80,11 @@ class Twin(torch.nn.Module):
         c = torch.sigmoid(f + 1.0) * c + torch.sigmoid(i) * torch.tanh(u)
         h = torch.sigmoid(o) * torch.tanh(c)
         return h, c
+
+    def plus_added(self, name, h, states, i):
+        """h + scale * (the added conv-LSTM's h), as VideoPredictorImpl's plus_added"""
+        states[i] = self.lstm_cell(name + "_lstm", h, states[i])
+        return h + self.w(name + "_scale").view(1, -1, 1, 1) * states[i][0]
 
     def latent(self, x0, x1, noise, prior):
         """q(z | x_t, x_t+1), reparameterised; the KL to the prior (N(0, I) or learned)."""
@@ -120,6 +128,7 @@ class Twin(torch.nn.Module):
         cam = F.embedding(camera, self.w("camera_embedding.weight")) if "camera_embedding__weight" in self.p \
             else torch.zeros(N, 0)
         lstm_state = [None] * self.levels
+        enc_added_state, dec_added_state = [None] * self.levels, [None] * (self.levels - 1)
         tv = torch.zeros(())
         kl = torch.zeros(())
         prior_state = None
@@ -154,6 +163,8 @@ class Twin(torch.nn.Module):
                     h = lstm_state[i][0]
                 else:
                     h = self.act(self.conv(f"enc_lstms.{i}", h))
+                if self.enc_added[i]:
+                    h = self.plus_added(f"enc_added_{i}", h, enc_added_state, i)
                 skips.append(h)
             if step == 0:
                 x_prev, x = x, context[:, 1]
@@ -162,6 +173,8 @@ class Twin(torch.nn.Module):
             for j in range(self.levels - 1):
                 skip = skips[self.levels - 2 - j]
                 d = self.act(self.conv(f"dec_convs.{j}", torch.cat([self.up(d, skip.size(2), skip.size(3)), skip], 1)))
+                if self.dec_added[j]:
+                    d = self.plus_added(f"dec_added_{j}", d, dec_added_state, j)
             s_next = s + F.linear(skips[-1].mean((2, 3)), self.w("state_head.weight"), self.w("state_head.bias"))
             M = 2 * nf + 2
             mask = torch.softmax(self.up(self.conv("mask_head", d), H, W), 1)

@@ -160,6 +160,8 @@ PredictorTask::ObjectTracks PredictorTask::Tracks(const dataset::Batch& batch) c
   return o;
 }
 
+double PredictorTask::loader_wait_seconds() const { return train_loader_ ? train_loader_->wait_seconds() : 0.0; }
+
 Metrics PredictorTask::TrainStep(std::int64_t step) {
   // the rate from the step, not from the optimiser's saved state (which a
   // resume loads): a resumed run continues the configured schedule

@@ -153,6 +153,8 @@ torch::Tensor ObjectFlowError(const torch::Tensor& a, const torch::Tensor& c, co
 
 }  // namespace
 
+double RegistrationTask::loader_wait_seconds() const { return train_loader_ ? train_loader_->wait_seconds() : 0.0; }
+
 Metrics RegistrationTask::TrainStep(std::int64_t step) {
   // the rate from the step, not from the optimiser's saved state: a resumed
   // run continues the same schedule

@@ -156,6 +156,9 @@ void TrimMetrics(const std::string& dir, std::int64_t steps_done) {
   WriteTextFile(path, kept.str());
 }
 
+// A trainer that waits longer than this share of a logging interval is told once.
+constexpr double kLoaderWaitWarning = 0.1;
+
 class MetricsWriter {
  public:
   explicit MetricsWriter(const std::string& dir) : path_(MetricsPath(dir)) {
@@ -245,6 +248,8 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
   const auto start = std::chrono::steady_clock::now();
   auto last_log = start;
   std::int64_t steps_at_last_log = result.first_step;
+  double wait_at_last_log = task.loader_wait_seconds();
+  bool warned_wait = false;
   for (std::int64_t step = result.first_step; step < o.steps; ++step) {
     bool stop_now = stop && stop->load();
     bool out_of_time =
@@ -280,9 +285,20 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - last_log).count();
       const double rate = dt > 0 ? (result.last_step - steps_at_last_log) / dt : 0;
+      // the share of the interval the steps spent waiting for their batches
+      const double wait = task.loader_wait_seconds();
+      const double wait_share = dt > 0 ? std::clamp((wait - wait_at_last_log) / dt, 0.0, 1.0) : 0.0;
+      wait_at_last_log = wait;
       Metrics row = m;
       row.emplace_back("steps_per_s", rate);
+      row.emplace_back("loader_wait_share", wait_share);
       if (writer) metrics->Write(result.last_step, "train", row);
+      if (writer && wait_share > kLoaderWaitWarning && !warned_wait) {
+        log->warn("steps {}-{}: the trainer waited {:.0f} % of the time for its data loader; more readers "
+                  "(train.loader_threads) or a faster disk would speed it up (loader_wait_share in metrics.csv)",
+                  steps_at_last_log, result.last_step, 100 * wait_share);
+        warned_wait = true;
+      }
       if (o.show_progress && writer) {
         // minutes:seconds, held under 10^12 s so that any step count prints as a number
         const auto eta = static_cast<long long>(

@@ -212,6 +212,41 @@ TEST(TrainLoop, MaxMinutesCheckpointsExportsAndResumes) {
   }
 }
 
+TEST(TrainLoop, TheShareOfTimeSpentWaitingForDataIsAMetric) {
+  // a step that "waits for its batch" 20 ms (counted as the loader would) and then trains
+  struct WaitingLine : LineTask {
+    Metrics TrainStep(std::int64_t step) override {
+      const auto start = std::chrono::steady_clock::now();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      waited += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return LineTask::TrainStep(step);
+    }
+    double loader_wait_seconds() const override { return waited; }
+    double waited = 0;
+  };
+  const auto shares = [](const std::string& dir) {
+    std::ifstream in(dir + "/metrics.csv");
+    std::vector<double> v;
+    std::string line;
+    while (std::getline(in, line))
+      if (line.find(",train,loader_wait_share,") != std::string::npos) v.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+    return v;
+  };
+  vmpc::testing::TempDir waiting, plain;
+  WaitingLine w;
+  RunTraining(w, Options(waiting.path(), 6));
+  LineTask t;
+  RunTraining(t, Options(plain.path(), 6));
+  const auto ws = shares(waiting.path()), ps = shares(plain.path());
+  ASSERT_EQ(ws.size(), 6u);  // one per logged step (log_every = 1)
+  ASSERT_EQ(ps.size(), 6u);
+  for (size_t i = 1; i < ws.size(); ++i) {  // the first interval also holds the loop's start
+    EXPECT_GT(ws[i], 0.5) << i;
+    EXPECT_LE(ws[i], 1.0) << i;
+  }
+  for (double s : ps) EXPECT_EQ(s, 0.0);
+}
+
 TEST(TrainLoop, TeacherForcingScheduleAndDevices) {
   EXPECT_NEAR(TeacherForcingProbability(0, 900), 900.0 / 901.0, 1e-12);
   EXPECT_NEAR(TeacherForcingProbability(6122, 900), 0.5, 1e-3);  // 900 ln 900 ≈ 6122

@@ -3,6 +3,7 @@
 #include <torch/types.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/random.h"
@@ -170,9 +171,16 @@ void SequenceLoader::Work() {
 }
 
 Batch SequenceLoader::Next() {
+  const auto start = std::chrono::steady_clock::now();
+  const auto waited = [&] {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    wait_seconds_.store(wait_seconds_.load() + s);  // Next() runs on one thread: no lost update
+  };
   if (options_.num_threads == 0) {
     started_ = true;
-    return Get(BatchNumber(next_ordinal_++));
+    Batch batch = Get(BatchNumber(next_ordinal_++));
+    waited();
+    return batch;
   }
   if (!started_) StartWorkers();
   std::unique_lock<std::mutex> lock(mutex_);
@@ -182,9 +190,12 @@ Batch SequenceLoader::Next() {
   ++next_ordinal_;
   lock.unlock();
   cv_.notify_all();
+  waited();
   VMPC_CHECK(ready.error.empty(), "the data loader failed reading batch ", BatchNumber(next_ordinal_ - 1), ": ",
              ready.error);
   return std::move(ready.batch);
 }
+
+double SequenceLoader::wait_seconds() const { return wait_seconds_.load(); }
 
 }  // namespace vmpc::dataset

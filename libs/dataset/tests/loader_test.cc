@@ -52,6 +52,23 @@ TEST_F(LoaderTest, WindowsMatchFileContentsInSpecLayout) {
   EXPECT_LE(b.images.max().item<float>(), 1.0f);
 }
 
+TEST_F(LoaderTest, WaitSecondsCountsTheTimeNextSpentOnItsBatch) {
+  for (int threads : {0, 2}) {
+    LoaderOptions opts;
+    opts.batch_size = 2;
+    opts.num_threads = threads;
+    SequenceLoader loader({All()}, opts);
+    EXPECT_EQ(loader.wait_seconds(), 0.0) << threads;
+    (void)loader.Get(5);  // a synchronous read for evaluation is not the trainer waiting
+    EXPECT_EQ(loader.wait_seconds(), 0.0) << threads;
+    (void)loader.Next();  // the first batch is always waited for: nothing was read before
+    const double first = loader.wait_seconds();
+    EXPECT_GT(first, 0.0) << threads;
+    (void)loader.Next();
+    EXPECT_GE(loader.wait_seconds(), first) << threads;
+  }
+}
+
 TEST_F(LoaderTest, SameSeedSameBatchesWhateverTheThreads) {
   LoaderOptions opts;
   opts.batch_size = 4;

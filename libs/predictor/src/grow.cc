@@ -93,6 +93,8 @@ torch::Tensor Transfer(const torch::Tensor& old, const torch::Tensor& like, cons
   return out;
 }
 
+bool HasAdded(const std::vector<int64_t>& on, int64_t i) { return !on.empty() && on[static_cast<size_t>(i)] != 0; }
+
 // Every parameter's rule, by its name in named_parameters().
 void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to, const std::string& prefix,
               std::map<std::string, Rule>* rules) {
@@ -127,10 +129,20 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
       add("enc_lstms." + n, E[i], lstm_in);
     }
   }
+  // an added conv-LSTM the trained network has: its hidden channels are the level's
+  auto added_lstm = [&](const std::string& id, const Space& c) {
+    const Space gates = Cat({c, c, c, c});
+    add(id + "_lstm.gates", gates, Cat({c, c}));
+    add(id + "_lstm.norm", gates, std::nullopt);
+    (*rules)[prefix + id + "_scale"] = Rule{c, std::nullopt};
+  };
+  for (int64_t i = 0; i < L; ++i)
+    if (HasAdded(from.encoder_added_lstm(), i)) added_lstm("enc_added_" + std::to_string(i), E[i]);
   Space d = E[L - 1];
   for (int64_t j = 0; j + 1 < L; ++j) {
     const Space dj = Copies(from.decoder_widths()[j], to.decoder_widths()[j]);
     add("dec_convs." + std::to_string(j), dj, Cat({d, E[L - 2 - j]}));
+    if (HasAdded(from.decoder_added_lstm(), j)) added_lstm("dec_added_" + std::to_string(j), dj);
     d = dj;
   }
   const int64_t masks = (from.transform() == "flow" ? 2 * from.num_flows() : from.num_cdna_kernels()) + 2;
@@ -159,7 +171,7 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
 void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t, const std::string& where) {
   auto same = [&](const char* key, const auto& a, const auto& b) {
     VMPC_CHECK(a == b, where, ": ", key, " must stay ", a, " to grow the trained network (got ", b,
-               "); growth widens levels, enlarges kernels and adds a latent, nothing else");
+               "); growth widens levels, enlarges kernels, adds conv-LSTMs and a latent, nothing else");
   };
   same("model.num_cameras", f.num_cameras(), t.num_cameras());
   same("model.height", f.height(), t.height());
@@ -183,6 +195,21 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
                ": the conv-LSTM at level ", i, " grows by a whole multiple of its width ", eo[i], " (its layer norm "
                "must see every value equally often), got ", en[i]);
   }
+  // added conv-LSTMs: new ones start adding zero; one the trained network has stays
+  auto added = [&](const char* key, const std::vector<int64_t>& a, const std::vector<int64_t>& b,
+                   const std::vector<int64_t>& old_w, const std::vector<int64_t>& new_w) {
+    for (size_t i = 0; i < old_w.size(); ++i) {
+      const bool had = HasAdded(a, static_cast<int64_t>(i));
+      VMPC_CHECK(!had || HasAdded(b, static_cast<int64_t>(i)), where, ": ", key, " ", ListString(b),
+                 " removes the trained network's added conv-LSTM at level ", i, " (", ListString(a),
+                 "); growth only adds");
+      VMPC_CHECK(!had || i >= new_w.size() || new_w[i] % old_w[i] == 0, where, ": the added conv-LSTM at level ", i,
+                 " (", key, ") grows by a whole multiple of its width ", old_w[i], ", got ", new_w[i]);
+    }
+  };
+  added("model.encoder_added_lstm", f.encoder_added_lstm(), t.encoder_added_lstm(), eo, en);
+  added("model.decoder_added_lstm", f.decoder_added_lstm(), t.decoder_added_lstm(), f.decoder_widths(),
+        t.decoder_widths());
   const auto& dn = t.decoder_widths();
   for (size_t j = 0; j < f.decoder_widths().size() && j < dn.size(); ++j)
     VMPC_CHECK(dn[j] >= f.decoder_widths()[j], where, ": model.decoder_widths ", ListString(dn),
@@ -212,9 +239,13 @@ VideoPredictor GrowPredictor(VideoPredictor& source, const VideoPredictorOptions
   for (auto& p : grown->named_parameters()) {
     const torch::Tensor* old = old_params.find(p.key());
     if (old == nullptr) {
-      // only the latent's networks may be new
-      VMPC_CHECK(source->options.nz() == 0 && to.nz() > 0, "internal: growing the predictor: no trained weights for ",
-                 p.key());
+      // only the latent's networks and added conv-LSTMs may be new (their scales start at zero)
+      const bool added = p.key().rfind("enc_added_", 0) == 0 || p.key().rfind("dec_added_", 0) == 0 ||
+                         p.key().find(".enc_added_") != std::string::npos ||
+                         p.key().find(".dec_added_") != std::string::npos;
+      VMPC_CHECK(added || (source->options.nz() == 0 && to.nz() > 0),
+                 "internal: growing the predictor: no trained weights for ", p.key());
+      if (p.key().size() > 6 && p.key().compare(p.key().size() - 6, 6, "_scale") == 0) p.value().zero_();
       continue;
     }
     const auto rule = rules.find(p.key());

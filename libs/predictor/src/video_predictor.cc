@@ -56,6 +56,15 @@ void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
   for (int64_t l : o.encoder_lstm())
     VMPC_CHECK(l == 0 || l == 1, where, ": model.encoder_lstm entries must be 0 (a convolution) or 1 (a conv-LSTM), "
                "got ", ListString(o.encoder_lstm()));
+  const auto added = [&](const char* key, const std::vector<int64_t>& v, int64_t n, const char* what) {
+    VMPC_CHECK(v.empty() || static_cast<int64_t>(v.size()) == n, where, ": ", key, " must be empty (none) or have ", n,
+               " entries (one per ", what, "), got ", ListString(v));
+    for (int64_t l : v)
+      VMPC_CHECK(l == 0 || l == 1, where, ": ", key, " entries must be 0 (none) or 1 (a conv-LSTM added), got ",
+                 ListString(v));
+  };
+  added("model.encoder_added_lstm", o.encoder_added_lstm(), levels, "level of model.encoder_widths");
+  added("model.decoder_added_lstm", o.decoder_added_lstm(), levels - 1, "decoder level");
   VMPC_CHECK(static_cast<int64_t>(o.decoder_widths().size()) == levels - 1, where, ": model.decoder_widths must have ",
              levels - 1, " entries (model.encoder_widths' levels - 1), got ", ListString(o.decoder_widths()));
   for (int64_t w : o.decoder_widths())
@@ -128,6 +137,21 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
     dec_convs->push_back(conv(prev + skip, o.decoder_widths()[j], 1));
     prev = o.decoder_widths()[j];
   }
+  // the added conv-LSTMs: zero scales, so that they add nothing until trained
+  auto add_lstm = [&](const std::vector<int64_t>& on, int64_t n, const char* name, const std::vector<int64_t>& width,
+                      std::vector<ConvLstmCell>* lstms, std::vector<torch::Tensor>* scales) {
+    lstms->resize(static_cast<size_t>(n), ConvLstmCell(nullptr));
+    scales->resize(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n && !on.empty(); ++i) {
+      if (!on[static_cast<size_t>(i)]) continue;
+      const int64_t c = width[static_cast<size_t>(i)];
+      const std::string id = std::string(name) + "_" + std::to_string(i);
+      (*lstms)[i] = register_module(id + "_lstm", ConvLstmCell(ConvLstmCellOptions(c, c).kernel_size(k).layer_norm(o.layer_norm())));
+      (*scales)[i] = register_parameter(id + "_scale", torch::zeros({c}));
+    }
+  };
+  add_lstm(o.encoder_added_lstm(), levels, "enc_added", enc, &enc_added_, &enc_added_scale_);
+  add_lstm(o.decoder_added_lstm(), levels - 1, "dec_added", o.decoder_widths(), &dec_added_, &dec_added_scale_);
   if (o.camera_embedding() > 0)
     camera_embedding = register_module("camera_embedding", torch::nn::Embedding(o.num_cameras(), o.camera_embedding()));
   if (o.transform() == "flow")
@@ -280,7 +304,14 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   torch::Tensor coin = at::rand({N, T}, gen, cpu).to(dev);
 
   torch::Tensor cam = o.camera_embedding() > 0 ? camera_embedding(in.camera.to(dev)) : torch::zeros({N, 0}, in.context.options());
-  std::vector<std::optional<LstmState>> lstm_state(levels);
+  std::vector<std::optional<LstmState>> lstm_state(levels), enc_added_state(levels), dec_added_state(levels - 1);
+  // h + scale ⊙ (the added conv-LSTM's output), its state carried in `state`
+  const auto plus_added = [](ConvLstmCell& lstm, const torch::Tensor& scale, const torch::Tensor& h,
+                             std::optional<LstmState>& state) {
+    if (!lstm) return h;
+    state = lstm->forward(h, state);
+    return h + scale.view({1, -1, 1, 1}) * std::get<0>(*state);
+  };
   std::optional<std::tuple<torch::Tensor, torch::Tensor>> prior_state;
   const bool learned_prior = o.nz() > 0 && o.prior() == "learned";
   torch::Tensor kl = torch::zeros({}, in.context.options()), tv = torch::zeros({}, in.context.options());
@@ -330,6 +361,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       } else {
         h = Act(enc_lstms[i]->as<torch::nn::Conv2d>()->forward(h));
       }
+      h = plus_added(enc_added_[i], enc_added_scale_[i], h, enc_added_state[i]);
       skips.push_back(h);
     }
     if (step == 0) {  // the context frame only primes the LSTM states: no decoder, no state head
@@ -342,6 +374,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     for (int64_t j = 0; j < levels - 1; ++j) {
       const auto& skip = skips[levels - 2 - j];
       d = Act(dec_convs[j]->as<torch::nn::Conv2d>()->forward(torch::cat({Up2(d, skip.size(2), skip.size(3)), skip}, 1)));
+      d = plus_added(dec_added_[j], dec_added_scale_[j], d, dec_added_state[j]);
     }
     const torch::Tensor bottleneck = skips.back().mean({2, 3});
     const torch::Tensor s_next = s + state_head(bottleneck);
@@ -456,6 +489,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
     macs += px[i] * in * enc[i] * k2;
     const double lin = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
     macs += o.encoder_lstm()[i] ? px[i] * (lin + enc[i]) * 4 * enc[i] * k2 : px[i] * lin * enc[i] * k2;
+    if (!o.encoder_added_lstm().empty() && o.encoder_added_lstm()[i]) macs += px[i] * 2 * enc[i] * 4 * enc[i] * k2;
     in = enc[i];
   }
   double prev = enc.back();
@@ -463,6 +497,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
     const double p = px[levels - 2 - j];
     macs += p * (prev + enc[levels - 2 - j]) * o.decoder_widths()[j] * k2;
     prev = o.decoder_widths()[j];
+    if (!o.decoder_added_lstm().empty() && o.decoder_added_lstm()[j]) macs += p * 2 * prev * 4 * prev * k2;
   }
   const double half = px[0];
   macs += half * prev * num_masks() * k2;

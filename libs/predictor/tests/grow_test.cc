@@ -116,6 +116,35 @@ TEST(GrowPredictor, TrainingGivesTheLossOfTheTrainedNetworkAndSeparatesTheCopies
   }
 }
 
+TEST(GrowPredictor, AddedConvLstmsStartAddingZeroThenLearn) {
+  auto small = Trained(Shipped());
+  const auto added = Shipped().encoder_added_lstm({1, 0, 0}).decoder_added_lstm({1, 1});
+  auto grown = GrowPredictor(small, added);
+  ExpectSamePredictions(small, grown, Batch(1), "conv-LSTMs added at 8x12 and in both decoder levels");
+  // the scales get a gradient at once: the cells join in from the first step
+  auto in = Batch(1, /*with_targets=*/true);
+  grown->train();
+  auto out = grown->forward(in);
+  (out.frames - in.targets).abs().mean().backward();
+  const auto params = grown->named_parameters();
+  for (const char* name : {"enc_added_0_scale", "dec_added_0_scale", "dec_added_1_scale"}) {
+    ASSERT_TRUE(params.contains(name)) << name;
+    EXPECT_EQ(params[name].abs().max().item<double>(), 0.0) << name;
+    EXPECT_GT(params[name].grad().abs().max().item<double>(), 0.0) << name;
+  }
+  // a trained network with added cells widens like any other
+  auto with_cells = Trained(added);
+  ExpectSamePredictions(with_cells, GrowPredictor(with_cells, VideoPredictorOptions(added).encoder_widths({8, 12, 16})
+                                                                  .decoder_widths({12, 8})),
+                        Batch(1), "added cells, widths x2");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(added, Shipped().decoder_added_lstm({1, 0}), "x"); }),
+            "x: model.encoder_added_lstm [] removes the trained network's added conv-LSTM at level 0 ([1, 0, 0]); "
+            "growth only adds");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(added, VideoPredictorOptions(added).decoder_widths({6, 6}), "x"); }),
+            "x: the added conv-LSTM at level 1 (model.decoder_added_lstm) grows by a whole multiple of its width 4, "
+            "got 6");
+}
+
 TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   auto small = Trained(Shipped());
   EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),
@@ -127,14 +156,14 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().encoder_widths({4, 6, 8, 8}).decoder_widths({8, 6, 4})
                                                    .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
             "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
-            "widens levels, enlarges kernels and adds a latent, nothing else");
+            "widens levels, enlarges kernels, adds conv-LSTMs and a latent, nothing else");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
             "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
             "x: model.nz must stay 2 (a latent can be added to a deterministic network, not resized), got 4");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
             "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
-            "kernels and adds a latent, nothing else");
+            "kernels, adds conv-LSTMs and a latent, nothing else");
 }
 
 }  // namespace

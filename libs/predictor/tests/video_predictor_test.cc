@@ -170,6 +170,38 @@ TEST(VideoPredictor, CountsMacs) {
   // the learned prior's frame encoder (3x3, 3 -> 4 -> 8 -> 8 at 8x12, 4x6, 2x3) runs at every frame
   VideoPredictor learned(Small().prior("learned"));
   EXPECT_EQ(learned->MacsPerFrame() - net->MacsPerFrame(), 96 * 3 * 4 * 9 + 24 * 4 * 8 * 9 + 6 * 8 * 8 * 9);
+  // added conv-LSTMs: (in + hidden) -> 4 gates, 3x3, at 8x12 (4 channels) and in the decoder at 4x6 (8) and 8x12 (4)
+  VideoPredictor added(Small().encoder_added_lstm({1, 0, 0}).decoder_added_lstm({1, 1}));
+  EXPECT_EQ(added->MacsPerFrame() - net->MacsPerFrame(), 96 * 8 * 16 * 9 + 24 * 16 * 32 * 9 + 96 * 8 * 16 * 9);
+}
+
+TEST(VideoPredictor, AddedConvLstmsKeepTheInvariantsAndStartAddingNothing) {
+  VideoPredictor plain(Small().nz(0));
+  auto added_options = Small().nz(0).encoder_added_lstm({1, 1, 0}).decoder_added_lstm({0, 1});
+  VideoPredictor added(added_options);
+  // the same weights where both have them: equal predictions while the scales are zero
+  {
+    torch::NoGradGuard g;
+    const auto mine = added->named_parameters();
+    for (const auto& p : plain->named_parameters()) mine[p.key()].copy_(p.value());
+  }
+  auto in = Input(3, 4, 16, 24);
+  plain->eval();
+  added->eval();
+  torch::NoGradGuard g;
+  const auto a = plain->forward(in), b = added->forward(in);
+  EXPECT_TRUE(torch::allclose(a.frames, b.frames, 0, 1e-6));
+  // with the scales moved, the cells change the prediction and the invariants hold
+  for (auto& p : added->named_parameters())
+    if (p.key().find("_scale") != std::string::npos) p.value().fill_(0.5);
+  const auto c = added->forward(in);
+  EXPECT_GT((c.frames - a.frames).abs().max().item<double>(), 1e-4);
+  EXPECT_LT((c.distributions.sum({-2, -1}) - 1).abs().max().item<float>(), 1e-4);
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { VideoPredictor net(Small().decoder_added_lstm({1, 1, 1})); }),
+            "VideoPredictor: model.decoder_added_lstm must be empty (none) or have 2 entries (one per decoder "
+            "level), got [1, 1, 1]");
+  EXPECT_EQ(vmpc::testing::ErrorOf([] { VideoPredictor net(Small().encoder_added_lstm({0, 2, 0})); }),
+            "VideoPredictor: model.encoder_added_lstm entries must be 0 (none) or 1 (a conv-LSTM added), got [0, 2, 0]");
 }
 
 TEST(VideoPredictor, BadOptionsAreClearErrors) {

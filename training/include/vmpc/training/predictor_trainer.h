@@ -95,6 +95,7 @@ class PredictorTask : public TrainTask {
   Metrics TrainStep(std::int64_t step) override;
   Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
   void Export(const std::string& out_dir) override;
+  double loader_wait_seconds() const override;
   std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() override;
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> extra_optimizers() override;
 

@@ -109,6 +109,7 @@ class RegistrationTask : public TrainTask {
   Metrics TrainStep(std::int64_t step) override;
   Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
   void Export(const std::string& out_dir) override;
+  double loader_wait_seconds() const override;
 
   registration::RegistrationNet& net() { return net_; }
   const registration::RegistrationRunInfo& info() const { return info_; }

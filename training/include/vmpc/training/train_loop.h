@@ -37,6 +37,10 @@ class TrainTask {
   /// discriminator), by name; saved and restored with model() and optimizer().
   virtual std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() { return {}; }
   virtual std::vector<std::pair<std::string, torch::optim::Optimizer*>> extra_optimizers() { return {}; }
+  /// Seconds the training steps have spent so far waiting for their data
+  /// (dataset::SequenceLoader::wait_seconds); the loop writes the share of
+  /// each logging interval as the metric loader_wait_share.
+  virtual double loader_wait_seconds() const { return 0; }
 
   /// Data-parallel training: at step s this process trains batch
   /// s·count + rank of the loader (disjoint shards), and `after_backward`

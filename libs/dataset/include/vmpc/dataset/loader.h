@@ -20,6 +20,7 @@
 /// only those are read, inflated and converted.
 #include <ATen/core/Tensor.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -97,6 +98,10 @@ class SequenceLoader {
 
   /// Continues with batch number `k` (resume).  Call before the first Next().
   void SeekTo(std::int64_t next_k);
+  /// Seconds Next() has spent so far waiting for its batch (blocked on the
+  /// readers; with num_threads = 0, reading it): the time a trainer lost to
+  /// its data.  Safe to call from any thread.
+  double wait_seconds() const;
 
   int num_cameras() const { return cameras_; }
   int num_objects() const { return objects_; }  ///< N, or 0 without obj_pixels
@@ -125,6 +130,7 @@ class SequenceLoader {
   std::condition_variable cv_;
   bool stop_ = false;
   bool started_ = false;
+  std::atomic<double> wait_seconds_{0.0};
   std::vector<std::thread> workers_;
 };
 

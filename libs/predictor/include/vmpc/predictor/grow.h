@@ -18,8 +18,12 @@
 /// - Larger kernels: the old kernel at the centre of a zero one (same padding rule).
 /// - A latent (nz 0 -> n): its inputs to the bottleneck start at zero weight;
 ///   the inference network and the learned prior start as a new network would.
-/// Everything else (transform, levels, conv-LSTM placement, cameras, image
-/// size) must be equal.
+/// - Added conv-LSTMs (model.encoder_added_lstm / decoder_added_lstm 0 -> 1):
+///   a new cell on a level's output, added through a per-channel scale that
+///   starts at zero (ReZero, Bachlechner et al. 2020), so it adds nothing
+///   until training moves the scale.
+/// Everything else (transform, levels, which levels are conv-LSTMs, cameras,
+/// image size) must be equal.
 #include <cstdint>
 #include <string>
 

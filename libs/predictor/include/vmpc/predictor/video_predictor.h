@@ -43,6 +43,12 @@ struct VideoPredictorOptions {
   TORCH_ARG(std::vector<int64_t>, encoder_lstm) = std::vector<int64_t>{0, 1, 1};
   /// One entry per decoder level (levels - 1), back up to half resolution.
   TORCH_ARG(std::vector<int64_t>, decoder_widths) = std::vector<int64_t>{16, 8};
+  /// 1 = a conv-LSTM added to that encoder level's output through a
+  /// per-channel scale that starts at zero (docs/design.md, "Growing the
+  /// predictor"); empty = none.  One entry per level.
+  TORCH_ARG(std::vector<int64_t>, encoder_added_lstm) = std::vector<int64_t>{};
+  /// The same after each decoder level's convolution; one entry per decoder level.
+  TORCH_ARG(std::vector<int64_t>, decoder_added_lstm) = std::vector<int64_t>{};
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, layer_norm) = true;
   /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
@@ -77,6 +83,8 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.encoder_widths", o.encoder_widths());
   v("model.encoder_lstm", o.encoder_lstm());
   v("model.decoder_widths", o.decoder_widths());
+  v("model.encoder_added_lstm", o.encoder_added_lstm(), kAddedLater);
+  v("model.decoder_added_lstm", o.decoder_added_lstm(), kAddedLater);
   v("model.kernel_size", o.kernel_size());
   v("model.layer_norm", o.layer_norm());
   v("model.transform", o.transform());
@@ -158,6 +166,10 @@ class VideoPredictorImpl : public torch::nn::Module {
   torch::nn::LSTMCell p_lstm{nullptr};
   torch::nn::ModuleList views{nullptr};  ///< shared_views(false): one VideoPredictor per camera
   int64_t cond_channels_ = 0;
+  /// The added conv-LSTMs and their scales, per encoder and decoder level
+  /// (undefined where a level has none): level output h becomes h + scale ⊙ lstm(h).
+  std::vector<ConvLstmCell> enc_added_, dec_added_;
+  std::vector<torch::Tensor> enc_added_scale_, dec_added_scale_;
 };
 TORCH_MODULE(VideoPredictor);
 
