@@ -138,10 +138,10 @@ robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions r) {
   return r;
 }
 
-data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg) {
-  data_collection::ExplorationOptions e;
+robot::ExplorationOptions ReadExploration(ConfigReader& cfg) {
+  robot::ExplorationOptions e;
   ReadFields(cfg, e);
-  data_collection::ValidateExploration(e);
+  robot::ValidateExploration(e);
   return e;
 }
 

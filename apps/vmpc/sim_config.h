@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "vmpc/config/config_reader.h"
-#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/exploration.h"
 #include "vmpc/sim/sim_robot.h"
 
 namespace vmpc::app {
@@ -41,6 +41,6 @@ std::string ReadRobotName(ConfigReader& cfg, const std::string& key);
 robot::ReflexOptions ReadReflex(ConfigReader& cfg, robot::ReflexOptions base);
 
 /// Keys under [explore].
-data_collection::ExplorationOptions ReadExploration(ConfigReader& cfg);
+robot::ExplorationOptions ReadExploration(ConfigReader& cfg);
 
 }  // namespace vmpc::app

@@ -92,7 +92,7 @@ CollectSummary Collect(const CollectOptions& o) {
              o.min_object_displacement);
   VMPC_CHECK(o.max_attempts >= 1 && o.max_attempts <= 1000, "collect.max_attempts must be in [1, 1000], got ",
              o.max_attempts);
-  ValidateExploration(o.explore);
+  robot::ValidateExploration(o.explore);
   MakeDirs(o.out_dir);
   RemoveStalePartials(o.out_dir);
   auto log = Logger("collect");

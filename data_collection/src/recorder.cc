@@ -42,14 +42,14 @@ void AppendFrame(const robot::Observation& obs, robot::Robot& robot, dataset::Tr
 
 }  // namespace
 
-RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& explore, std::uint64_t seed,
+RecordedEpisode RecordEpisode(robot::Robot& robot, const robot::ExplorationOptions& explore, std::uint64_t seed,
                               std::int64_t index, bool reflex, const std::string& config_hash, int attempt) {
   VMPC_CHECK(attempt >= 0, "RecordEpisode: attempt must be >= 0, got ", attempt);
   const std::uint64_t episode_seed =
       attempt == 0 ? DeriveSeed(seed, {static_cast<std::uint64_t>(index)})
                    : DeriveSeed(seed, {static_cast<std::uint64_t>(index), static_cast<std::uint64_t>(attempt)});
   Rng rng(DeriveSeed(episode_seed, {1}));
-  const auto actions = SampleExploration(explore, rng);
+  const auto actions = robot::SampleExploration(explore, rng);
 
   RecordedEpisode ep;
   dataset::Trajectory& t = ep.trajectory;

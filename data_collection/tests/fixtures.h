@@ -12,8 +12,8 @@ inline sim::SimRobotOptions TinySim() {
   return o;
 }
 
-inline ExplorationOptions ShortExploration() {
-  ExplorationOptions e;
+inline robot::ExplorationOptions ShortExploration() {
+  robot::ExplorationOptions e;
   e.macro_actions = 4;  // 12 actions, 13 frames
   return e;
 }

@@ -32,7 +32,7 @@ TEST(Recorder, EpisodeMatchesTheSchemaAndIsDeterministic) {
 
 TEST(Recorder, StoresTheExecutedActionsAndRedrawsByAttempt) {
   auto robot = sim::MakeSimRobot(testing::TinySim());
-  ExplorationOptions e = testing::ShortExploration();
+  robot::ExplorationOptions e = testing::ShortExploration();
   e.sigma_z = 0.5;  // most draws beyond the robot's dz bounds of ±0.2
   const RecordedEpisode a = RecordEpisode(*robot, e, 7, 3, false, "h");
   const auto& ws = robot->workspace();

@@ -74,9 +74,9 @@ printf '[synth]\nseed = 1\nsigma_zz = 2\n' > "$tmp/bad.toml"
 out=$("$vmpc" synth --config "$tmp/bad.toml" --out "$tmp/e" 2>&1); rc=$?
 check "unknown key exit 1" test $rc -eq 1
 check "unknown key message" contains "$out" "$tmp/bad.toml: unknown key 'synth.sigma_zz'"
-out=$("$vmpc" synth --out "$tmp/e" --set synth.sigma_xy=wide 2>&1); rc=$?
+out=$("$vmpc" synth --out "$tmp/e" --set explore.sigma_xy=wide 2>&1); rc=$?
 check "bad type exit 1" test $rc -eq 1
-check "bad type message" contains "$out" "key 'synth.sigma_xy' must be a number, got a string 'wide'"
+check "bad type message" contains "$out" "key 'explore.sigma_xy' must be a number, got a string 'wide'"
 out=$("$vmpc" synth --out "$tmp/e" --cameras 3 2>&1)
 check "bad value message" contains "$out" "synth.num_cameras must be 1 or 2, got 3"
 out=$("$vmpc" synth --out "$tmp/e" --log-level loud 2>&1)

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   std::filesystem::remove_all(dir);
 
   sim::SimRobotOptions opts;  // the defaults of configs/collect/sim.toml
-  data_collection::ExplorationOptions explore;
+  robot::ExplorationOptions explore;
 
   // the split, on one thread: physics alone, physics + rendering, writing
   sim::SimRobotOptions physics_only = opts;

@@ -78,19 +78,19 @@ void ValidateSynthOptions(const SynthOptions& o) {
   VMPC_CHECK(o.num_cameras == 1 || o.num_cameras == 2, "synth.num_cameras must be 1 or 2, got ", o.num_cameras);
   VMPC_CHECK(o.image_height >= 8 && o.image_width >= 8, "synth image size must be at least 8×8, got ",
              o.image_height, "×", o.image_width);
-  VMPC_CHECK(o.macro_actions >= 1 && o.action_repeat >= 1, "synth.macro_actions and synth.action_repeat must be >= 1");
   VMPC_CHECK(o.num_objects >= 0 && o.num_objects <= 8, "synth.num_objects must be in [0, 8], got ", o.num_objects);
   VMPC_CHECK(o.square_size_px > 0, "synth.square_size_px must be > 0, got ", o.square_size_px);
-  VMPC_CHECK(o.sigma_xy >= 0 && o.sigma_z >= 0 && o.sigma_yaw >= 0, "synth sigmas must be >= 0");
   VMPC_CHECK(o.pixels_per_meter > 0, "synth.pixels_per_meter must be > 0");
+  robot::ValidateExploration(o.explore);
 }
 
 std::string SynthConfigHash(const SynthOptions& o) {
   std::ostringstream os;
   os.precision(17);
-  os << "synth1|" << o.num_cameras << '|' << o.image_height << '|' << o.image_width << '|' << o.macro_actions << '|'
-     << o.action_repeat << '|' << o.num_objects << '|' << o.square_size_px << '|' << o.pixels_per_meter << '|'
-     << o.sigma_xy << '|' << o.sigma_z << '|' << o.sigma_yaw << '|' << o.max_xy << '|' << o.max_yaw << '|'
+  const robot::ExplorationOptions& e = o.explore;
+  os << "synth1|" << o.num_cameras << '|' << o.image_height << '|' << o.image_width << '|' << e.macro_actions << '|'
+     << e.repeat << '|' << o.num_objects << '|' << o.square_size_px << '|' << o.pixels_per_meter << '|'
+     << e.sigma_xy << '|' << e.sigma_z << '|' << e.sigma_yaw << '|' << e.max_xy << '|' << e.max_yaw << '|'
      << o.workspace_x << '|' << o.workspace_y;
   return Fnv1a64Hex(os.str());
 }
@@ -99,7 +99,7 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
   ValidateSynthOptions(o);
   Rng rng(DeriveSeed(o.seed, {static_cast<std::uint64_t>(index)}));
   const int H = o.image_height, W = o.image_width, C = o.num_cameras, N = o.num_objects;
-  const int steps = o.macro_actions * o.action_repeat, T = steps + 1;
+  const int steps = o.explore.macro_actions * o.explore.repeat, T = steps + 1;
   const double cx = (W - 1) / 2.0, cy = (H - 1) / 2.0, ppm = o.pixels_per_meter, half = o.square_size_px / 2;
 
   Trajectory traj;
@@ -108,10 +108,10 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
   m.camera_names = C == 1 ? std::vector<std::string>{"front"} : std::vector<std::string>{"front", "side"};
   m.image_height = H;
   m.image_width = W;
-  m.action_low = {static_cast<float>(-o.max_xy), static_cast<float>(-o.max_xy), static_cast<float>(-kMaxZ),
-                  static_cast<float>(-o.max_yaw)};
-  m.action_high = {static_cast<float>(o.max_xy), static_cast<float>(o.max_xy), static_cast<float>(kMaxZ),
-                   static_cast<float>(o.max_yaw)};
+  m.action_low = {static_cast<float>(-o.explore.max_xy), static_cast<float>(-o.explore.max_xy),
+                  static_cast<float>(-kMaxZ), static_cast<float>(-o.explore.max_yaw)};
+  m.action_high = {static_cast<float>(o.explore.max_xy), static_cast<float>(o.explore.max_xy),
+                   static_cast<float>(kMaxZ), static_cast<float>(o.explore.max_yaw)};
   m.reflex = false;
   m.seed = o.seed;
   m.config_hash = SynthConfigHash(o);
@@ -175,14 +175,12 @@ Trajectory SynthTrajectory(const SynthOptions& o, std::int64_t index) {
 
   record(0);
   int t = 0;
-  for (int macro = 0; macro < o.macro_actions; ++macro) {
-    // docs/design.md section 2: Gaussian macro-actions, clipped, each repeated
-    double a[4] = {rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_xy), rng.Normal(0, o.sigma_z), rng.Normal(0, o.sigma_yaw)};
-    a[0] = std::clamp(a[0], -o.max_xy, o.max_xy);
-    a[1] = std::clamp(a[1], -o.max_xy, o.max_xy);
-    a[2] = std::clamp(a[2], -kMaxZ, kMaxZ);
-    a[3] = std::clamp(a[3], -o.max_yaw, o.max_yaw);
-    for (int rep = 0; rep < o.action_repeat; ++rep, ++t) {
+  // docs/design.md section 2: Gaussian macro-actions, clipped, each repeated — collection's draw
+  const std::vector<robot::Action> explored = robot::SampleExploration(o.explore, rng);
+  for (int macro = 0; macro < o.explore.macro_actions; ++macro) {
+    robot::Action a = explored[static_cast<std::size_t>(macro) * o.explore.repeat];
+    a[2] = std::clamp(a[2], -kMaxZ, kMaxZ);  // the synthetic gripper's height range
+    for (int rep = 0; rep < o.explore.repeat; ++rep, ++t) {
       float* act = &traj.actions[static_cast<std::size_t>(t) * kActionDim];
       for (int k = 0; k < 4; ++k) act[k] = static_cast<float>(a[k]);
       // the gripper moves, clipped to the workspace

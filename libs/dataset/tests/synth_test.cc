@@ -11,6 +11,16 @@
 namespace vmpc::dataset {
 namespace {
 
+TEST(Synth, TheDataHashesOfTheDefaultsStayWhatTheyWere) {
+  // the exploration options now come from robot::ExplorationOptions, the data they shape must not move
+  SynthOptions o;
+  EXPECT_EQ(SynthConfigHash(o), "6aae8182e801c55e");
+  o.num_cameras = 2;
+  EXPECT_EQ(SynthConfigHash(o), "95af2b8368a48077");
+  o.explore.sigma_xy = 0.05;
+  EXPECT_NE(SynthConfigHash(o), "95af2b8368a48077");
+}
+
 TEST(Synth, DeterministicForASeed) {
   const auto o = testing::TinySynth();
   const Trajectory a = SynthTrajectory(o, 4), b = SynthTrajectory(o, 4), c = SynthTrajectory(o, 5);
@@ -31,7 +41,7 @@ TEST(Synth, GripperFollowsActionsInsideTheWorkspace) {
       const double want = std::clamp(before + t.actions[s * 4 + k], -limit, limit);
       EXPECT_NEAR(after, want, 1e-6);
     }
-    EXPECT_LE(std::abs(t.actions[s * 4 + 0]), o.max_xy + 1e-7);
+    EXPECT_LE(std::abs(t.actions[s * 4 + 0]), o.explore.max_xy + 1e-7);
   }
   // actions repeat in blocks of 3
   EXPECT_EQ(t.actions[0], t.actions[4]);

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "vmpc/config/fields.h"
-#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/exploration.h"
 #include "vmpc/robot/robot.h"
 
 namespace vmpc::data_collection {
@@ -25,7 +25,7 @@ struct CollectOptions {
   /// This process writes the indices i with i % shard_count == shard_index.
   int shard_index = 0;
   int shard_count = 1;
-  ExplorationOptions explore;
+  robot::ExplorationOptions explore;
   /// Interaction-dense data (the anchors' displacement_threshold, sim only):
   /// > 0 re-draws trajectory i (attempts 1, 2, ... of RecordEpisode) until an
   /// object moved at least this far (m); after max_attempts the last attempt

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/exploration.h"
 #include "vmpc/dataset/schema.h"
 #include "vmpc/robot/robot.h"
 
@@ -30,7 +30,7 @@ struct RecordedEpisode {
 /// the executed ones (clipped to the workspace's action bounds).  An episode
 /// that a step ends early (not kOk) is returned with its status and is not to
 /// be stored.
-RecordedEpisode RecordEpisode(robot::Robot& robot, const ExplorationOptions& explore, std::uint64_t seed,
+RecordedEpisode RecordEpisode(robot::Robot& robot, const robot::ExplorationOptions& explore, std::uint64_t seed,
                               std::int64_t index, bool reflex, const std::string& config_hash, int attempt = 0);
 
 }  // namespace vmpc::data_collection

@@ -12,6 +12,7 @@
 
 #include "vmpc/core/image.h"
 #include "vmpc/dataset/schema.h"
+#include "vmpc/robot/exploration.h"
 #include "vmpc/robot/workspace.h"
 
 namespace vmpc::dataset {
@@ -21,16 +22,12 @@ struct SynthOptions {
   int num_cameras = 1;   ///< 1 or 2; camera 1 sees the scene mirrored left-right
   int image_height = kStoredImageHeight;
   int image_width = kStoredImageWidth;
-  int macro_actions = 10;  ///< 10 × repeat 3 = 30 actions, 31 frames
-  int action_repeat = 3;
   int num_objects = 2;     ///< squares besides the gripper
   double square_size_px = 7.0;
   double pixels_per_meter = 200.0;  ///< 0.035 m sigma ≈ 7 px per step
-  double sigma_xy = 0.035;
-  double sigma_z = 0.08;
-  double sigma_yaw = 0.17453292519943295;  ///< π/18
-  double max_xy = robot::kActionHigh[0];   ///< the robots' action space
-  double max_yaw = 0.7853981633974483;     ///< π/4 (1 ulp above kActionHigh[3]; data hashes keep it)
+  /// The gripper's random actions, as collection draws them (10 × 3 = 30
+  /// actions, 31 frames): the config's [explore] table, as `vmpc collect`'s.
+  robot::ExplorationOptions explore;
   /// Workspace half-extent in metres (x, y) around the image centre.
   double workspace_x = 0.13;
   double workspace_y = 0.09;
@@ -43,18 +40,12 @@ void VisitFields(V& v, SynthOptions& o) {
   v("synth.num_cameras", o.num_cameras);
   v("synth.image_height", o.image_height);
   v("synth.image_width", o.image_width);
-  v("synth.macro_actions", o.macro_actions);
-  v("synth.action_repeat", o.action_repeat);
   v("synth.num_objects", o.num_objects);
   v("synth.square_size_px", o.square_size_px);
   v("synth.pixels_per_meter", o.pixels_per_meter);
-  v("synth.sigma_xy", o.sigma_xy);
-  v("synth.sigma_z", o.sigma_z);
-  v("synth.sigma_yaw", o.sigma_yaw);
-  v("synth.max_xy", o.max_xy);
-  v("synth.max_yaw", o.max_yaw);
   v("synth.workspace_x", o.workspace_x);
   v("synth.workspace_y", o.workspace_y);
+  robot::VisitFields(v, o.explore);
 }
 
 /// Throws vmpc::Error naming the option when out of range.

@@ -1,4 +1,4 @@
-#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/exploration.h"
 
 #include <cmath>
 
@@ -7,10 +7,10 @@
 #include "vmpc/core/error.h"
 #include "vmpc/testing/field_list.h"
 
-namespace vmpc::data_collection {
+namespace vmpc::robot {
 namespace {
 
-TEST(Explorer, MacroActionsRepeatedAndClipped) {
+TEST(Exploration, MacroActionsRepeatedAndClipped) {
   ExplorationOptions o;
   Rng rng(1);
   const auto a = SampleExploration(o, rng);
@@ -30,7 +30,7 @@ TEST(Explorer, MacroActionsRepeatedAndClipped) {
   EXPECT_GT(clipped, 0);
 }
 
-TEST(Explorer, SpreadMatchesSigma) {
+TEST(Exploration, SpreadMatchesSigma) {
   ExplorationOptions o;
   o.repeat = 1;
   o.macro_actions = 4000;
@@ -40,7 +40,7 @@ TEST(Explorer, SpreadMatchesSigma) {
   EXPECT_NEAR(std::sqrt(sz / 4000), 0.08, 0.005);
 }
 
-TEST(Explorer, NegativeSigmaIsAnError) {
+TEST(Exploration, NegativeSigmaIsAnError) {
   ExplorationOptions o;
   o.sigma_z = -0.1;
   Rng rng(0);
@@ -53,7 +53,7 @@ TEST(Explorer, NegativeSigmaIsAnError) {
 }
 
 // Counts are bounded before anything is allocated (1e9 macro actions was a bad_alloc).
-TEST(Explorer, HugeCountsAreRefused) {
+TEST(Exploration, HugeCountsAreRefused) {
   ExplorationOptions o;
   o.macro_actions = 1000000000;
   EXPECT_THROW(ValidateExploration(o), Error);
@@ -68,7 +68,7 @@ TEST(Explorer, HugeCountsAreRefused) {
   }
 }
 
-TEST(Explorer, TheOptionsRoundTripThroughTheirFieldList) {
+TEST(Exploration, TheOptionsRoundTripThroughTheirFieldList) {
   ExplorationOptions o;
   o.macro_actions = 7;
   o.sigma_z = 0.01;
@@ -77,4 +77,4 @@ TEST(Explorer, TheOptionsRoundTripThroughTheirFieldList) {
 }
 
 }  // namespace
-}  // namespace vmpc::data_collection
+}  // namespace vmpc::robot

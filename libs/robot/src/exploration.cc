@@ -1,10 +1,10 @@
-#include "vmpc/data_collection/explorer.h"
+#include "vmpc/robot/exploration.h"
 
 #include <algorithm>
 
 #include "vmpc/core/error.h"
 
-namespace vmpc::data_collection {
+namespace vmpc::robot {
 
 void ValidateExploration(const ExplorationOptions& o) {
   VMPC_CHECK(o.macro_actions >= 1 && o.macro_actions <= 10000, "explore.macro_actions must be in [1, 10000], got ",
@@ -34,4 +34,4 @@ std::vector<robot::Action> SampleExploration(const ExplorationOptions& o, Rng& r
   return actions;
 }
 
-}  // namespace vmpc::data_collection
+}  // namespace vmpc::robot

@@ -9,7 +9,7 @@
 #include "vmpc/core/random.h"
 #include "vmpc/robot/robot.h"
 
-namespace vmpc::data_collection {
+namespace vmpc::robot {
 
 struct ExplorationOptions {
   int macro_actions = 10;
@@ -38,4 +38,4 @@ void ValidateExploration(const ExplorationOptions& options);
 
 std::vector<robot::Action> SampleExploration(const ExplorationOptions& options, Rng& rng);
 
-}  // namespace vmpc::data_collection
+}  // namespace vmpc::robot
