@@ -93,8 +93,6 @@ torch::Tensor Transfer(const torch::Tensor& old, const torch::Tensor& like, cons
   return out;
 }
 
-bool HasAdded(const std::vector<int64_t>& on, int64_t i) { return !on.empty() && on[static_cast<size_t>(i)] != 0; }
-
 // Every parameter's rule, by its name in named_parameters().
 void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to, const std::string& prefix,
               std::map<std::string, Rule>* rules) {
@@ -137,12 +135,12 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
     (*rules)[prefix + id + "_scale"] = Rule{c, std::nullopt};
   };
   for (int64_t i = 0; i < L; ++i)
-    if (HasAdded(from.encoder_added_lstm(), i)) added_lstm("enc_added_" + std::to_string(i), E[i]);
+    if (HasAddedLstm(from.encoder_added_lstm(), i)) added_lstm("enc_added_" + std::to_string(i), E[i]);
   Space d = E[L - 1];
   for (int64_t j = 0; j + 1 < L; ++j) {
     const Space dj = Copies(from.decoder_widths()[j], to.decoder_widths()[j]);
     add("dec_convs." + std::to_string(j), dj, Cat({d, E[L - 2 - j]}));
-    if (HasAdded(from.decoder_added_lstm(), j)) added_lstm("dec_added_" + std::to_string(j), dj);
+    if (HasAddedLstm(from.decoder_added_lstm(), j)) added_lstm("dec_added_" + std::to_string(j), dj);
     d = dj;
   }
   const int64_t masks = (from.transform() == "flow" ? 2 * from.num_flows() : from.num_cdna_kernels()) + 2;
@@ -199,8 +197,8 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
   auto added = [&](const char* key, const std::vector<int64_t>& a, const std::vector<int64_t>& b,
                    const std::vector<int64_t>& old_w, const std::vector<int64_t>& new_w) {
     for (size_t i = 0; i < old_w.size(); ++i) {
-      const bool had = HasAdded(a, static_cast<int64_t>(i));
-      VMPC_CHECK(!had || HasAdded(b, static_cast<int64_t>(i)), where, ": ", key, " ", ListString(b),
+      const bool had = HasAddedLstm(a, static_cast<int64_t>(i));
+      VMPC_CHECK(!had || HasAddedLstm(b, static_cast<int64_t>(i)), where, ": ", key, " ", ListString(b),
                  " removes the trained network's added conv-LSTM at level ", i, " (", ListString(a),
                  "); growth only adds");
       VMPC_CHECK(!had || i >= new_w.size() || new_w[i] % old_w[i] == 0, where, ": the added conv-LSTM at level ", i,
@@ -239,13 +237,11 @@ VideoPredictor GrowPredictor(VideoPredictor& source, const VideoPredictorOptions
   for (auto& p : grown->named_parameters()) {
     const torch::Tensor* old = old_params.find(p.key());
     if (old == nullptr) {
-      // only the latent's networks and added conv-LSTMs may be new (their scales start at zero)
-      const bool added = p.key().rfind("enc_added_", 0) == 0 || p.key().rfind("dec_added_", 0) == 0 ||
-                         p.key().find(".enc_added_") != std::string::npos ||
-                         p.key().find(".dec_added_") != std::string::npos;
-      VMPC_CHECK(added || (source->options.nz() == 0 && to.nz() > 0),
+      // only the latent's networks and added conv-LSTMs may be new: they keep a
+      // new network's initialisation (the added cells' scales start at zero)
+      const bool added_lstm = p.key().find("_added_") != std::string::npos;
+      VMPC_CHECK(added_lstm || (source->options.nz() == 0 && to.nz() > 0),
                  "internal: growing the predictor: no trained weights for ", p.key());
-      if (p.key().size() > 6 && p.key().compare(p.key().size() - 6, 6, "_scale") == 0) p.value().zero_();
       continue;
     }
     const auto rule = rules.find(p.key());

@@ -142,8 +142,8 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
                       std::vector<ConvLstmCell>* lstms, std::vector<torch::Tensor>* scales) {
     lstms->resize(static_cast<size_t>(n), ConvLstmCell(nullptr));
     scales->resize(static_cast<size_t>(n));
-    for (int64_t i = 0; i < n && !on.empty(); ++i) {
-      if (!on[static_cast<size_t>(i)]) continue;
+    for (int64_t i = 0; i < n; ++i) {
+      if (!HasAddedLstm(on, i)) continue;
       const int64_t c = width[static_cast<size_t>(i)];
       const std::string id = std::string(name) + "_" + std::to_string(i);
       (*lstms)[i] = register_module(id + "_lstm", ConvLstmCell(ConvLstmCellOptions(c, c).kernel_size(k).layer_norm(o.layer_norm())));
@@ -489,7 +489,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
     macs += px[i] * in * enc[i] * k2;
     const double lin = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
     macs += o.encoder_lstm()[i] ? px[i] * (lin + enc[i]) * 4 * enc[i] * k2 : px[i] * lin * enc[i] * k2;
-    if (!o.encoder_added_lstm().empty() && o.encoder_added_lstm()[i]) macs += px[i] * 2 * enc[i] * 4 * enc[i] * k2;
+    if (HasAddedLstm(o.encoder_added_lstm(), i)) macs += px[i] * 2 * enc[i] * 4 * enc[i] * k2;
     in = enc[i];
   }
   double prev = enc.back();
@@ -497,7 +497,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
     const double p = px[levels - 2 - j];
     macs += p * (prev + enc[levels - 2 - j]) * o.decoder_widths()[j] * k2;
     prev = o.decoder_widths()[j];
-    if (!o.decoder_added_lstm().empty() && o.decoder_added_lstm()[j]) macs += p * 2 * prev * 4 * prev * k2;
+    if (HasAddedLstm(o.decoder_added_lstm(), j)) macs += p * 2 * prev * 4 * prev * k2;
   }
   const double half = px[0];
   macs += half * prev * num_masks() * k2;

@@ -99,6 +99,12 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.shared_views", o.shared_views(), kAddedLater);
 }
 
+/// Whether `on` (model.encoder_added_lstm or decoder_added_lstm; empty = none)
+/// adds a conv-LSTM at `level`.
+inline bool HasAddedLstm(const std::vector<int64_t>& on, int64_t level) {
+  return !on.empty() && on[static_cast<size_t>(level)] != 0;
+}
+
 /// Checks options read from a config or a run folder before a network is
 /// built from them, in the config's words: "<where>: model.kernel_size must be
 /// an odd number from 1 to 15, got 4".  The constructor's own checks are for
