@@ -17,6 +17,16 @@ option(VMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(VMPC_BUILD_BENCH "Build the benchmarks under tools/bench" ON)
 option(VMPC_WITH_ROS "Build the Sawyer backend (ROS 1, roscpp)" OFF)
 
+# Unity builds: each target's sources compiled a batch at a time, so that
+# LibTorch's headers (~13 s of a 15-25 s translation unit) are parsed once a
+# batch rather than once a file (docs/development.md, "Build time").
+# -DCMAKE_UNITY_BUILD=OFF for one file per translation unit (quicker rebuilds
+# of one edited file).
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Sources per unity translation unit")
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
@@ -39,7 +49,6 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(VMPC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
-  include(GoogleTest)
 endif()
 
 # vmpc_library(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
@@ -54,7 +63,9 @@ function(vmpc_library name)
   set_target_properties(vmpc_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# vmpc_test(NAME SOURCES ... DEPS ...): one GoogleTest binary per library.
+# vmpc_test(NAME SOURCES ... DEPS ...): one GoogleTest binary per library, one
+# ctest test per suite of it (tools/cmake/gtest_suites.cmake lists them when
+# the binary links).
 function(vmpc_test name)
   if(NOT VMPC_BUILD_TESTS)
     return()
@@ -63,10 +74,18 @@ function(vmpc_test name)
   add_executable(${name}_test ${ARG_SOURCES})
   target_link_libraries(${name}_test PRIVATE ${ARG_DEPS} vmpc::testing GTest::gtest)
   set_target_properties(${name}_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${name}_test
-    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "VMPC_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
-    DISCOVERY_TIMEOUT 60)
+  set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_test_suites.cmake)
+  add_custom_command(TARGET ${name}_test POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:${name}_test> -D CTEST_FILE=${suites_file}
+            -D WORKING_DIR=${CMAKE_SOURCE_DIR} -D SOURCE_DIR=${CMAKE_SOURCE_DIR}
+            -P ${PROJECT_SOURCE_DIR}/tools/cmake/gtest_suites.cmake
+    BYPRODUCTS ${suites_file}
+    VERBATIM)
+  set(include_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_test_include.cmake)
+  file(WRITE ${include_file}
+    "if(EXISTS \"${suites_file}\")\n  include(\"${suites_file}\")\nelse()\n"
+    "  add_test(${name}_test_NOT_BUILT ${name}_test_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
 endfunction()
 
 add_subdirectory(libs)

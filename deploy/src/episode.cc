@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "vmpc/core/clock.h"
 #include "vmpc/core/error.h"
 #include "vmpc/core/log.h"
 #include "vmpc/core/random.h"
@@ -17,8 +18,6 @@
 namespace vmpc::deploy {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// The episode's CEM options: the config's, seeded from the episode, in the
 /// robot's action space (one source: robot.workspace()).
@@ -44,9 +43,9 @@ class Replanner {
     if (t > 0) o_.replan_every_step ? cem_.ShiftWarmStartByStep() : cem_.ShiftWarmStart();
     cost_.Set(torch::stack({prev, now}), obs.state, e, DeriveSeed(o_.seed, {static_cast<std::uint64_t>(t)}));
     cost_.timings().Clear();
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     best_ = cem_.Plan(cost_);
-    timing.plan_s = Since(t0);
+    timing.plan_s = SecondsSince(t0);
     timing.predict_s = cost_.timings().predict;
     timing.cost_s = cost_.timings().cost;
     timing.best_cost = best_.best_cost;
@@ -171,9 +170,9 @@ EpisodeResult RunEpisode(const EpisodeRun& run, const EpisodeOptions& o) {
     }
     // retrying: where the object is now, at every real step
     if (t > 0) {
-      const auto t0 = Clock::now();
+      const auto t0 = SteadyClock::now();
       e = est.Estimate(obs);
-      est_s = Since(t0);
+      est_s = SecondsSince(t0);
     }
     est_total += est_s;
     // the early stop is decided on the frame the arm would act from, so that

@@ -2,16 +2,11 @@
 
 #include <torch/torch.h>
 
-#include <chrono>
-
+#include "vmpc/core/clock.h"
 #include "vmpc/core/error.h"
 #include "vmpc/flow/warp.h"
 
 namespace vmpc::deploy {
-namespace {
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-}  // namespace
 
 PredictorCost::PredictorCost(predictor::Predictor& p, const planning::CemOptions& cem, PredictorCostOptions o)
     : predictor_(p), macro_actions_(cem.macro_actions), repeat_(cem.repeat), action_dim_(cem.action_dim), options_(o) {
@@ -68,17 +63,17 @@ void PredictorCost::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, E
     in.distributions = distributions_.expand({b, -1, -1, -1, -1});
     in.seed = seed_;
     in.want_frames = false;  // the cost reads distributions only
-    auto t0 = Clock::now();
+    auto t0 = SteadyClock::now();
     const predictor::PredictorOutput out = predictor_.Predict(in);
-    timings_.predict += Since(t0);
-    t0 = Clock::now();
+    timings_.predict += SecondsSince(t0);
+    t0 = SteadyClock::now();
     // [b, T, V, K, H, W]: Σ_vk λ_vk E[‖p − g_vk‖] per step = P · (λ ‖p − g‖), then the step weights
     const at::Tensor P = out.distributions.to(torch::kCPU, torch::kFloat32).reshape({b * T, V * K * H * W});
     const at::Tensor c = P.mv(weighted_distance_).view({b, T}).mul(step_weights_.view({1, T})).sum(1);
     const at::Tensor cd = c.to(torch::kFloat64).contiguous();
     const double* cp = cd.data_ptr<double>();
     for (int n = 0; n < b; ++n) costs(first + n) = cp[n];
-    timings_.cost += Since(t0);
+    timings_.cost += SecondsSince(t0);
   }
   timings_.samples += N;
 }

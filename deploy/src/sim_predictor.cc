@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "vmpc/core/clock.h"
 #include "vmpc/core/error.h"
 #include "vmpc/flow/warp.h"
 #include "vmpc/sim/sim_robot.h"
@@ -16,8 +17,6 @@
 namespace vmpc::deploy {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // A pixel that carries mass, tied to the point of the scene the camera sees
 // through it: `body` < 0 stays put (the table, or no hit).
@@ -143,14 +142,14 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
   if (K > 0) {
     dist = in.distributions.to(torch::kCPU, torch::kFloat32).contiguous();
     // the pixels with mass in any sample or map, each cast once
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     const at::Tensor any = (dist != 0).any(2).any(0).reshape({V, H * W});
     for (int c = 0; c < V; ++c) {
       const at::Tensor idx = any[c].nonzero().reshape({-1}).to(torch::kInt32).contiguous();
       const std::vector<int> pixels(idx.data_ptr<int>(), idx.data_ptr<int>() + idx.numel());
       anchors[c] = s.CastRays(c, pixels);
     }
-    times_.rays = Since(t0);
+    times_.rays = SecondsSince(t0);
   }
 
   at::Tensor out_dist = K > 0 ? torch::zeros({B, T, V, K, H, W}, torch::kFloat32) : at::Tensor();
@@ -173,19 +172,19 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
       // sample b on worker b % workers: each sample is computed alone, so the
       // result does not depend on the worker count
       for (int64_t b = w; b < B; b += static_cast<int64_t>(s.data.size())) {
-        auto t0 = Clock::now();
+        auto t0 = SteadyClock::now();
         mj_copyData(d, s.m, live);
         sim::SimWorld::Control c = control;
-        tm.copy += Since(t0);
+        tm.copy += SecondsSince(t0);
         for (int64_t t = 0; t < T; ++t) {
-          t0 = Clock::now();
+          t0 = SteadyClock::now();
           const double* a = act + (b * T + t) * 4;
           s.world.StepPhysics(d, c, {a[0], a[1], a[2], a[3]});
           const robot::State state = s.world.StateOf(d, c);
           for (int k = 0; k < 5; ++k) st[(b * T + t) * 5 + k] = static_cast<float>(state[k]);
-          tm.physics += Since(t0);
+          tm.physics += SecondsSince(t0);
           if (K == 0) continue;
-          t0 = Clock::now();
+          t0 = SteadyClock::now();
           for (int v = 0; v < V; ++v) {
             const int cam = s.cameras[v];
             for (const Anchor& an : anchors[v]) {
@@ -207,7 +206,7 @@ predictor::PredictorOutput SimPredictor::Predict(const predictor::PredictorInput
               }
             }
           }
-          tm.splat += Since(t0);
+          tm.splat += SecondsSince(t0);
         }
       }
     } catch (...) {

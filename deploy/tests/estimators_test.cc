@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include "test_doubles.h"
-#include "vmpc/sim/sim_robot.h"
 #include "vmpc/testing/error_of.h"
 
 namespace vmpc::deploy {
@@ -33,12 +32,6 @@ TEST(Lambda, FollowsThePapersFormulaWithEpsilon) {
   EXPECT_EQ(ErrorOf([] { LambdaWeights({-1}, 1e-3); }), "lambda: photometric errors must be finite and >= 0, got -1");
 }
 
-std::unique_ptr<robot::Robot> Robot() {
-  sim::SimRobotOptions o;
-  o.start_near_object = 0;
-  return sim::MakeSimRobot(o);
-}
-
 task::Task GripperTask(robot::Robot& robot, const robot::Observation& first, std::array<double, 3> offset) {
   const auto d0 = testing::GripperPixels(robot, first.state);
   robot::State goal_state = first.state;
@@ -60,7 +53,7 @@ task::Task GripperTask(robot::Robot& robot, const robot::Observation& first, std
 // With the true flow, registration finds the designated point exactly where
 // the oracle says it is: both the start- and the goal-registered estimate.
 TEST(RegistrationEstimator, WithTheTrueFlowEqualsTheOracle) {
-  auto robot = Robot();
+  auto robot = testing::SimRobotAwayFromTheObject();
   const robot::Observation first = robot->Reset(3);
   const task::Task task = GripperTask(*robot, first, {0.06, -0.05, 0});
   robot::State now_state = first.state;
@@ -124,7 +117,7 @@ TEST(RegistrationEstimator, LambdaFavoursTheTargetThatRegistersBetter) {
 }
 
 TEST(PropagationEstimator, CarriesTheDistributionWithThePredictor) {
-  auto robot = Robot();
+  auto robot = testing::SimRobotAwayFromTheObject();
   const robot::Observation first = robot->Reset(4);
   const task::Task task = GripperTask(*robot, first, {0.05, 0.05, 0});
   testing::KnownDynamicsPredictor model(*robot);

@@ -10,7 +10,6 @@
 #include "vmpc/core/fs.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
-#include "vmpc/sim/sim_robot.h"
 #include "vmpc/testing/error_of.h"
 #include "vmpc/testing/field_list.h"
 #include "vmpc/testing/temp_dir.h"
@@ -20,12 +19,6 @@ namespace {
 
 using vmpc::testing::ErrorOf;
 using vmpc::testing::TempDir;
-
-std::unique_ptr<robot::Robot> Robot() {
-  sim::SimRobotOptions o;
-  o.start_near_object = 0;
-  return sim::MakeSimRobot(o);
-}
 
 // Every key of the deploy config ([deploy], [cem], [cost], [tracker],
 // [registration], [sim_predictor]) through the one field list; a value of the wrong type is
@@ -50,7 +43,7 @@ TEST(Runner, TheOptionsRoundTripThroughTheirFieldList) {
 }
 
 TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
-  auto robot = Robot();
+  auto robot = testing::SimRobotAwayFromTheObject();
   ModelSpec m{"predictor run runs/p", {"front"}, 48, 64, true};
   EXPECT_EQ(ErrorOf([&] { CheckModelMatchesRobot(m, *robot); }),
             "predictor run runs/p was trained on cameras [front] but the robot has [front, side]; train on data from "
@@ -108,7 +101,7 @@ TEST(Runner, EveryCostHasOneRow) {
 TEST(Runner, RunsEveryCostOnASimulatedTask) {
   TempDir dir;
   testing::SaveTinyModels(dir.path());
-  auto robot = Robot();
+  auto robot = testing::SimRobotAwayFromTheObject();
   const Models models = LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot);
   const task::Task task = task::GenerateSimTask(*robot, 2, task::TaskSetByName("short", 5));
   RunnerOptions o;

@@ -7,8 +7,15 @@
 #include "vmpc/flow/warp.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
+#include "vmpc/sim/sim_robot.h"
 
 namespace vmpc::deploy::testing {
+
+std::unique_ptr<robot::Robot> SimRobotAwayFromTheObject() {
+  sim::SimRobotOptions o;
+  o.start_near_object = 0;
+  return sim::MakeSimRobot(o);
+}
 
 void SaveTinyModels(const std::string& dir, std::vector<std::string> cameras, int H) {
   torch::manual_seed(0);

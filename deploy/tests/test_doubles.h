@@ -2,6 +2,7 @@
 // Test doubles of the predictor and the registration network, for closed-loop
 // tests whose outcome is known in advance.
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,9 @@
 #include "vmpc/task/task.h"
 
 namespace vmpc::deploy::testing {
+
+/// The simulated arm with its default scene, started away from the object.
+std::unique_ptr<robot::Robot> SimRobotAwayFromTheObject();
 
 /// The known-dynamics predictor: a designated point on the gripper itself
 /// moves by the commanded action (clipped to the workspace), seen through the

@@ -164,7 +164,7 @@ TEST(TrainLoop, FullDiskWhileCheckpointingIsAClearError) {
               }
               return 5;
             }),
-            0);  // 134: LibTorch's writer aborted the process
+            0);  // an abort in LibTorch's writer would end the test binary
   EXPECT_EQ(ReadTextFile(checkpoint), before);
 }
 

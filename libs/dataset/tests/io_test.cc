@@ -369,7 +369,7 @@ TEST_F(IoTest, FullDiskIsAClearError) {
               }
               return 5;
             }),
-            0);  // 139: the writer crashed in libhdf5's close
+            0);  // a crash in libhdf5's close would end the test binary
   EXPECT_FALSE(fs::exists(target));
 }
 

@@ -1,33 +1,47 @@
 #include "vmpc/testing/file_size_limit.h"
 
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <csignal>
 #include <exception>
 
 namespace vmpc::testing {
+namespace {
+
+// The soft file-size limit and SIGXFSZ's handler while it lives, restored after.
+class ScopedFileSizeLimit {
+ public:
+  explicit ScopedFileSizeLimit(std::uint64_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lowered = saved_;
+    lowered.rlim_cur = saved_.rlim_max == RLIM_INFINITY || bytes < saved_.rlim_max ? bytes : saved_.rlim_max;
+    set_ = setrlimit(RLIMIT_FSIZE, &lowered) == 0;
+  }
+  ~ScopedFileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, handler_);
+  }
+  ScopedFileSizeLimit(const ScopedFileSizeLimit&) = delete;
+  ScopedFileSizeLimit& operator=(const ScopedFileSizeLimit&) = delete;
+  bool set() const { return set_; }
+
+ private:
+  rlimit saved_{};
+  void (*handler_)(int) = SIG_DFL;
+  bool set_ = false;
+};
+
+}  // namespace
 
 int WithFileSizeLimit(std::uint64_t bytes, const std::function<int()>& body) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    std::signal(SIGXFSZ, SIG_IGN);
-    const rlimit limit{bytes, bytes};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    int code = 6;
-    try {
-      code = body();
-    } catch (const std::exception&) {
-      code = 7;  // an exception the body did not expect
-    }
-    _exit(code);
+  const ScopedFileSizeLimit limit(bytes);
+  if (!limit.set()) return -1;
+  try {
+    return body();
+  } catch (const std::exception&) {
+    return 7;  // an exception the body did not expect
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 }  // namespace vmpc::testing

@@ -1,7 +1,10 @@
 #pragma once
-/// A full disk, made in a test: `body` runs in a child process whose files may
-/// not grow beyond `bytes` (RLIMIT_FSIZE with SIGXFSZ ignored, so a write past
-/// it fails with EFBIG as a write to a full disk fails with ENOSPC).
+/// A full disk, made in a test: `body` runs in this process with its files
+/// unable to grow beyond `bytes` (the soft RLIMIT_FSIZE, with SIGXFSZ ignored,
+/// so a write past it fails with EFBIG as a write to a full disk fails with
+/// ENOSPC); the limit and the signal's handler are restored afterwards. In
+/// this process, not a forked child: a child forked after the simulator's
+/// renderer started its threads would wait for them forever.
 ///
 ///   EXPECT_EQ(vmpc::testing::WithFileSizeLimit(4096, [&] { ...; return 0; }), 0);
 #include <cstdint>
@@ -9,8 +12,8 @@
 
 namespace vmpc::testing {
 
-/// Returns `body`'s return value as the child's exit status, or 128 + the
-/// signal that killed the child (a crash shows as 139).
+/// Returns `body`'s return value, 7 if it threw, -1 if the limit could not
+/// be set.
 int WithFileSizeLimit(std::uint64_t bytes, const std::function<int()>& body);
 
 }  // namespace vmpc::testing
