@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vmpc/core/image.h"
 #include "vmpc/predictor/predictor.h"
 #include "vmpc/registration/registration.h"
 #include "vmpc/robot/robot.h"
@@ -37,7 +38,8 @@ class KnownDynamicsPredictor : public predictor::Predictor {
 /// `flows()` (one (x, y) per pair, in the call's order).
 class TrueFlowRegistration : public registration::Registration {
  public:
-  explicit TrueFlowRegistration(std::function<std::vector<task::Point>()> flows, int H = 48, int W = 64)
+  explicit TrueFlowRegistration(std::function<std::vector<task::Point>()> flows, int H = kStoredImageHeight,
+                                 int W = kStoredImageWidth)
       : flows_(std::move(flows)), H_(H), W_(W) {}
   at::Tensor Register(const at::Tensor& sources, const at::Tensor& targets) override;
   int image_height() const override { return H_; }
@@ -51,7 +53,8 @@ class TrueFlowRegistration : public registration::Registration {
 
 /// Tiny untrained run folders <dir>/pred and <dir>/reg with the sim's
 /// default cameras (or `cameras`) and action space.
-void SaveTinyModels(const std::string& dir, std::vector<std::string> cameras = {"front", "side"}, int H = 48);
+void SaveTinyModels(const std::string& dir, std::vector<std::string> cameras = {"front", "side"},
+                    int H = kStoredImageHeight);
 
 /// The gripper's pixel in every camera, from the robot's state.
 std::vector<task::Point> GripperPixels(robot::Robot& robot, const robot::State& state);
