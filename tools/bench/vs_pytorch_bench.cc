@@ -31,6 +31,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -98,9 +99,7 @@ int BenchFail(const std::string& what) {
   return 2;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   std::string run, time_list, export_path, profile, make_run, config;
   int threads = 0, repeats = 5, cameras = 1;
   for (int i = 1; i < argc; ++i) {
@@ -195,7 +194,9 @@ int main(int argc, char** argv) {
         if (item.value().grad().defined()) d.insert("train.grad." + item.key(), item.value().grad());
     }
     const std::vector<char> bytes = torch::pickle_save(c10::IValue(d));
-    std::ofstream(export_path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::ofstream file(export_path, std::ios::binary);
+    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!file.flush()) return BenchFail("writing " + export_path + " failed: " + std::strerror(errno));
     std::printf("wrote %s\n", export_path.c_str());
     return 0;
   }
@@ -264,4 +265,16 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   return 0;
+}
+
+}  // namespace
+
+// A run folder that does not load, a bad --time entry, an unwritable --export:
+// the message and exit status 2, not std::terminate.
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    return BenchFail(e.what());
+  }
 }
