@@ -12,8 +12,7 @@ vmpc_library(predictor
 find_library(VMPC_SLEEF_LIBRARY NAMES sleef libsleef.so.3)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND VMPC_SLEEF_LIBRARY)
   target_sources(vmpc_predictor PRIVATE src/flow_step_avx2.cc src/lstm_gates_avx2.cc src/upsample_avx2.cc)
-  set_source_files_properties(src/flow_step_avx2.cc src/lstm_gates_avx2.cc src/upsample_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off"
-    SKIP_UNITY_BUILD_INCLUSION ON)
+  set_source_files_properties(src/flow_step_avx2.cc src/lstm_gates_avx2.cc src/upsample_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
   target_compile_definitions(vmpc_predictor PRIVATE VMPC_FUSED_FLOW_STEP)
   target_link_libraries(vmpc_predictor PRIVATE ${VMPC_SLEEF_LIBRARY})
 else()
