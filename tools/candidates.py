@@ -14,10 +14,11 @@ models/sim_push/candidates/.  --since: the step the candidates were grown at
 """
 import argparse
 import collections
-import csv
 import glob
 import os
 import sys
+
+import metrics_csv  # tools/metrics_csv.py
 
 STEPS = (1, 4, 8, 15)
 
@@ -26,17 +27,11 @@ def load(path):
     """(val: step -> metric -> value, train rows: [(step, steps_per_s)])"""
     val = collections.defaultdict(dict)
     rate = {}
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = {"step", "split", "metric", "value"} - set(reader.fieldnames or [])
-        if missing:
-            sys.exit(f"candidates.py: {path} is not a metrics.csv (missing columns {', '.join(sorted(missing))})")
-        for r in reader:
-            step = int(r["step"])
-            if r["split"] == "val":
-                val[step][r["metric"]] = float(r["value"])
-            elif r["metric"] == "steps_per_s":
-                rate[step] = float(r["value"])  # a resumed step overwrites
+    for step, split, metric, value in metrics_csv.rows(path, "candidates.py"):
+        if split == "val":
+            val[step][metric] = value
+        elif metric == "steps_per_s":
+            rate[step] = value  # a resumed step overwrites
     return val, sorted(rate.items())
 
 

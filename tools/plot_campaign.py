@@ -16,7 +16,6 @@ which a working day ended (vertical lines).  Uses Debian's matplotlib.
 """
 import argparse
 import collections
-import csv
 import os
 import sys
 
@@ -25,20 +24,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import metrics_csv  # noqa: E402  (tools/metrics_csv.py)
+
 HORIZONS = (1, 2, 4, 8, 13, 15)
 
 
 def load(path):
     """(metric) -> [(step, value)] of the validation rows."""
     series = collections.defaultdict(dict)
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = {"step", "split", "metric", "value"} - set(reader.fieldnames or [])
-        if missing:
-            sys.exit(f"plot_campaign: {path} is not a metrics.csv (missing columns {', '.join(sorted(missing))})")
-        for row in reader:
-            if row["split"] == "val":
-                series[row["metric"]][int(row["step"])] = float(row["value"])  # a resumed step overwrites
+    for step, split, metric, value in metrics_csv.rows(path, "plot_campaign"):
+        if split == "val":
+            series[metric][step] = value  # a resumed step overwrites
     return {k: sorted(v.items()) for k, v in series.items()}
 
 

@@ -11,7 +11,6 @@ baseline.  Uses Debian's matplotlib.
 """
 import argparse
 import collections
-import csv
 import os
 import re
 import sys
@@ -21,15 +20,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import metrics_csv  # noqa: E402  (tools/metrics_csv.py)
+
 BASELINES = ("copy_last_", "zero_flow_", "stay_put_")
 COUNTS = ("moved_objects", "moving_pairs", "moving_visible_pairs", "moving_patch_pairs")  # how many were averaged, not plotted
 
 
 def load(path):
     series = collections.defaultdict(list)  # (split, metric) -> [(step, value)]
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            series[(row["split"], row["metric"])].append((int(row["step"]), float(row["value"])))
+    for step, split, metric, value in metrics_csv.rows(path, "plot_metrics.py"):
+        series[(split, metric)].append((step, value))
     return series
 
 
