@@ -4,7 +4,9 @@ read from their run folders' metrics.csv: training hours past the growth,
 obj_dist as a ratio of stay-put at predicted steps 1/4/8/15 on the validation
 windows and on the fixed sample of training windows, at the last evaluation,
 and step 8's mean over the last three evaluations (one evaluation's spread is
-about ±0.02).
+about ±0.02), and the share of the validation objects at rest that the model
+drags more than 2 px at step 8 (still_dragged_share_t08; – where a run's
+evaluations predate it).
 
     tools/candidates.py [RUN ...] [--since 82585]
 
@@ -54,6 +56,11 @@ def hours(rate, since):
     return total / 3600
 
 
+def dragged(m):
+    v = m.get("still_dragged_share_t08")
+    return f"{100 * v:.1f} %" if v is not None else "–"
+
+
 def fmt(v):
     return "/".join(f"{x:.2f}" for x in v) if v else "–"
 
@@ -64,8 +71,9 @@ def main():
     ap.add_argument("--since", type=int, default=82585, help="the step the candidates were grown at")
     args = ap.parse_args()
     runs = args.runs or ["models/sim_push/predictor"] + sorted(glob.glob("models/sim_push/candidates/*/"))
-    print("| run | steps past the growth | hours | val 1/4/8/15 (last) | step 8, last 3 | train 1/4/8/15 (last) |")
-    print("|---|---:|---:|---|---:|---|")
+    print("| run | steps past the growth | hours | val 1/4/8/15 (last) | step 8, last 3 | train 1/4/8/15 (last) "
+          "| at rest, dragged > 2 px at 8 |")
+    print("|---|---:|---:|---|---:|---|---:|")
     for run in runs:
         path = os.path.join(run, "metrics.csv")
         if not os.path.isfile(path):
@@ -74,12 +82,12 @@ def main():
         evals = [s for s in sorted(val) if ratios(val[s])]
         past = [s for s in evals if s >= args.since]
         if not past:
-            print(f"| {run.rstrip('/')} | 0 | 0 | – | – | – |")
+            print(f"| {run.rstrip('/')} | 0 | 0 | – | – | – | – |")
             continue
         last = past[-1]
         t8 = [ratios(val[s])[2] for s in past[-3:]]
         print(f"| {run.rstrip('/')} | {last - args.since:,} | {hours(rate, args.since):.1f} | {fmt(ratios(val[last]))} "
-              f"| {sum(t8) / len(t8):.2f} | {fmt(ratios(val[last], 'train_'))} |")
+              f"| {sum(t8) / len(t8):.2f} | {fmt(ratios(val[last], 'train_'))} | {dragged(val[last])} |")
 
 
 if __name__ == "__main__":

@@ -110,7 +110,9 @@ def main():
     rate = [m["steps_per_s"] for _, m in sorted(train.items())[-20:] if "steps_per_s" in m]
     size = sum(os.path.getsize(os.path.join(args.run, f)) for f in os.listdir(args.run))
     lines = [MARKER, "", f"## State ({datetime.date.today().isoformat()})", "",
-             f"- steps so far: **{steps:,}** (the checkpoint's; resume continues from it, batch k = f(seed, k))",
+             f"- steps so far: **{steps:,}** (the checkpoint's; resume continues from it, batch k = f(seed, k))"
+             if os.path.isfile(os.path.join(args.run, "checkpoint.pt")) else
+             f"- steps so far: **{steps:,}** (its last figures; no checkpoint.pt here, so it does not resume)",
              f"- recent training rate: {sum(rate) / len(rate):.2f} steps/s" if rate else "- training rate: -",
              f"- folder size: {size:,} bytes"]
     h = config_hash(args.data)

@@ -355,7 +355,8 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   // the designated-pixel cost of the objects that moved, at a few steps, on
   // the validation windows and (prefix train_) as many training windows: equal
   // ratios say the model is too small for the data, a much lower training
-  // ratio that it needs more data
+  // ratio that it needs more data; still_obj_dist: how far the model drags
+  // the objects that stayed put
   PixelTrackingSums train_tracking;
   for (int k = 0; train_sample_loader_ && k < options_.val_batches; ++k) {
     const dataset::Batch batch = train_sample_loader_->Get(k);
@@ -370,12 +371,19 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
   for (const auto& [prefix, sums] : {std::pair<const char*, const PixelTrackingSums*>{"", &tracking},
                                      std::pair<const char*, const PixelTrackingSums*>{"train_", &train_tracking}}) {
     for (int64_t t = 0; t < static_cast<int64_t>(sums->count.size()); ++t) {
-      if (!(t + 1 == 1 || t + 1 == 2 || t + 1 == 4 || t + 1 == 8 || t + 1 == T) || sums->count[t] <= 0) continue;
+      if (!(t + 1 == 1 || t + 1 == 2 || t + 1 == 4 || t + 1 == 8 || t + 1 == T)) continue;
       auto put = [&, prefix = std::string(prefix)](const char* what, double value) {
         char name[48];
         std::snprintf(name, sizeof(name), "%s%s_t%02lld", prefix.c_str(), what, static_cast<long long>(t + 1));
         m.emplace_back(name, value);
       };
+      if (sums->still_count[t] > 0) {
+        put("still_obj_dist", sums->still[t] / sums->still_count[t]);
+        put("still_stay_put_obj_dist", sums->still_stay_put[t] / sums->still_count[t]);
+        put("still_dragged_share", sums->dragged[t] / sums->still_count[t]);
+        put("still_objects", sums->still_count[t]);
+      }
+      if (sums->count[t] <= 0) continue;
       put("obj_dist", sums->model[t] / sums->count[t]);
       put("obj_mean_dist", sums->mean[t] / sums->count[t]);
       put("stay_put_obj_dist", sums->stay_put[t] / sums->count[t]);

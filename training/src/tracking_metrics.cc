@@ -35,10 +35,13 @@ at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, 
 }
 
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
-                      double min_motion) {
+                      double min_motion, double drag_px) {
   CheckShapes("AddPixelTracking", moved, start, truth);
   const int64_t T = moved.size(1), H = moved.size(3), W = moved.size(4);
-  if (sums.model.empty()) sums.model.assign(T, 0), sums.mean.assign(T, 0), sums.stay_put.assign(T, 0), sums.count.assign(T, 0);
+  if (sums.model.empty())
+    for (auto* v : {&sums.model, &sums.mean, &sums.stay_put, &sums.count, &sums.still, &sums.still_stay_put,
+                    &sums.still_count, &sums.dragged})
+      v->assign(T, 0);
   VMPC_CHECK(static_cast<int64_t>(sums.model.size()) == T, "AddPixelTracking: the sums are for ", sums.model.size(),
              " steps, the rollout has ", T);
   auto inside = [&](const at::Tensor& p) { return Inside(p, H, W); };
@@ -46,12 +49,20 @@ void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at
   const auto start_inside = inside(start);
   for (int64_t t = 0; t < T; ++t) {
     const auto d = truth.select(1, t);
-    const auto counted = start_inside.logical_and(inside(d)).logical_and((d - start).norm(2, -1) > min_motion)
-                             .to(torch::kFloat64);
+    const auto both_inside = start_inside.logical_and(inside(d));
+    const auto has_moved = (d - start).norm(2, -1) > min_motion;
+    const auto counted = both_inside.logical_and(has_moved).to(torch::kFloat64);
+    const auto at_rest = both_inside.logical_and(has_moved.logical_not()).to(torch::kFloat64);
     const auto maps = moved.select(1, t);
-    sums.model[t] += (flow::ExpectedDistance(maps, d).to(torch::kFloat64) * counted).sum().item<double>();
+    const auto expected = flow::ExpectedDistance(maps, d).to(torch::kFloat64);
+    const auto standing = flow::ExpectedDistance(still, d).to(torch::kFloat64);
+    sums.model[t] += (expected * counted).sum().item<double>();
     sums.mean[t] += ((flow::ExpectedPosition(maps) - d).norm(2, -1).to(torch::kFloat64) * counted).sum().item<double>();
-    sums.stay_put[t] += (flow::ExpectedDistance(still, d).to(torch::kFloat64) * counted).sum().item<double>();
+    sums.stay_put[t] += (standing * counted).sum().item<double>();
+    sums.still[t] += (expected * at_rest).sum().item<double>();
+    sums.still_stay_put[t] += (standing * at_rest).sum().item<double>();
+    sums.still_count[t] += at_rest.sum().item<double>();
+    sums.dragged[t] += ((expected > standing + drag_px).to(torch::kFloat64) * at_rest).sum().item<double>();
     sums.count[t] += counted.sum().item<double>();
   }
 }

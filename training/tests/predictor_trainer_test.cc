@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -145,6 +146,16 @@ TEST(PredictorTrainer, ScoresTheMovedObjectDistributionsAgainstStandingStill) {
     EXPECT_GE(by_name["obj_dist_" + suffix], 0.0) << suffix;
   }
   EXPECT_FALSE(by_name.count("moved_objects_t04"));  // horizon 3: 1, 2 and the last step
+  // the objects at rest, apart: counted, and an untrained model drags them less than a pixel at step 1
+  ASSERT_TRUE(by_name.count("still_objects_t01"));
+  EXPECT_GT(by_name["still_objects_t01"], 0);
+  EXPECT_GE(by_name["still_obj_dist_t01"], 0.0);
+  EXPECT_LT(by_name["still_obj_dist_t01"], 1.0);
+  // a bilinear delta's spread (at most √2 / 2) plus the at most 1 px an object at rest may have moved
+  EXPECT_LE(by_name["still_stay_put_obj_dist_t01"], 0.5 * std::sqrt(2.0) + 1.0);
+  EXPECT_GE(by_name["still_dragged_share_t01"], 0.0);
+  EXPECT_LE(by_name["still_dragged_share_t01"], 1.0);
+  EXPECT_TRUE(by_name.count("train_still_obj_dist_t03"));
   // the same figures on as many training windows (other trajectories: other values)
   for (const char* t : {"t01", "t02", "t03"}) {
     const std::string suffix = t;

@@ -44,6 +44,33 @@ TEST(PixelTracking, ADistributionThatFollowsTheObjectCostsNothingAndStandingStil
   EXPECT_NEAR(sums.stay_put[1], 12, 1e-5);
 }
 
+TEST(PixelTracking, AnObjectAtRestThatTheModelDragsAlongIsCountedApart) {
+  Scene s;
+  // object 1 stays at (7, 1); the model drags it 2 px down at step 1, 4 px at step 2
+  auto dragged = s.truth.clone();
+  dragged[0][0][1][1] = 3.0f;
+  dragged[0][1][1][1] = 5.0f;
+  PixelTrackingSums sums;
+  AddPixelTracking(s.Moved(dragged), s.start, s.truth, sums);
+  ASSERT_EQ(sums.still.size(), 2u);
+  EXPECT_EQ(sums.still_count[0], 1);
+  EXPECT_EQ(sums.still_count[1], 1);
+  EXPECT_NEAR(sums.still[0], 2, 1e-5);
+  EXPECT_NEAR(sums.still[1], 4, 1e-5);
+  EXPECT_NEAR(sums.still_stay_put[1], 0, 1e-5);  // a delta on a pixel centre: no spread
+  // dragged more than 2 px beyond standing still: step 2 only
+  EXPECT_EQ(sums.dragged[0], 0);
+  EXPECT_EQ(sums.dragged[1], 1);
+  // the moved object, followed exactly, costs nothing: the drag is not in `model`
+  EXPECT_NEAR(sums.model[1], 0, 1e-5);
+  // following every object: nothing dragged
+  PixelTrackingSums exact;
+  AddPixelTracking(s.Moved(s.truth), s.start, s.truth, exact);
+  EXPECT_NEAR(exact.still[0], 0, 1e-5);
+  EXPECT_NEAR(exact.still[1], 0, 1e-5);
+  EXPECT_EQ(exact.dragged[1], 0);
+}
+
 TEST(PixelTracking, TheMeanAloneIgnoresHowFarTheDistributionHasSpread) {
   Scene s;
   // object 0's mass split between 1 px left and 1 px right of its true centre

@@ -16,14 +16,20 @@ namespace vmpc::training {
 /// `min_motion` px since the start (the others cost nothing to stand still).
 /// `mean`: the distance ‖E[p] − d_t‖ of the distribution's mean alone — at most
 /// `model`; the gap between the two is how far the distribution has spread.
+/// `still` / `still_count`: the same expected distance for the objects that did
+/// *not* move more than `min_motion` px (inside the image at the start and at t):
+/// what the model drags along that stays where it is — motion the planner would
+/// be promised and not get; `still_stay_put` its baseline (a bilinear delta's
+/// own spread), `dragged` the number of them whose expected distance exceeds
+/// that baseline by more than `drag_px`.
 struct PixelTrackingSums {
-  std::vector<double> model, mean, stay_put, count;
+  std::vector<double> model, mean, stay_put, count, still, still_stay_put, still_count, dragged;
 };
 
 /// moved [N, T, K, H, W] (the model's distributions), start [N, K, 2] and
 /// truth [N, T, K, 2] (x, y) pixels.  Adds into `sums` (sized T on first use).
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
-                      double min_motion = 1.0);
+                      double min_motion = 1.0, double drag_px = 2.0);
 
 /// The same expected distance as a training loss: its mean over every step and
 /// every object inside the image at the start and at that step, moved or not
