@@ -45,7 +45,7 @@ void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at
   VMPC_CHECK(static_cast<int64_t>(sums.model.size()) == T, "AddPixelTracking: the sums are for ", sums.model.size(),
              " steps, the rollout has ", T);
   auto inside = [&](const at::Tensor& p) { return Inside(p, H, W); };
-  const auto still = flow::SplatPoints(start, H, W);  // [N, K, H, W]
+  const auto left_in_place = flow::SplatPoints(start, H, W);  // [N, K, H, W]: what stay-put predicts
   const auto start_inside = inside(start);
   for (int64_t t = 0; t < T; ++t) {
     const auto d = truth.select(1, t);
@@ -55,7 +55,7 @@ void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at
     const auto at_rest = both_inside.logical_and(has_moved.logical_not()).to(torch::kFloat64);
     const auto maps = moved.select(1, t);
     const auto expected = flow::ExpectedDistance(maps, d).to(torch::kFloat64);
-    const auto standing = flow::ExpectedDistance(still, d).to(torch::kFloat64);
+    const auto standing = flow::ExpectedDistance(left_in_place, d).to(torch::kFloat64);
     sums.model[t] += (expected * counted).sum().item<double>();
     sums.mean[t] += ((flow::ExpectedPosition(maps) - d).norm(2, -1).to(torch::kFloat64) * counted).sum().item<double>();
     sums.stay_put[t] += (standing * counted).sum().item<double>();
