@@ -33,8 +33,9 @@ task::Task ResolveTask(robot::Robot& robot, const std::string& task_file, const 
 }
 
 void AddModelFlags(CLI::App* cmd, CommonFlags& common, std::string& predictor, std::string& registration) {
-  cmd->add_option("--predictor", predictor, "predictor run folder (vmpc train-predictor --out), or sim: the simulator "
-                  "as the model (the upper bound; sim only)")->required();
+  cmd->add_option("--predictor", predictor, "predictor run folder (vmpc train-predictor --out); several, "
+                  "comma-separated: their ensemble (the mean of their predictions); or sim: the simulator as the model "
+                  "(the upper bound; sim only)")->required();
   cmd->add_option("--registration", registration, "registration run folder (needed by the registration cost)");
   AddKeyFlag<std::string>(cmd, common, "--device", "deploy.device", "cpu or cuda");
   AddKeyFlag<int>(cmd, common, "--steps", "deploy.steps", "real steps per episode");
@@ -45,7 +46,8 @@ bool IsSimPredictor(const std::string& predictor) { return predictor == "sim"; }
 void CheckModelsScene(const RobotSetup& setup, const std::string& config_source, const std::string& predictor,
                       const std::string& registration_dir) {
   if (!predictor.empty() && !IsSimPredictor(predictor))
-    CheckRunScene(setup.scene, config_source, predictor, "predictor run");
+    for (const std::string& dir : deploy::PredictorRunDirs(predictor))
+      CheckRunScene(setup.scene, config_source, dir, "predictor run");
   if (!registration_dir.empty()) CheckRunScene(setup.scene, config_source, registration_dir, "registration run");
 }
 

@@ -50,6 +50,10 @@ class Replanner {
     timing.cost_s = cost_.timings().cost;
     timing.best_cost = best_.best_cost;
     plan_ = cem_.Expand(best_.best);
+    const std::vector<double> promise = cost_.PlanDistances(best_.best);
+    timing.expected_px = promise.front();
+    timing.promised_next_px = promise[1];
+    timing.promised_end_px = promise.back();
     ++replans;
     plan_total += timing.plan_s;
     predict_total += timing.predict_s;

@@ -72,7 +72,8 @@ void EpisodeRecorder::Begin(const robot::Observation& first, const Estimates& fi
   for (size_t v = 0; v < task_.cameras.size(); ++v)
     viz::WritePng(out_ + "/i0_" + task_.cameras[v].name + ".png", first.cameras[v].image);
   task::WriteTask(out_ + "/task.toml", task_);
-  csv_ << "step,dx,dy,dz,dyaw,replanned,best_cost,plan_s,estimate_s,predict_s,cost_s,est_dist_px";
+  csv_ << "step,dx,dy,dz,dyaw,replanned,best_cost,expected_px,promised_next_px,promised_end_px,plan_s,estimate_s,"
+          "predict_s,cost_s,est_dist_px";
   for (const auto& camera : task_.cameras)
     for (const std::string& label : first_estimates.labels) {
       const std::string p = camera.name + "_" + label;
@@ -128,7 +129,9 @@ void EpisodeRecorder::Step(int t, const robot::Observation& obs, const Estimates
   }
   csv_ << t << "," << Fixed(action[0], 5) << "," << Fixed(action[1], 5) << "," << Fixed(action[2], 5) << ","
        << Fixed(action[3], 5) << "," << (timing.replanned ? 1 : 0) << ","
-       << (timing.replanned ? Fixed(timing.best_cost) : "") << "," << Fixed(timing.plan_s, 4) << ","
+       << (timing.replanned ? Fixed(timing.best_cost) : "") << "," << (timing.replanned ? Fixed(timing.expected_px) : "")
+       << "," << (timing.replanned ? Fixed(timing.promised_next_px) : "") << ","
+       << (timing.replanned ? Fixed(timing.promised_end_px) : "") << "," << Fixed(timing.plan_s, 4) << ","
        << Fixed(timing.estimate_s, 4) << "," << Fixed(timing.predict_s, 4) << "," << Fixed(timing.cost_s, 4) << ","
        << Fixed(EstimatedDistance(e, 0));
   const auto w = e.weights.to(torch::kFloat64).contiguous();

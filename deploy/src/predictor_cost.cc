@@ -78,7 +78,8 @@ void PredictorCost::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& samples, E
   timings_.samples += N;
 }
 
-predictor::PredictorOutput PredictorCost::Rollout(const Eigen::VectorXd& macro) {
+predictor::PredictorOutput PredictorCost::PredictOne(const Eigen::VectorXd& macro, bool want_frames) {
+  VMPC_CHECK(context_.defined(), "planning: PredictorCost::Set must be called before a rollout");
   torch::NoGradGuard no_grad;
   Eigen::MatrixXd one = macro.transpose();
   FillActions(one, 0, 1);
@@ -88,11 +89,28 @@ predictor::PredictorOutput PredictorCost::Rollout(const Eigen::VectorXd& macro) 
   in.actions = actions_.narrow(0, 0, 1).clone();
   in.distributions = distributions_;
   in.seed = seed_;
-  predictor::PredictorOutput out = predictor_.Predict(in);
+  in.want_frames = want_frames;
+  return predictor_.Predict(in);
+}
+
+predictor::PredictorOutput PredictorCost::Rollout(const Eigen::VectorXd& macro) {
+  predictor::PredictorOutput out = PredictOne(macro, true);
   out.frames = out.frames[0];
   if (out.distributions.defined()) out.distributions = out.distributions[0];
   out.states = out.states[0];
   return out;
+}
+
+std::vector<double> PredictorCost::PlanDistances(const Eigen::VectorXd& macro) {
+  const predictor::PredictorOutput out = PredictOne(macro, false);
+  torch::NoGradGuard no_grad;
+  const int64_t T = horizon(), n = weighted_distance_.numel();
+  // [1 + T, V·K·H·W]: now, then the predicted steps
+  const at::Tensor P =
+      torch::cat({distributions_.reshape({1, n}), out.distributions.to(torch::kCPU, torch::kFloat32).reshape({T, n})});
+  const double lambda = weights_.sum().item<double>();
+  const at::Tensor d = (P.mv(weighted_distance_) / (lambda > 0 ? lambda : 1.0)).to(torch::kFloat64).contiguous();
+  return std::vector<double>(d.data_ptr<double>(), d.data_ptr<double>() + d.numel());
 }
 
 }  // namespace vmpc::deploy

@@ -4,6 +4,7 @@
 
 #include "vmpc/core/error.h"
 #include "vmpc/core/random.h"
+#include "vmpc/predictor/ensemble_predictor.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
 
@@ -99,19 +100,40 @@ void CheckTaskForRobot(const task::Task& task, robot::Robot& robot, const std::s
   if (robot.privileged() != nullptr) ResetTo(task, robot, source);
 }
 
+std::vector<std::string> PredictorRunDirs(const std::string& list) {
+  std::vector<std::string> dirs;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto comma = list.find(',', start);
+    dirs.push_back(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    VMPC_CHECK(!dirs.back().empty(), "--predictor '", list, "': an empty run folder in the list; give one folder, or "
+               "several separated by commas (an ensemble)");
+    if (comma == std::string::npos) return dirs;
+    start = comma + 1;
+  }
+}
+
 Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
                   const robot::Robot& robot) {
   Models m;
   if (!predictor_dir.empty()) {
-    auto p = predictor::LearnedPredictor::Load(predictor_dir, device);
-    ModelSpec ps{"predictor run " + predictor_dir, p->info().camera_names, p->info().image_height,
-                 p->info().image_width, true};
-    for (int k = 0; k < 4; ++k) {
-      ps.action_low[k] = p->info().action_low[k];
-      ps.action_high[k] = p->info().action_high[k];
+    std::vector<std::shared_ptr<predictor::Predictor>> members;
+    const std::vector<std::string> dirs = PredictorRunDirs(predictor_dir);
+    for (const std::string& dir : dirs) {
+      auto p = predictor::LearnedPredictor::Load(dir, device);
+      ModelSpec ps{"predictor run " + dir, p->info().camera_names, p->info().image_height, p->info().image_width,
+                   true};
+      for (int k = 0; k < 4; ++k) {
+        ps.action_low[k] = p->info().action_low[k];
+        ps.action_high[k] = p->info().action_high[k];
+      }
+      CheckModelMatchesRobot(ps, robot);
+      members.push_back(std::move(p));
     }
-    CheckModelMatchesRobot(ps, robot);
-    m.predictor = std::move(p);
+    if (members.size() == 1)
+      m.predictor = std::move(members.front());
+    else
+      m.predictor = std::make_shared<predictor::EnsemblePredictor>(std::move(members), dirs);
   }
   if (!registration_dir.empty()) {
     auto r = registration::LearnedRegistration::Load(registration_dir, device);

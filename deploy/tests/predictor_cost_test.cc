@@ -87,5 +87,23 @@ TEST(PredictorCost, PrefersActionsTowardsTheGoalAndBatchesThePopulation) {
   EXPECT_NEAR(x, 4 + 15 * 0.01 * 20, 1e-3);
 }
 
+// A plan's promise: the expected distance now and after each predicted step,
+// in pixels whatever λ is.
+TEST(PredictorCost, PlanDistancesAreThePlansExpectedDistancesPerStep) {
+  ShiftPredictor model(20);  // 1 cm = 0.2 px
+  planning::CemOptions cem;
+  PredictorCost cost(model, cem, {10, 200});
+  Estimates e = OnePoint({4, 8}, {12, 8});
+  e.weights = torch::full({1, 1}, 2.0);
+  cost.Set(torch::zeros({2, 1, 3, 16, 16}), {}, e, 0);
+  Eigen::VectorXd plan = Eigen::VectorXd::Zero(20);
+  for (int m = 0; m < 5; ++m) plan[m * 4] = 0.01;  // 0.2 px right a step
+  const std::vector<double> d = cost.PlanDistances(plan);
+  ASSERT_EQ(d.size(), 16u);
+  EXPECT_NEAR(d[0], 8, 1e-4);
+  EXPECT_NEAR(d[1], 7.8, 1e-4);
+  EXPECT_NEAR(d[15], 8 - 15 * 0.2, 1e-4);
+}
+
 }  // namespace
 }  // namespace vmpc::deploy

@@ -8,6 +8,7 @@
 
 #include "test_doubles.h"
 #include "vmpc/core/fs.h"
+#include "vmpc/predictor/ensemble_predictor.h"
 #include "vmpc/predictor/learned_predictor.h"
 #include "vmpc/registration/learned_registration.h"
 #include "vmpc/testing/error_of.h"
@@ -73,6 +74,30 @@ TEST(Runner, RefusesModelsThatDoNotFitTheRobot) {
             std::string::npos);
   testing::SaveTinyModels(dir.path());
   EXPECT_NO_THROW(LoadModels(dir.path() + "/pred", dir.path() + "/reg", torch::kCPU, *robot));
+}
+
+// --predictor A,B: the ensemble of the two run folders, each checked against the robot.
+TEST(Runner, LoadsSeveralPredictorRunsAsTheirEnsemble) {
+  auto robot = testing::SimRobotAwayFromTheObject();
+  EXPECT_EQ(PredictorRunDirs("runs/a"), (std::vector<std::string>{"runs/a"}));
+  EXPECT_EQ(PredictorRunDirs("runs/a,models/b"), (std::vector<std::string>{"runs/a", "models/b"}));
+  EXPECT_EQ(ErrorOf([] { PredictorRunDirs("runs/a,"); }),
+            "--predictor 'runs/a,': an empty run folder in the list; give one folder, or several separated by commas "
+            "(an ensemble)");
+  TempDir dir;
+  testing::SaveTinyModels(dir.path());
+  const std::string pred = dir.path() + "/pred";
+  const Models one = LoadModels(pred, "", torch::kCPU, *robot);
+  EXPECT_EQ(dynamic_cast<predictor::EnsemblePredictor*>(one.predictor.get()), nullptr);
+  const Models two = LoadModels(pred + "," + pred, "", torch::kCPU, *robot);
+  const auto* ensemble = dynamic_cast<predictor::EnsemblePredictor*>(two.predictor.get());
+  ASSERT_NE(ensemble, nullptr);
+  EXPECT_EQ(ensemble->size(), 2);
+  TempDir other;
+  testing::SaveTinyModels(other.path(), {"front"});
+  EXPECT_NE(ErrorOf([&] { LoadModels(pred + "," + other.path() + "/pred", "", torch::kCPU, *robot); })
+                .find("predictor run " + other.path() + "/pred was trained on cameras [front]"),
+            std::string::npos);
 }
 
 // One row per cost, each name parsed back to its cost; what each needs.

@@ -1,6 +1,6 @@
 vmpc_library(predictor
   SOURCES src/conv_lstm.cc src/video_predictor.cc src/video_discriminator.cc src/learned_predictor.cc src/flow_step.cc
-          src/grow.cc src/upsample.cc src/lstm_gates.cc
+          src/grow.cc src/upsample.cc src/lstm_gates.cc src/ensemble_predictor.cc
   PUBLIC_DEPS vmpc::flow vmpc::dataset vmpc::config
   PRIVATE_DEPS vmpc::run_folder)
 
@@ -22,6 +22,7 @@ endif()
 vmpc_test(predictor
   SOURCES tests/conv_lstm_test.cc tests/video_predictor_test.cc tests/video_discriminator_test.cc tests/learned_predictor_test.cc
           tests/flow_step_test.cc tests/grow_test.cc tests/upsample_test.cc tests/lstm_gates_test.cc
+          tests/ensemble_predictor_test.cc
   DEPS vmpc::predictor)
 if(TARGET predictor_test)
   target_include_directories(predictor_test PRIVATE src)  # tests of the private kernels' headers (flow_step.h, ...)

@@ -146,4 +146,22 @@ check "registration estimates, far bin" contains "$out" "| 9-12 px | 1 | 0.0 | 1
 out=$(/usr/bin/python3 tools/registration_estimates.py "$tmp/b" 2>&1)
 check "registration estimates need registration episodes" contains "$out" "no episodes/*/registration*/steps.csv"
 
+# the plans' promises against the progress made: one hand-made solved episode,
+# promised 1 px a step and 6 px over 2 steps
+mkdir -p "$tmp/pr/episodes/long_00/oracle"
+echo '{"success": true, "final_px": [9.0]}' > "$tmp/pr/episodes/long_00/oracle/result.json"
+cat > "$tmp/pr/episodes/long_00/oracle/steps.csv" <<'CSV'
+step,replanned,expected_px,promised_next_px,promised_end_px,true_px
+0,1,10.0,9.0,4.0,10.0
+1,1,9.5,8.5,3.5,9.5
+2,0,,,,9.4
+CSV
+out=$(/usr/bin/python3 tools/promises.py "$tmp/pr" --horizon 2)
+check "promises" contains "$out" "| $tmp/pr | 1 solved | 2 | 1.00 / 0.30 | 50 % of 2 | 6.00 / 0.55 | 0 % of 2 |"
+out=$(/usr/bin/python3 tools/promises.py "$tmp/re" 2>&1)
+check "promises need oracle episodes" contains "$out" "no episodes/*/oracle[_drawN]/steps.csv"
+echo '{"success": false, "final_px": [2.0]}' > "$tmp/re/episodes/short_00/registration/result.json"
+out=$(/usr/bin/python3 tools/promises.py "$tmp/re" --cost registration 2>&1)
+check "promises need the promise columns" contains "$out" "missing columns replanned, expected_px"
+
 finish

@@ -13,3 +13,6 @@ add_executable(bench_sim_predictor sim_predictor_bench.cc)
 target_link_libraries(bench_sim_predictor PRIVATE vmpc::deploy vmpc::sim vmpc::flow vmpc::core vmpc::runtime)
 add_executable(bench_vs_pytorch vs_pytorch_bench.cc)
 target_link_libraries(bench_vs_pytorch PRIVATE vmpc::predictor vmpc::flow vmpc::core vmpc::runtime)
+# An experiment, not a speed benchmark: how much of a push a camera cannot see (a table).
+add_executable(sim_sensitivity sim_sensitivity.cc)
+target_link_libraries(sim_sensitivity PRIVATE vmpc::sim vmpc::robot vmpc::config vmpc::core vmpc::runtime)

@@ -24,6 +24,9 @@ namespace vmpc::deploy {
 struct StepTiming {
   bool replanned = false;
   double best_cost = 0;  ///< of the replan (written only when replanned)
+  /// What the replan's plan promises (PredictorCost::PlanDistances, written only
+  /// when replanned): the expected distance now, after one step, at the horizon.
+  double expected_px = 0, promised_next_px = 0, promised_end_px = 0;
   double plan_s = 0, estimate_s = 0, predict_s = 0, cost_s = 0;
 };
 

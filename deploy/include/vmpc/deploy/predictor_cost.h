@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include <cstdint>
+#include <vector>
 
 #include "vmpc/deploy/estimators.h"
 #include "vmpc/planning/cem.h"
@@ -54,11 +55,18 @@ class PredictorCost : public planning::CostFunction {
   /// One rollout of a macro-action plan (for pictures and logs).
   predictor::PredictorOutput Rollout(const Eigen::VectorXd& macro);
 
+  /// What a plan promises: the λ-weighted expected distance to the goals, px
+  /// (Σ_vk λ_vk E‖p − g_vk‖ / Σ_vk λ_vk), of the current distributions (entry 0)
+  /// and of the plan's predicted steps 1..T (entries 1..T).
+  std::vector<double> PlanDistances(const Eigen::VectorXd& macro);
+
   CostTimings& timings() { return timings_; }
   int horizon() const { return macro_actions_ * repeat_; }
 
  private:
   void FillActions(const Eigen::Ref<const Eigen::MatrixXd>& samples, int first, int count);
+  /// One plan through the predictor, batch 1.
+  predictor::PredictorOutput PredictOne(const Eigen::VectorXd& macro, bool want_frames);
 
   predictor::Predictor& predictor_;
   int macro_actions_, repeat_, action_dim_;

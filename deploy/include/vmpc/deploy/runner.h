@@ -59,9 +59,15 @@ struct ModelSpec {
 /// space) between the model and the robot.
 void CheckModelMatchesRobot(const ModelSpec& model, const robot::Robot& robot);
 
+/// The predictor run folders of `--predictor A,B,...` (one folder: itself).
+/// @throws vmpc::Error on an empty entry.
+std::vector<std::string> PredictorRunDirs(const std::string& list);
+
 /// Loads `predictor_dir` and `registration_dir`, each unless empty (a caller
 /// that brings its own predictor, e.g. the simulator, passes none); both
-/// checked against the robot.  @throws vmpc::Error naming the folder and the mismatch.
+/// checked against the robot.  `predictor_dir` may list several run folders,
+/// comma-separated: their ensemble is the predictor (predictor::EnsemblePredictor).
+/// @throws vmpc::Error naming the folder and the mismatch.
 Models LoadModels(const std::string& predictor_dir, const std::string& registration_dir, c10::Device device,
                   const robot::Robot& robot);
 
