@@ -129,8 +129,9 @@ void EpisodeRecorder::Step(int t, const robot::Observation& obs, const Estimates
   }
   csv_ << t << "," << Fixed(action[0], 5) << "," << Fixed(action[1], 5) << "," << Fixed(action[2], 5) << ","
        << Fixed(action[3], 5) << "," << (timing.replanned ? 1 : 0) << ","
-       << (timing.replanned ? Fixed(timing.best_cost) : "") << "," << (timing.replanned ? Fixed(timing.expected_px) : "")
-       << "," << (timing.replanned ? Fixed(timing.promised_next_px) : "") << ","
+       << (timing.replanned ? Fixed(timing.best_cost) : "") << ","
+       << (timing.replanned ? Fixed(timing.expected_px) : "") << ","
+       << (timing.replanned ? Fixed(timing.promised_next_px) : "") << ","
        << (timing.replanned ? Fixed(timing.promised_end_px) : "") << "," << Fixed(timing.plan_s, 4) << ","
        << Fixed(timing.estimate_s, 4) << "," << Fixed(timing.predict_s, 4) << "," << Fixed(timing.cost_s, 4) << ","
        << Fixed(EstimatedDistance(e, 0));

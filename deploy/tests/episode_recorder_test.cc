@@ -49,8 +49,8 @@ TEST(EpisodeRecorder, WritesTheStepsTableAndTheResult) {
   EXPECT_EQ(ReadTextFile(out + "/steps.csv"),
             "step,dx,dy,dz,dyaw,replanned,best_cost,expected_px,promised_next_px,promised_end_px,plan_s,estimate_s,"
             "predict_s,cost_s,est_dist_px,front_est0_x,front_est0_y,front_est0_lambda,true_px\n"
-            "0,0.01000,-0.02000,0.00000,0.10000,1,12.500,41.000,38.500,20.250,1.2500,0.0000,0.0000,0.0000,40.000,10.000,"
-            "20.000,1.0000,40.000\n"
+            "0,0.01000,-0.02000,0.00000,0.10000,1,12.500,41.000,38.500,20.250,1.2500,0.0000,0.0000,0.0000,40.000,"
+            "10.000,20.000,1.0000,40.000\n"
             "1,0.00000,0.00000,0.00000,0.00000,0,,,,,0.0000,0.0000,0.0000,0.0000,40.000,10.000,20.000,1.0000,\n");
   EXPECT_NE(ReadTextFile(out + "/result.json").find("\"end\": \"ik_failed\""), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(out + "/i0_front.png"));

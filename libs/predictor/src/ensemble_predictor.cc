@@ -9,7 +9,7 @@ namespace vmpc::predictor {
 namespace {
 
 // The members' mean of one output field; undefined where the first member left it undefined.
-at::Tensor Mean(const std::vector<PredictorOutput>& outs, at::Tensor PredictorOutput::*field) {
+at::Tensor MembersMean(const std::vector<PredictorOutput>& outs, at::Tensor PredictorOutput::*field) {
   if (!(outs.front().*field).defined()) return {};
   at::Tensor sum = (outs.front().*field).to(torch::kFloat32).clone();
   for (size_t i = 1; i < outs.size(); ++i) sum.add_((outs[i].*field).to(sum.device(), torch::kFloat32));
@@ -21,8 +21,8 @@ at::Tensor Mean(const std::vector<PredictorOutput>& outs, at::Tensor PredictorOu
 EnsemblePredictor::EnsemblePredictor(std::vector<std::shared_ptr<Predictor>> members, std::vector<std::string> names)
     : members_(std::move(members)) {
   VMPC_CHECK(!members_.empty(), "an ensemble of predictors needs at least one member");
-  VMPC_CHECK(names.size() == members_.size(), "an ensemble of ", members_.size(), " predictors needs as many names, got ",
-             names.size());
+  VMPC_CHECK(names.size() == members_.size(), "an ensemble of ", members_.size(),
+             " predictors needs as many names, got ", names.size());
   for (size_t i = 0; i < members_.size(); ++i) {
     VMPC_CHECK(members_[i] != nullptr, "ensemble member ", names[i], " is null");
     const Predictor& a = *members_.front();
@@ -42,9 +42,9 @@ PredictorOutput EnsemblePredictor::Predict(const PredictorInput& input) {
   for (auto& m : members_) outs.push_back(m->Predict(input));
   if (outs.size() == 1) return outs.front();
   PredictorOutput mean;
-  mean.frames = Mean(outs, &PredictorOutput::frames);
-  mean.distributions = Mean(outs, &PredictorOutput::distributions);
-  mean.states = Mean(outs, &PredictorOutput::states);
+  mean.frames = MembersMean(outs, &PredictorOutput::frames);
+  mean.distributions = MembersMean(outs, &PredictorOutput::distributions);
+  mean.states = MembersMean(outs, &PredictorOutput::states);
   return mean;
 }
 

@@ -12,7 +12,7 @@ namespace {
 
 using vmpc::testing::ErrorOf;
 
-PredictorRunInfo Info(std::vector<std::string> cameras, int H = 16, int W = 24) {
+PredictorRunInfo MemberInfo(std::vector<std::string> cameras, int H = 16, int W = 24) {
   PredictorRunInfo info;
   info.camera_names = std::move(cameras);
   info.image_height = H;
@@ -25,14 +25,14 @@ PredictorRunInfo Info(std::vector<std::string> cameras, int H = 16, int W = 24) 
 }
 
 // A tiny predictor with its own random weights (torch's generator seeded with `seed`).
-std::shared_ptr<LearnedPredictor> Tiny(int seed, std::vector<std::string> cameras = {"front"}, int H = 16) {
+std::shared_ptr<LearnedPredictor> TinyMember(int seed, std::vector<std::string> cameras = {"front"}, int H = 16) {
   torch::manual_seed(seed);
   const int64_t V = static_cast<int64_t>(cameras.size());
   VideoPredictor net(VideoPredictorOptions(V, H, 24).encoder_widths({4, 8, 8}).decoder_widths({8, 4}));
-  return std::make_shared<LearnedPredictor>(net, Info(std::move(cameras), H), torch::kCPU);
+  return std::make_shared<LearnedPredictor>(net, MemberInfo(std::move(cameras), H), torch::kCPU);
 }
 
-PredictorInput Input(int64_t B) {
+PredictorInput EnsembleInput(int64_t B) {
   torch::manual_seed(7);
   PredictorInput in;
   in.context = torch::rand({1, 2, 1, 3, 16, 24}).expand({B, 2, 1, 3, 16, 24});
@@ -45,10 +45,10 @@ PredictorInput Input(int64_t B) {
 // The mixture's outputs are the members' means, and a linear cost of its
 // distributions is the mean of the members' costs.
 TEST(EnsemblePredictor, PredictsTheMembersMean) {
-  auto a = Tiny(1), b = Tiny(2);
+  auto a = TinyMember(1), b = TinyMember(2);
   EnsemblePredictor both({a, b}, {"a", "b"});
   EXPECT_EQ(both.size(), 2);
-  const PredictorInput in = Input(3);
+  const PredictorInput in = EnsembleInput(3);
   const PredictorOutput oa = a->Predict(in), ob = b->Predict(in), o = both.Predict(in);
   ASSERT_FALSE(torch::allclose(oa.distributions, ob.distributions)) << "the members must differ for this test";
   EXPECT_TRUE(torch::allclose(o.frames, (oa.frames + ob.frames) / 2, 1e-6, 1e-7));
@@ -70,12 +70,12 @@ TEST(EnsemblePredictor, PredictsTheMembersMean) {
 
 TEST(EnsemblePredictor, RefusesMembersThatDoNotFitTogether) {
   EXPECT_EQ(ErrorOf([] { EnsemblePredictor({}, {}); }), "an ensemble of predictors needs at least one member");
-  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({Tiny(1), Tiny(2, {"side"})}, {"runs/a", "runs/b"}); }),
+  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({TinyMember(1), TinyMember(2, {"side"})}, {"runs/a", "runs/b"}); }),
             "ensemble member runs/b predicts cameras [side] but runs/a predicts [front]; an ensemble's members must "
             "share their cameras");
-  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({Tiny(1), Tiny(2, {"front"}, 32)}, {"runs/a", "runs/b"}); }),
+  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({TinyMember(1), TinyMember(2, {"front"}, 32)}, {"runs/a", "runs/b"}); }),
             "ensemble member runs/b predicts 32x24 images but runs/a predicts 16x24");
-  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({Tiny(1), nullptr}, {"runs/a", "runs/b"}); }),
+  EXPECT_EQ(ErrorOf([] { EnsemblePredictor({TinyMember(1), nullptr}, {"runs/a", "runs/b"}); }),
             "ensemble member runs/b is null");
 }
 
