@@ -24,13 +24,15 @@ NEED = ("step", "replanned", "expected_px", "promised_next_px", "promised_end_px
 
 
 def episode(steps_path):
-    """(success, rows): rows of (expected, promised next, promised end, true distance), one per step."""
+    """(success, rows, final): rows of (expected, promised next, promised end, true distance), one per step;
+    final the true distance after the last step."""
     result_path = os.path.join(os.path.dirname(steps_path), "result.json")
     try:
         with open(result_path) as f:
-            success = bool(json.load(f)["success"])
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"{result_path}: cannot read the episode's success ({e})")
+            result = json.load(f)
+        success, final = bool(result["success"]), float(result["final_px"][0])
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        sys.exit(f"{result_path}: cannot read the episode's success and final_px ({e})")
     rows = []
     with open(steps_path, newline="") as f:
         reader = csv.DictReader(f)
@@ -45,13 +47,7 @@ def episode(steps_path):
             rows.append((float(r["expected_px"]) if planned else None,
                          float(r["promised_next_px"]) if planned else None,
                          float(r["promised_end_px"]) if planned else None, float(r["true_px"])))
-    # the distance after the last step is the episode's final one
-    try:
-        with open(result_path) as f:
-            final = json.load(f)["final_px"][0]
-    except (OSError, ValueError, KeyError, IndexError) as e:
-        sys.exit(f"{result_path}: cannot read final_px ({e})")
-    return success, rows, float(final)
+    return success, rows, final
 
 
 def summarise(episodes, horizon):

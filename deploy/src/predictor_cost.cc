@@ -103,7 +103,6 @@ predictor::PredictorOutput PredictorCost::Rollout(const Eigen::VectorXd& macro) 
 
 std::vector<double> PredictorCost::PlanDistances(const Eigen::VectorXd& macro) {
   const predictor::PredictorOutput out = PredictOne(macro, false);
-  torch::NoGradGuard no_grad;
   const int64_t T = horizon(), n = weighted_distance_.numel();
   // [1 + T, V·K·H·W]: now, then the predicted steps
   const at::Tensor P =
