@@ -19,6 +19,18 @@ else()
   message(STATUS "vmpc: the fused flow step is off (needs x86-64, GCC or Clang, and libsleef): the predictor uses ATen's kernels")
 endif()
 
+# OpenMP for the kernels' at::parallel_for: it is an inline template of ATen's
+# headers that runs serially in a translation unit compiled without OpenMP
+# (ATen/ParallelOpenMP.h); Debian's LibTorch runs on GCC's libgomp, which this
+# links too (a LibTorch that bundles its own libgomp runs two OpenMP pools).
+# Without it the kernels run on one thread.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(vmpc_predictor PRIVATE OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "vmpc: no OpenMP: the predictor's own kernels run on one thread")
+endif()
+
 vmpc_test(predictor
   SOURCES tests/conv_lstm_test.cc tests/video_predictor_test.cc tests/video_discriminator_test.cc tests/learned_predictor_test.cc
           tests/flow_step_test.cc tests/grow_test.cc tests/upsample_test.cc tests/lstm_gates_test.cc

@@ -1,9 +1,10 @@
-// Video predictor speed on this machine, for the small and the paper config:
-// training samples/s (batch 16, 17 frames), planner rollouts/s (batch 200,
-// horizon 15), the model's FLOPs per predicted frame (from the layer shapes),
-// the achieved GFLOP/s, and the machine's own matrix-multiply GFLOP/s in the
-// same run; and one full CEM replan (800 rollouts × 15 steps for each of 2
-// cameras).
+// Video predictor speed on this machine, for the small and the paper config,
+// on the trainer's and the planner's calls (no masks kept; the planner's
+// weights channels-last, no frames returned): training samples/s (batch 16,
+// 17 frames), planner rollouts/s (batch 200, horizon 15), the model's FLOPs
+// per predicted frame (from the layer shapes), the achieved GFLOP/s, and the
+// machine's own matrix-multiply GFLOP/s in the same run; and one full CEM
+// replan (800 rollouts × 15 steps for each of 2 cameras).
 //
 //   build/bin/bench_predictor [--threads N] [--repeats 3] [--profile DIR] [--paper 0|1]
 //
@@ -41,10 +42,13 @@ static RolloutInput Input(int64_t N, int64_t T, bool train) {
   in.state = torch::randn({N, 5});
   in.actions = torch::randn({N, T, 4});
   in.distributions = torch::full({N, 2, 48, 64}, 1.0 / (48 * 64));
+  in.keep_masks = false;  // neither the trainer nor the planner keeps them
   if (train) {
     in.targets = torch::rand({N, T, 3, 48, 64});
     in.target_states = torch::randn({N, T, 5});
     in.teacher_forcing = 0.5;
+  } else {
+    in.keep_frames = false;  // the planner's cost reads distributions only (PredictorInput::want_frames)
   }
   return in;
 }
@@ -105,6 +109,8 @@ int main(int argc, char** argv) {
     // inference: 200 rollouts of one camera
     torch::NoGradGuard g;
     net->eval();
+    for (auto& p : net->parameters())  // the planner's layout (LearnedPredictor)
+      if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
     auto infer_in = Input(200, 15, false);
     net->forward(infer_in);
     t = Clock::now();

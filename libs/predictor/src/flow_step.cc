@@ -4,6 +4,9 @@
 #include <ATen/Parallel.h>
 #include <torch/csrc/autograd/custom_function.h>
 
+#include <algorithm>
+#include <atomic>
+
 #include "flow_step_kernel.h"
 #include "vmpc/core/error.h"
 
@@ -16,6 +19,12 @@ bool FusedFlowStepAvailable() {
 #else
   return false;
 #endif
+}
+
+int KernelThreads() {
+  std::atomic<std::uint64_t> seen{0};
+  at::parallel_for(0, 64, 1, [&](int64_t, int64_t) { seen |= std::uint64_t{1} << std::min(at::get_thread_num(), 63); });
+  return __builtin_popcountll(seen.load());
 }
 
 bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,

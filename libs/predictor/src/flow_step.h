@@ -18,6 +18,12 @@ namespace vmpc::predictor::detail {
 /// True where this build has the AVX2 kernel and the CPU runs it.
 bool FusedFlowStepAvailable();
 
+/// How many threads the kernels' at::parallel_for runs on now: up to
+/// at::get_num_threads() where this library is compiled with OpenMP, 1 where
+/// it is not (ATen's parallel_for is an inline template that runs serially in
+/// a translation unit compiled without OpenMP; the CMakeLists adds it).
+int KernelThreads();
+
 /// True where FusedFlowStep computes this call: available, float32 CPU
 /// tensors, heads [N, M + 4·nf, H/2, W/2] beside
 /// first / cur / prev [N, C, H, W] with W a multiple of 8.

@@ -45,6 +45,17 @@ Step RandomStep(int64_t N, int64_t C, int64_t H, int64_t W, int64_t nf, double f
   return s;
 }
 
+TEST(FusedFlowStep, TheKernelsRunOnEveryThread) {
+  const int threads = at::get_num_threads();
+  at::set_num_threads(2);
+  const int used = detail::KernelThreads();
+  at::set_num_threads(1);
+  const int alone = detail::KernelThreads();
+  at::set_num_threads(threads);
+  EXPECT_EQ(used, 2) << "the predictor's at::parallel_for runs serially: its library is compiled without OpenMP";
+  EXPECT_EQ(alone, 1);
+}
+
 TEST(FusedFlowStep, GivesTheUnfusedChainsNumbers) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
   torch::NoGradGuard no_grad;
