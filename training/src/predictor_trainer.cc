@@ -431,6 +431,19 @@ void PredictorTask::GrowFrom(const std::string& dir) {
                                   net_->MacsPerFrame() / 1e6);
 }
 
+void PredictorTask::Resume(const std::string& out_dir) {
+  const std::string toml = out_dir + "/predictor.toml";
+  if (!std::filesystem::exists(toml)) return;
+  predictor::VideoPredictorOptions options(1, 8, 8);
+  predictor::PredictorRunInfo run;
+  predictor::ParsePredictorRunToml(toml, &options, &run);
+  if (run.stats.action_mean != info_.stats.action_mean || run.stats.action_std != info_.stats.action_std ||
+      run.stats.state_mean != info_.stats.state_mean || run.stats.state_std != info_.stats.state_std)
+    Logger("train-predictor")->info("keeping the normalisation of {} (the run was trained with it), not this data's",
+                                    toml);
+  info_.stats = run.stats;
+}
+
 void PredictorTask::Export(const std::string& out_dir) { predictor::LearnedPredictor::Save(out_dir, net_, info_); }
 
 }  // namespace vmpc::training

@@ -229,6 +229,7 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
   const bool has_checkpoint = fs::exists(CheckpointPath(o.out_dir));
   if (o.resume) {
     VMPC_CHECK(has_checkpoint, o.out_dir, ": --resume given but there is no checkpoint.pt to resume from");
+    task.Resume(o.out_dir);
     result.first_step = LoadCheckpoint(task, o.out_dir);
     if (writer) TrimMetrics(o.out_dir, result.first_step);
     log->info("resuming {} from step {}", o.out_dir, result.first_step);

@@ -195,6 +195,25 @@ TEST(PredictorTrainer, GrowsFromATrainedRunWithoutChangingItsPredictions) {
                           "train-predictor`)");
 }
 
+// A run resumed on more data keeps the normalisation it was trained with.
+TEST(PredictorTrainer, AResumedRunKeepsItsNormalisation) {
+  vmpc::testing::TempDir data, more, run;
+  WriteSquares(data.path(), 12);
+  WriteSquares(more.path(), 24);
+  PredictorTrainOptions o = TinyRun();
+  PredictorTask first(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU);
+  RunTraining(first, QuietLoop(run.path(), 2));
+  PredictorTask resumed(TinyModel(), o, {{data.path(), 1.0}, {more.path(), 1.0}}, torch::kCPU);
+  ASSERT_NE(resumed.info().stats.state_mean, first.info().stats.state_mean) << "the data must move the statistics";
+  auto lo = QuietLoop(run.path(), 3);
+  lo.resume = true;
+  RunTraining(resumed, lo);
+  EXPECT_EQ(resumed.info().stats.state_mean, first.info().stats.state_mean);
+  EXPECT_EQ(resumed.info().stats.action_std, first.info().stats.action_std);
+  const auto saved = predictor::LearnedPredictor::Load(run.path(), torch::kCPU);
+  EXPECT_EQ(saved->info().stats.state_mean, first.info().stats.state_mean);
+}
+
 // The adversarial term: a discriminator trains alongside, its weights and
 // optimiser are in the checkpoint, and a resumed run continues the same curve.
 TEST(PredictorTrainer, GanTermResumesExactly) {

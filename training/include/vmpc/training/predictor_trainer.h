@@ -95,6 +95,11 @@ class PredictorTask : public TrainTask {
   Metrics TrainStep(std::int64_t step) override;
   Metrics Evaluate(std::int64_t step, const std::string& out_dir) override;
   void Export(const std::string& out_dir) override;
+  /// Keeps the normalisation of the run in `out_dir` (its predictor.toml, where
+  /// there is one) instead of the one computed from this run's data: the
+  /// network was trained on inputs scaled by it (a grown run keeps its
+  /// source's; a run resumed on more data keeps its own).
+  void Resume(const std::string& out_dir) override;
   double loader_wait_seconds() const override;
   std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() override;
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> extra_optimizers() override;

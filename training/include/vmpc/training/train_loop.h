@@ -33,6 +33,10 @@ class TrainTask {
   virtual Metrics Evaluate(std::int64_t step, const std::string& out_dir) = 0;
   /// Writes the files deploy loads (weights and their description).
   virtual void Export(const std::string& out_dir) = 0;
+  /// Called before a resumed run loads its checkpoint: takes from the run
+  /// folder what the run was trained with besides the checkpoint (the
+  /// predictor's input normalisation), so that new data does not change it.
+  virtual void Resume(const std::string& out_dir) { (void)out_dir; }
   /// More modules and optimisers a checkpoint must hold (e.g. a GAN's
   /// discriminator), by name; saved and restored with model() and optimizer().
   virtual std::vector<std::pair<std::string, torch::nn::Module*>> extra_modules() { return {}; }
