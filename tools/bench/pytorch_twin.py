@@ -51,6 +51,7 @@ class Twin(torch.nn.Module):
         self.enc_added = list(model.get("encoder_added_lstm", [])) or [0] * self.levels
         self.dec_added = list(model.get("decoder_added_lstm", [])) or [0] * (self.levels - 1)
         self.layer_norm = model["layer_norm"]
+        self.full_res_head = model.get("full_res_head", 0)  # a full-resolution refinement of the heads (0: none)
         self.pad = model["kernel_size"] // 2
         self.keep_frames = True  # False: frames not stacked (the planner's cost reads distributions)
         self.p = torch.nn.ParameterDict({k.replace(".", "__"): torch.nn.Parameter(v.detach().clone())
@@ -177,11 +178,18 @@ class Twin(torch.nn.Module):
                     d = self.plus_added(f"dec_added_{j}", d, dec_added_state, j)
             s_next = s + F.linear(skips[-1].mean((2, 3)), self.w("state_head.weight"), self.w("state_head.bias"))
             M = 2 * nf + 2
-            mask = torch.softmax(self.up(self.conv("mask_head", d), H, W), 1)
+            mask_logits = self.up(self.conv("mask_head", d), H, W)
+            flows = self.up(self.conv("flow_head", d), H, W) * 2.0
+            if self.full_res_head:
+                residual = self.conv("full_res_out", self.act(self.conv("full_res_conv",
+                                                                        torch.cat([self.up(d, H, W), x], 1))))
+                mask_logits = mask_logits + residual[:, :M]
+                flows = flows + residual[:, M:]
+            mask = torch.softmax(mask_logits, 1)
             # accumulated with addcmul as vmpc does (one rounding per term: equal outputs)
             y = torch.addcmul(first * mask[:, M - 2:M - 1], x, mask[:, M - 1:M])
             pn = torch.addcmul(p_first * mask[:, M - 2:M - 1], p, mask[:, M - 1:M])
-            flows = (self.up(self.conv("flow_head", d), H, W) * 2.0).view(N, 2 * nf, 2, H, W)
+            flows = flows.view(N, 2 * nf, 2, H, W)
             if targets is not None:
                 tv = tv + (flows[:, :, :, 1:] - flows[:, :, :, :-1]).abs().mean() + \
                     (flows[:, :, :, :, 1:] - flows[:, :, :, :, :-1]).abs().mean()

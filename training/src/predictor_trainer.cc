@@ -157,6 +157,7 @@ PredictorTask::ObjectTracks PredictorTask::Tracks(const dataset::Batch& batch) c
   auto per_sequence = batch.obj_pixels.to(device_).permute({0, 2, 1, 3, 4}).reshape({B * V, -1, K, 2});
   o.start = per_sequence.select(1, options_.context - 1);
   o.truth = per_sequence.narrow(1, options_.context, options_.horizon);
+  if (options_.context >= 2) o.before = per_sequence.select(1, options_.context - 2);
   return o;
 }
 
@@ -257,7 +258,7 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     const torch::Tensor &obj_start = tracks.start, &obj_truth = tracks.truth;  // [N, K, 2], [N, T, K, 2]
     if (obj_start.defined()) p.input.distributions = flow::SplatPoints(obj_start, info_.image_height, info_.image_width);
     auto out = net_->forward(p.input);
-    if (obj_start.defined()) AddPixelTracking(out.distributions, obj_start, obj_truth, tracking);
+    if (obj_start.defined()) AddPixelTracking(out.distributions, obj_start, obj_truth, tracking, 1.0, 2.0, tracks.before);
     auto pred = out.frames.clamp(0, 1);
     auto last = p.input.context.select(1, 1);
     for (int64_t t = 0; t < T; ++t) {
@@ -366,7 +367,8 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     p.input.keep_frames = false;
     const ObjectTracks tracks = Tracks(batch);
     p.input.distributions = flow::SplatPoints(tracks.start, info_.image_height, info_.image_width);
-    AddPixelTracking(net_->forward(p.input).distributions, tracks.start, tracks.truth, train_tracking);
+    AddPixelTracking(net_->forward(p.input).distributions, tracks.start, tracks.truth, train_tracking, 1.0, 2.0,
+                     tracks.before);
   }
   for (const auto& [prefix, sums] : {std::pair<const char*, const PixelTrackingSums*>{"", &tracking},
                                      std::pair<const char*, const PixelTrackingSums*>{"train_", &train_tracking}}) {
@@ -386,6 +388,13 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
       if (sums->count[t] <= 0) continue;
       put("obj_dist", sums->model[t] / sums->count[t]);
       put("obj_mean_dist", sums->mean[t] / sums->count[t]);
+      put("obj_gain", sums->along[t] / sums->motion[t]);
+      put("obj_across", sums->across[t] / sums->count[t]);
+      if (sums->onset_count[t] > 0) {
+        put("onset_obj_dist", sums->onset[t] / sums->onset_count[t]);
+        put("onset_stay_put_obj_dist", sums->onset_stay_put[t] / sums->onset_count[t]);
+        put("onset_objects", sums->onset_count[t]);
+      }
       put("stay_put_obj_dist", sums->stay_put[t] / sums->count[t]);
       put("moved_objects", sums->count[t]);
     }

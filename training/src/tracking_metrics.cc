@@ -35,18 +35,23 @@ at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, 
 }
 
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
-                      double min_motion, double drag_px) {
+                      double min_motion, double drag_px, const at::Tensor& before) {
   CheckShapes("AddPixelTracking", moved, start, truth);
+  VMPC_CHECK(!before.defined() || before.sizes() == start.sizes(), "AddPixelTracking: expected before ", start.sizes(),
+             " like start; got ", before.sizes());
   const int64_t T = moved.size(1), H = moved.size(3), W = moved.size(4);
   if (sums.model.empty())
     for (auto* v : {&sums.model, &sums.mean, &sums.stay_put, &sums.count, &sums.still, &sums.still_stay_put,
-                    &sums.still_count, &sums.dragged})
+                    &sums.still_count, &sums.dragged, &sums.motion, &sums.along, &sums.across, &sums.onset,
+                    &sums.onset_stay_put, &sums.onset_count})
       v->assign(T, 0);
   VMPC_CHECK(static_cast<int64_t>(sums.model.size()) == T, "AddPixelTracking: the sums are for ", sums.model.size(),
              " steps, the rollout has ", T);
   auto inside = [&](const at::Tensor& p) { return Inside(p, H, W); };
   const auto left_in_place = flow::SplatPoints(start, H, W);  // [N, K, H, W]: what stay-put predicts
   const auto start_inside = inside(start);
+  const auto rested = before.defined() ? ((start - before).norm(2, -1) <= min_motion / 2).to(torch::kFloat64)
+                                       : torch::zeros(start.sizes().slice(0, 2), start.options().dtype(torch::kFloat64));
   for (int64_t t = 0; t < T; ++t) {
     const auto d = truth.select(1, t);
     const auto both_inside = start_inside.logical_and(inside(d));
@@ -57,13 +62,26 @@ void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at
     const auto expected = flow::ExpectedDistance(maps, d).to(torch::kFloat64);
     const auto standing = flow::ExpectedDistance(left_in_place, d).to(torch::kFloat64);
     sums.model[t] += (expected * counted).sum().item<double>();
-    sums.mean[t] += ((flow::ExpectedPosition(maps) - d).norm(2, -1).to(torch::kFloat64) * counted).sum().item<double>();
+    const auto mean = flow::ExpectedPosition(maps).to(torch::kFloat64);
+    sums.mean[t] += ((mean - d).norm(2, -1) * counted).sum().item<double>();
+    // the mean's motion along the true motion and across it
+    const auto truth_motion = (d - start).to(torch::kFloat64), made = mean - start.to(torch::kFloat64);
+    const auto length = truth_motion.norm(2, -1);
+    const auto along = (made * truth_motion).sum(-1) / length.clamp_min(1e-9);
+    const auto across = (made.select(-1, 0) * truth_motion.select(-1, 1) - made.select(-1, 1) * truth_motion.select(-1, 0)).abs() /
+                        length.clamp_min(1e-9);
+    sums.motion[t] += (length * counted).sum().item<double>();
+    sums.along[t] += (along * counted).sum().item<double>();
+    sums.across[t] += (across * counted).sum().item<double>();
     sums.stay_put[t] += (standing * counted).sum().item<double>();
     sums.still[t] += (expected * at_rest).sum().item<double>();
     sums.still_stay_put[t] += (standing * at_rest).sum().item<double>();
     sums.still_count[t] += at_rest.sum().item<double>();
     sums.dragged[t] += ((expected > standing + drag_px).to(torch::kFloat64) * at_rest).sum().item<double>();
     sums.count[t] += counted.sum().item<double>();
+    sums.onset[t] += (expected * counted * rested).sum().item<double>();
+    sums.onset_stay_put[t] += (standing * counted * rested).sum().item<double>();
+    sums.onset_count[t] += (counted * rested).sum().item<double>();
   }
 }
 

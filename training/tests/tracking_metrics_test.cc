@@ -86,6 +86,49 @@ TEST(PixelTracking, TheMeanAloneIgnoresHowFarTheDistributionHasSpread) {
   EXPECT_LE(sums.mean[0], sums.model[0] + 1e-6);
 }
 
+TEST(PixelTracking, AHedgingModelMakesPartOfTheMotionAndAnImpreciseOneMovesAcrossIt) {
+  Scene s;
+  // object 0 moves 3 px right at step 1. Hedging: a third of its mass moves
+  // with it, the rest stays: the mean makes 1 px of the 3 along, none across.
+  auto off_truth = s.truth.clone();
+  PixelTrackingSums hedged;
+  AddPixelTracking((s.Moved(s.truth) + 2 * s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2}))) / 3, s.start, s.truth,
+                   hedged);
+  EXPECT_NEAR(hedged.motion[0], 3, 1e-5);
+  EXPECT_NEAR(hedged.along[0] / hedged.motion[0], 1.0 / 3, 1e-4);
+  EXPECT_NEAR(hedged.across[0], 0, 1e-4);
+  // imprecise: all of it moves 3 px right and 2 px down
+  off_truth[0][0][0][1] = 6.0f;
+  PixelTrackingSums off;
+  AddPixelTracking(s.Moved(off_truth), s.start, s.truth, off);
+  EXPECT_NEAR(off.along[0] / off.motion[0], 1, 1e-4);
+  EXPECT_NEAR(off.across[0], 2, 1e-4);
+  // only the counted objects: object 1 did not move
+  EXPECT_EQ(off.count[0], 1);
+}
+
+TEST(PixelTracking, AnObjectAtRestOverTheContextIsCountedAsAnOnset) {
+  Scene s;
+  // object 0 came 3 px from the left into the last context frame (in motion),
+  // a second scene's object 0 stood still there: only that one is an onset
+  const auto moving_before = s.start - torch::tensor({{{3.0f, 0.0f}, {0.0f, 0.0f}}});
+  PixelTrackingSums sums;
+  const auto stay = s.Moved(s.start.unsqueeze(1).expand({1, 2, 2, 2}));
+  AddPixelTracking(stay, s.start, s.truth, sums, 1.0, 2.0, moving_before);
+  EXPECT_EQ(sums.count[0], 1);
+  EXPECT_EQ(sums.onset_count[0], 0);
+  AddPixelTracking(stay, s.start, s.truth, sums, 1.0, 2.0, s.start);
+  EXPECT_EQ(sums.count[0], 2);
+  EXPECT_EQ(sums.onset_count[0], 1);
+  EXPECT_NEAR(sums.onset[0], 3, 1e-5);
+  EXPECT_NEAR(sums.onset_stay_put[0], 3, 1e-5);
+  // without `before` no onsets are counted
+  PixelTrackingSums none;
+  AddPixelTracking(stay, s.start, s.truth, none);
+  EXPECT_EQ(none.onset_count[0], 0);
+  EXPECT_THROW(AddPixelTracking(stay, s.start, s.truth, none, 1.0, 2.0, s.truth), Error);
+}
+
 TEST(PixelTracking, TheLossIsTheMeanExpectedDistanceOfEveryObjectInsideAndHasGradients) {
   Scene s;
   // standing still: object 0 is 3 and 6 px off, object 1 (at rest) 0 px

@@ -26,15 +26,20 @@ int KernelThreads();
 
 /// True where FusedFlowStep computes this call: available, float32 CPU
 /// tensors, heads [N, M + 4·nf, H/2, W/2] beside
-/// first / cur / prev [N, C, H, W] with W a multiple of 8.
+/// first / cur / prev [N, C, H, W] with W a multiple of 8, and `residual`
+/// undefined or [N, M + 4·nf, H, W].
 bool FusedFlowStepApplies(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
-                          const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
+                          const at::Tensor& prev, int64_t num_masks, int64_t num_flows,
+                          const at::Tensor& residual = {});
 
 /// The composite [N, C, H, W]: first · m[M-2] + cur · m[M-1] + Σ_k m[k] ·
-/// sample(k < nf ? cur : prev, flow k), m = softmax of the up-sampled logits.
-/// Call where FusedFlowStepApplies; at::parallel_for over the samples. With
-/// grad mode on and an input that requires a gradient, an autograd node.
+/// sample(k < nf ? cur : prev, flow k), m = softmax of the up-sampled logits
+/// (the heads up-sampled, plus `residual` where it is defined: the
+/// full-resolution head's refinement). Call where FusedFlowStepApplies;
+/// at::parallel_for over the samples. With grad mode on and an input that
+/// requires a gradient, an autograd node.
 at::Tensor FusedFlowStep(const at::Tensor& heads, const at::Tensor& first, const at::Tensor& cur,
-                         const at::Tensor& prev, int64_t num_masks, int64_t num_flows);
+                         const at::Tensor& prev, int64_t num_masks, int64_t num_flows,
+                         const at::Tensor& residual = {});
 
 }  // namespace vmpc::predictor::detail

@@ -105,6 +105,16 @@ class Upsampler {
   std::vector<Block> blocks_;
 };
 
+// row i of a full-resolution residual [CH, H, W] added to one up-sampled row [CH, W]
+inline void AddRow(const float* residual, int64_t i, int64_t H, int64_t W, int64_t CH, float* up) {
+  for (int64_t c = 0; c < CH; ++c) {
+    const float* r = residual + (c * H + i) * W;
+    float* u = up + c * W;
+    for (int64_t x = 0; x < W; x += 8)
+      _mm256_storeu_ps(u + x, _mm256_add_ps(_mm256_loadu_ps(u + x), _mm256_loadu_ps(r + x)));
+  }
+}
+
 // the softmax over the M logits of 8 pixels (row `up` [M.., W] at x)
 inline void Softmax(const float* up, int64_t W, int64_t x, int64_t M, __m256* mask) {
   __m256 mx = _mm256_loadu_ps(up + x);
@@ -234,8 +244,10 @@ void FlowStepAvx2(const FlowStepArgs& a, int64_t n_begin, int64_t n_end) {
           prev_i[static_cast<size_t>(4 * q + c)] = prev[c * HW + q];
         }
     upsample.Width(heads, hx.data(), CH);
+    const float* residual = a.residual ? a.residual + n * CH * HW : nullptr;
     for (int64_t i = 0; i < H; ++i) {
       upsample.Row(hx.data(), i, up.data(), CH);
+      if (residual) AddRow(residual, i, H, W, CH, up.data());
       const __m256 py = _mm256_set1_ps(static_cast<float>(i));
       for (int64_t x = 0; x < W; x += 8) {
         const int64_t at = i * W + x;
@@ -353,8 +365,11 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
     std::fill(g_prev, g_prev + C * HW, 0.0f);
     std::fill(g_hx.begin(), g_hx.end(), 0.0f);
     upsample.Width(heads, hx.data(), CH);
+    const float* residual = a.residual ? a.residual + n * CH * HW : nullptr;
+    float* g_residual = residual ? g.residual + n * CH * HW : nullptr;
     for (int64_t i = 0; i < H; ++i) {
       upsample.Row(hx.data(), i, up.data(), CH);
+      if (residual) AddRow(residual, i, H, W, CH, up.data());
       const __m256 py = _mm256_set1_ps(static_cast<float>(i));
       for (int64_t x = 0; x < W; x += 8) {
         const int64_t at = i * W + x;
@@ -470,6 +485,9 @@ void FlowStepBackwardAvx2(const FlowStepArgs& a, const FlowStepGrads& g, int64_t
         for (int64_t m = 0; m < M; ++m)
           _mm256_storeu_ps(g_up.data() + m * W + x, _mm256_mul_ps(mask[m], _mm256_sub_ps(dm[m], dot)));
       }
+      // the residual's gradient is the up-sampled heads' own
+      if (g_residual)
+        for (int64_t c = 0; c < CH; ++c) std::copy_n(g_up.data() + c * W, W, g_residual + (c * H + i) * W);
       // the height's up-sampling, adjoint
       const Linear& ly = upsample.Y(i);
       const __m256 wy0 = _mm256_set1_ps(ly.w0), wy1 = _mm256_set1_ps(ly.w1);

@@ -11,6 +11,9 @@ struct FlowStepArgs {
   const float* cur = nullptr;    ///< [N, C, H, W] the current frame (and distributions)
   const float* prev = nullptr;   ///< [N, C, H, W] the one before
   float* out = nullptr;          ///< [N, C, H, W] the composite
+  /// [N, M + 4·nf, H, W] added to the up-sampled heads (model.full_res_head's
+  /// refinement; flows in full-resolution pixels); nullptr: none
+  const float* residual = nullptr;
   int64_t channels = 0, height = 0, width = 0, half_height = 0, half_width = 0;
   int64_t num_masks = 0, num_flows = 0;
 };
@@ -23,6 +26,7 @@ struct FlowStepGrads {
   float* first = nullptr;      ///< [N, C, H, W] written; nullptr: not wanted
   float* cur = nullptr;        ///< [N, C, H, W] written
   float* prev = nullptr;       ///< [N, C, H, W] written
+  float* residual = nullptr;   ///< [N, M + 4·nf, H, W] written where FlowStepArgs::residual is set
 };
 
 inline constexpr int64_t kMaxFlowStepMasks = 130;    ///< 2 · 64 flows + 2 backgrounds (model.num_flows <= 64)

@@ -146,6 +146,10 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
   const int64_t masks = (from.transform() == "flow" ? 2 * from.num_flows() : from.num_cdna_kernels()) + 2;
   add("flow_head", Same(4 * from.num_flows()), d);
   add("mask_head", Same(masks), d);
+  if (from.full_res_head() > 0) {
+    add("full_res_conv", Same(from.full_res_head()), Cat({d, Same(3)}));
+    add("full_res_out", Same(masks + 4 * from.num_flows()), Same(from.full_res_head()));
+  }
   add("cdna_head", Same(from.num_cdna_kernels() * from.cdna_kernel_size() * from.cdna_kernel_size()), E[L - 1]);
   add("state_head", Same(5), E[L - 1]);
   (*rules)[prefix + "camera_embedding.weight"] = Rule{Same(from.num_cameras()), std::nullopt};
@@ -169,7 +173,8 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
 void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t, const std::string& where) {
   auto same = [&](const char* key, const auto& a, const auto& b) {
     VMPC_CHECK(a == b, where, ": ", key, " must stay ", a, " to grow the trained network (got ", b,
-               "); growth widens levels, enlarges kernels, adds conv-LSTMs and a latent, nothing else");
+               "); growth widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing "
+               "else");
   };
   same("model.num_cameras", f.num_cameras(), t.num_cameras());
   same("model.height", f.height(), t.height());
@@ -214,6 +219,8 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
                " is narrower than the trained ", ListString(f.decoder_widths()), " at level ", j, "; growth only widens");
   VMPC_CHECK(t.kernel_size() >= f.kernel_size(), where, ": model.kernel_size ", t.kernel_size(),
              " is smaller than the trained network's ", f.kernel_size(), "; growth only enlarges kernels");
+  VMPC_CHECK(f.full_res_head() == 0 || t.full_res_head() == f.full_res_head(), where, ": model.full_res_head must stay ",
+             f.full_res_head(), " (a full-resolution head can be added, not resized), got ", t.full_res_head());
   VMPC_CHECK(f.nz() == 0 || t.nz() == f.nz(), where, ": model.nz must stay ", f.nz(),
              " (a latent can be added to a deterministic network, not resized), got ", t.nz());
   if (f.nz() > 0) {
@@ -237,10 +244,12 @@ VideoPredictor GrowPredictor(VideoPredictor& source, const VideoPredictorOptions
   for (auto& p : grown->named_parameters()) {
     const torch::Tensor* old = old_params.find(p.key());
     if (old == nullptr) {
-      // only the latent's networks and added conv-LSTMs may be new: they keep a
-      // new network's initialisation (the added cells' scales start at zero)
+      // only the latent's networks, added conv-LSTMs and a full-resolution head
+      // may be new: they keep a new network's initialisation (the added cells'
+      // scales and the head's output start at zero)
       const bool added_lstm = p.key().find("_added_") != std::string::npos;
-      VMPC_CHECK(added_lstm || (source->options.nz() == 0 && to.nz() > 0),
+      const bool full_res = p.key().find("full_res_") != std::string::npos && source->options.full_res_head() == 0;
+      VMPC_CHECK(added_lstm || full_res || (source->options.nz() == 0 && to.nz() > 0),
                  "internal: growing the predictor: no trained weights for ", p.key());
       continue;
     }

@@ -70,6 +70,11 @@ void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
   for (int64_t w : o.decoder_widths())
     VMPC_CHECK(w >= 1 && w <= kMaxWidth, where, ": model.decoder_widths entries must be 1 to ", kMaxWidth,
                " channels, got ", ListString(o.decoder_widths()));
+  VMPC_CHECK(o.full_res_head() >= 0 && o.full_res_head() <= kMaxWidth, where, ": model.full_res_head must be 0 (none) to ",
+             kMaxWidth, " channels, got ", o.full_res_head());
+  VMPC_CHECK(o.full_res_head() == 0 || o.transform() == "flow", where,
+             ": model.full_res_head refines the flow transform's heads; set it to 0 with model.transform = '",
+             o.transform(), "'");
   VMPC_CHECK(o.kernel_size() >= 1 && o.kernel_size() <= 15 && o.kernel_size() % 2 == 1, where,
              ": model.kernel_size must be an odd number from 1 to 15, got ", o.kernel_size());
   VMPC_CHECK(o.num_cameras() >= 1 && o.num_cameras() <= 16, where, ": the model needs 1 to 16 cameras, got ",
@@ -159,6 +164,13 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
   else
     cdna_head = register_module("cdna_head", torch::nn::Linear(enc.back(), o.num_cdna_kernels() * o.cdna_kernel_size() * o.cdna_kernel_size()));
   mask_head = register_module("mask_head", conv(prev, num_masks(), 1));
+  if (o.full_res_head() > 0) {
+    full_res_conv = register_module("full_res_conv", conv(prev + 3, o.full_res_head(), 1));
+    full_res_out = register_module("full_res_out", conv(o.full_res_head(), num_masks() + 4 * o.num_flows(), 1));
+    torch::NoGradGuard g;  // adds nothing until trained
+    full_res_out->weight.zero_();
+    full_res_out->bias.zero_();
+  }
   state_head = register_module("state_head", torch::nn::Linear(enc.back(), 5));
   // start as "copy the previous frame": flows 0, state delta 0
   if (flow_head) {
@@ -393,15 +405,24 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both)
       const torch::Tensor cur = cur_both.defined() ? cur_both : has_dist ? torch::cat({x, p}, 1) : x;
       if (!prev_both.defined()) prev_both = has_dist ? torch::cat({x_prev, p_prev}, 1) : x_prev;
-      const bool fused =
-          in.fused && !in.keep_masks && detail::FusedFlowStepApplies(heads_half, first_both, cur, prev_both, M, nf);
+      // model.full_res_head: a full-resolution refinement added to the up-sampled
+      // heads (flows in full-resolution pixels)
+      const torch::Tensor residual =
+          full_res_conv ? full_res_out(Act(full_res_conv(torch::cat({Up2(d, H, W), x}, 1)))) : torch::Tensor();
+      const bool fused = in.fused && !in.keep_masks &&
+                         detail::FusedFlowStepApplies(heads_half, first_both, cur, prev_both, M, nf, residual);
       torch::Tensor yp;
       if (fused) {
-        yp = detail::FusedFlowStep(heads_half, first_both, cur, prev_both, M, nf);
+        yp = detail::FusedFlowStep(heads_half, first_both, cur, prev_both, M, nf, residual);
         // the flows' total variation at full resolution, from their own up-sampling
-        if (train) tv = tv + TotalVariation(Up2(heads_half.narrow(1, M, 4 * nf), H, W));
+        if (train) {
+          torch::Tensor flows = Up2(heads_half.narrow(1, M, 4 * nf), H, W);
+          if (residual.defined()) flows = flows + residual.narrow(1, M, 4 * nf);
+          tv = tv + TotalVariation(flows);
+        }
       } else {
-        const auto heads = Up2(heads_half, H, W);
+        torch::Tensor heads = Up2(heads_half, H, W);
+        if (residual.defined()) heads = heads + residual;
         const auto parts = heads.split({M, 4 * nf}, 1);  // split, not narrow: one autograd node
         mask = torch::softmax(parts[0], 1);                // [N, M, H, W]
         const auto flows = parts[1].view({N, 2 * nf, 2, H, W});
@@ -502,8 +523,10 @@ double VideoPredictorImpl::MacsPerFrame() const {
   const double half = px[0];
   macs += half * prev * num_masks() * k2;
   if (o.transform() == "flow") macs += half * prev * 4 * o.num_flows() * k2;
-  // compositing and warping: ~4 MACs per bilinear sample, 3 channels per candidate
   const double full = static_cast<double>(o.height() * o.width());
+  if (o.full_res_head() > 0)
+    macs += full * o.full_res_head() * ((prev + 3) + num_masks() + 4 * o.num_flows()) * k2;
+  // compositing and warping: ~4 MACs per bilinear sample, 3 channels per candidate
   macs += full * 3 * num_masks() * (o.transform() == "flow" ? 4 : o.cdna_kernel_size() * o.cdna_kernel_size());
   // the learned prior's frame encoder runs at every predicted frame (the
   // inference network q only in training: not counted)

@@ -15,10 +15,11 @@ namespace F = torch::nn::functional;
 
 // the unfused chain, as video_predictor.cc's ATen branch computes it
 torch::Tensor Unfused(const torch::Tensor& heads, const torch::Tensor& first, const torch::Tensor& cur,
-                      const torch::Tensor& prev, int64_t M, int64_t nf) {
+                      const torch::Tensor& prev, int64_t M, int64_t nf, const torch::Tensor& residual = {}) {
   const int64_t N = first.size(0), H = first.size(2), W = first.size(3);
-  const auto up = F::interpolate(
+  auto up = F::interpolate(
       heads, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kBilinear).align_corners(false));
+  if (residual.defined()) up = up + residual;
   const auto parts = up.split({M, 4 * nf}, 1);
   const auto ms = torch::softmax(parts[0], 1).split(1, 1);
   const auto flows = parts[1].view({N, 2 * nf, 2, H, W}).unbind(1);
@@ -146,6 +147,36 @@ TEST(FusedFlowStep, ItsGradientsAreTheUnfusedChainsGradients) {
   }
 }
 
+TEST(FusedFlowStep, AFullResolutionResidualOnTheHeadsGivesTheUnfusedNumbersAndGradients) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
+  const int64_t C = 4, nf = 2, M = 6;
+  const auto s = RandomStep(3, C, 48, 64, nf, 3.0);
+  torch::manual_seed(11);
+  const auto residual = torch::randn({3, M + 4 * nf, 48, 64});
+  EXPECT_FALSE(detail::FusedFlowStepApplies(s.heads, s.first, s.cur, s.prev, M, nf, residual.narrow(2, 0, 24)));
+  ASSERT_TRUE(detail::FusedFlowStepApplies(s.heads, s.first, s.cur, s.prev, M, nf, residual));
+  const auto weights = torch::randn({3, C, 48, 64});
+  std::vector<torch::Tensor> grads[2];
+  torch::Tensor outs[2];
+  for (const bool fused : {true, false}) {
+    std::vector<torch::Tensor> in{s.heads.clone().requires_grad_(), s.cur.clone().requires_grad_(),
+                                  residual.clone().requires_grad_()};
+    const auto out = fused ? detail::FusedFlowStep(in[0], s.first, in[1], s.prev, M, nf, in[2])
+                           : Unfused(in[0], s.first, in[1], s.prev, M, nf, in[2]);
+    (out * weights).sum().backward();
+    outs[fused] = out.detach();
+    for (const auto& t : in) grads[fused].push_back(t.grad());
+  }
+  EXPECT_LE((outs[1] - outs[0]).abs().max().item<float>(), 1e-6f);
+  // the residual changes the step (a kernel that ignored it would match the residual-free chain)
+  EXPECT_GT((outs[1] - Unfused(s.heads, s.first, s.cur, s.prev, M, nf)).abs().max().item<float>(), 0.1f);
+  const char* names[] = {"heads", "cur", "residual"};
+  for (size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(grads[1][i].defined()) << names[i];
+    EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-5f) << names[i];
+  }
+}
+
 TEST(FusedFlowStep, ItsGradientsGiveTheLossesFiniteDifferences) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
   // a central difference along random directions, in float: the loss is
@@ -170,8 +201,11 @@ TEST(FusedFlowStep, ItsGradientsGiveTheLossesFiniteDifferences) {
 
 TEST(FusedFlowStep, ATrainingRolloutGivesTheUnfusedLossAndGradients) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
+  for (const int64_t full_res_head : {0, 4}) {
+  SCOPED_TRACE("model.full_res_head " + std::to_string(full_res_head));
   torch::manual_seed(5);
-  VideoPredictor net(VideoPredictorOptions(1, 48, 64).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).num_flows(2).nz(0));
+  VideoPredictor net(VideoPredictorOptions(1, 48, 64).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).num_flows(2).nz(0)
+                         .full_res_head(full_res_head));
   {
     torch::NoGradGuard no_grad;
     for (auto& p : net->parameters()) p.normal_(0, 0.3);
@@ -202,6 +236,7 @@ TEST(FusedFlowStep, ATrainingRolloutGivesTheUnfusedLossAndGradients) {
   EXPECT_NEAR(losses[1], losses[0], 1e-6 * std::abs(losses[0]));
   for (size_t i = 0; i < grads[0].size(); ++i)
     EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-4f) << net->named_parameters().keys()[i];
+  }
 }
 
 }  // namespace

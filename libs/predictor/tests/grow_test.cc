@@ -145,6 +145,39 @@ TEST(GrowPredictor, AddedConvLstmsStartAddingZeroThenLearn) {
             "got 6");
 }
 
+TEST(GrowPredictor, AFullResolutionHeadStartsAddingZeroThenLearns) {
+  auto small = Trained(Shipped());
+  auto grown = GrowPredictor(small, Shipped().full_res_head(4));
+  ExpectSamePredictions(small, grown, Batch(1), "a full-resolution head added");
+  // its output layer gets a gradient at once, and a step of it changes the prediction
+  auto in = Batch(1, /*with_targets=*/true);
+  grown->train();
+  auto out = grown->forward(in);
+  (out.frames - in.targets).abs().mean().backward();
+  const auto params = grown->named_parameters();
+  ASSERT_TRUE(params.contains("full_res_out.weight"));
+  EXPECT_EQ(params["full_res_out.weight"].abs().max().item<double>(), 0.0);
+  EXPECT_GT(params["full_res_out.weight"].grad().abs().max().item<double>(), 0.0);
+  {
+    torch::NoGradGuard g;
+    params["full_res_out.weight"].sub_(params["full_res_out.weight"].grad().sign() * 0.05);
+  }
+  grown->eval();
+  small->eval();
+  torch::NoGradGuard g;
+  EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
+  // a trained network with the head widens like any other
+  auto with_head = Trained(Shipped().full_res_head(4));
+  ExpectSamePredictions(with_head, GrowPredictor(with_head, Shipped().full_res_head(4).encoder_widths({8, 12, 16})
+                                                                .decoder_widths({12, 8})),
+                        Batch(1), "a full-resolution head, widths x2");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().full_res_head(4), Shipped().full_res_head(8), "x"); }),
+            "x: model.full_res_head must stay 4 (a full-resolution head can be added, not resized), got 8");
+  EXPECT_EQ(testing::ErrorOf([&] { VideoPredictor(Shipped().full_res_head(4).transform("cdna")); }),
+            "VideoPredictor: model.full_res_head refines the flow transform's heads; set it to 0 with model.transform "
+            "= 'cdna'");
+}
+
 TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   auto small = Trained(Shipped());
   EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),
@@ -156,14 +189,14 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().encoder_widths({4, 6, 8, 8}).decoder_widths({8, 6, 4})
                                                    .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
             "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
-            "widens levels, enlarges kernels, adds conv-LSTMs and a latent, nothing else");
+            "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing else");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
             "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
             "x: model.nz must stay 2 (a latent can be added to a deterministic network, not resized), got 4");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
             "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
-            "kernels, adds conv-LSTMs and a latent, nothing else");
+            "kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing else");
 }
 
 }  // namespace

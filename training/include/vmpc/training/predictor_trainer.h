@@ -121,7 +121,7 @@ class PredictorTask : public TrainTask {
   /// each sequence's objects: centres in the last context frame [N, K, 2] and
   /// over the horizon [N, T, K, 2]; undefined without obj_pixels
   struct ObjectTracks {
-    at::Tensor start, truth;
+    at::Tensor start, truth, before;  // before: one frame before start (undefined with one context frame)
   };
   ObjectTracks Tracks(const dataset::Batch& batch) const;
 

@@ -22,14 +22,26 @@ namespace vmpc::training {
 /// be promised and not get; `still_stay_put` its baseline (a bilinear delta's
 /// own spread), `dragged` the number of them whose expected distance exceeds
 /// that baseline by more than `drag_px`.
+/// `motion`, `along`, `across`: for the counted objects, the true motion ‖d_t − d_0‖
+/// and the mean's motion E[p] − d_0 split along that direction (signed) and across
+/// it (‖·‖): along / motion is the share of the true motion the model makes, so a
+/// model that hedges between "moved" and "stayed" has it under 1 while across
+/// stays small, an imprecise one has it near 1 and across large (docs/design.md section 6).
+/// `onset`, `onset_stay_put`, `onset_count`: the counted objects that were at rest
+/// over the context (moved at most `min_motion` / 2 px from the frame before the
+/// last into the last; only with `before`): a motion the frames do not show yet,
+/// which the model has to foresee from the contact to come.
 struct PixelTrackingSums {
-  std::vector<double> model, mean, stay_put, count, still, still_stay_put, still_count, dragged;
+  std::vector<double> model, mean, stay_put, count, still, still_stay_put, still_count, dragged, motion, along, across,
+      onset, onset_stay_put, onset_count;
 };
 
 /// moved [N, T, K, H, W] (the model's distributions), start [N, K, 2] and
-/// truth [N, T, K, 2] (x, y) pixels.  Adds into `sums` (sized T on first use).
+/// truth [N, T, K, 2] (x, y) pixels; `before` [N, K, 2] (optional: undefined
+/// leaves the onset sums 0) the centres one frame before `start`.  Adds into
+/// `sums` (sized T on first use).
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
-                      double min_motion = 1.0, double drag_px = 2.0);
+                      double min_motion = 1.0, double drag_px = 2.0, const at::Tensor& before = {});
 
 /// The same expected distance as a training loss: its mean over every step and
 /// every object inside the image at the start and at that step, moved or not

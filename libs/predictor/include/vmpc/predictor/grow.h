@@ -22,6 +22,9 @@
 ///   a new cell on a level's output, added through a per-channel scale that
 ///   starts at zero (ReZero, Bachlechner et al. 2020), so it adds nothing
 ///   until training moves the scale.
+/// - A full-resolution head (model.full_res_head 0 -> n): its output layer
+///   starts at zero, so the heads are the up-sampled half-resolution ones
+///   until training moves it.
 /// Everything else (transform, levels, which levels are conv-LSTMs, cameras,
 /// image size) must be equal.
 #include <cstdint>

@@ -49,6 +49,12 @@ struct VideoPredictorOptions {
   TORCH_ARG(std::vector<int64_t>, encoder_added_lstm) = std::vector<int64_t>{};
   /// The same after each decoder level's convolution; one entry per decoder level.
   TORCH_ARG(std::vector<int64_t>, decoder_added_lstm) = std::vector<int64_t>{};
+  /// Channels of a full-resolution refinement of the mask and flow heads
+  /// (flow transform; 0 = none): a convolution over the up-sampled decoder
+  /// output and the frame fed in, then one to the heads that starts at zero
+  /// and is added to the up-sampled half-resolution heads (docs/design.md,
+  /// "Growing the predictor").
+  TORCH_ARG(int64_t, full_res_head) = 0;
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, layer_norm) = true;
   /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
@@ -85,6 +91,7 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.decoder_widths", o.decoder_widths());
   v("model.encoder_added_lstm", o.encoder_added_lstm(), kAddedLater);
   v("model.decoder_added_lstm", o.decoder_added_lstm(), kAddedLater);
+  v("model.full_res_head", o.full_res_head(), kAddedLater);
   v("model.kernel_size", o.kernel_size());
   v("model.layer_norm", o.layer_norm());
   v("model.transform", o.transform());
@@ -166,6 +173,8 @@ class VideoPredictorImpl : public torch::nn::Module {
   torch::nn::ModuleList enc_convs{nullptr}, enc_lstms{nullptr}, dec_convs{nullptr};
   torch::nn::Embedding camera_embedding{nullptr};
   torch::nn::Conv2d flow_head{nullptr}, mask_head{nullptr};
+  /// model.full_res_head: the refinement's hidden convolution and its output (zero at construction)
+  torch::nn::Conv2d full_res_conv{nullptr}, full_res_out{nullptr};
   torch::nn::Linear cdna_head{nullptr}, state_head{nullptr};
   torch::nn::ModuleList q_convs{nullptr}, p_convs{nullptr};
   torch::nn::Linear q_head{nullptr}, p_head{nullptr};
