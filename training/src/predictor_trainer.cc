@@ -258,7 +258,8 @@ Metrics PredictorTask::Evaluate(std::int64_t step, const std::string& out_dir) {
     const torch::Tensor &obj_start = tracks.start, &obj_truth = tracks.truth;  // [N, K, 2], [N, T, K, 2]
     if (obj_start.defined()) p.input.distributions = flow::SplatPoints(obj_start, info_.image_height, info_.image_width);
     auto out = net_->forward(p.input);
-    if (obj_start.defined()) AddPixelTracking(out.distributions, obj_start, obj_truth, tracking, 1.0, 2.0, tracks.before);
+    if (obj_start.defined())
+      AddPixelTracking(out.distributions, obj_start, obj_truth, tracking, 1.0, 2.0, tracks.before);
     auto pred = out.frames.clamp(0, 1);
     auto last = p.input.context.select(1, 1);
     for (int64_t t = 0; t < T; ++t) {

@@ -68,8 +68,8 @@ void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at
     const auto truth_motion = (d - start).to(torch::kFloat64), made = mean - start.to(torch::kFloat64);
     const auto length = truth_motion.norm(2, -1);
     const auto along = (made * truth_motion).sum(-1) / length.clamp_min(1e-9);
-    const auto across = (made.select(-1, 0) * truth_motion.select(-1, 1) - made.select(-1, 1) * truth_motion.select(-1, 0)).abs() /
-                        length.clamp_min(1e-9);
+    const auto cross = made.select(-1, 0) * truth_motion.select(-1, 1) - made.select(-1, 1) * truth_motion.select(-1, 0);
+    const auto across = cross.abs() / length.clamp_min(1e-9);
     sums.motion[t] += (length * counted).sum().item<double>();
     sums.along[t] += (along * counted).sum().item<double>();
     sums.across[t] += (across * counted).sum().item<double>();

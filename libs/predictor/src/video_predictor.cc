@@ -70,8 +70,8 @@ void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
   for (int64_t w : o.decoder_widths())
     VMPC_CHECK(w >= 1 && w <= kMaxWidth, where, ": model.decoder_widths entries must be 1 to ", kMaxWidth,
                " channels, got ", ListString(o.decoder_widths()));
-  VMPC_CHECK(o.full_res_head() >= 0 && o.full_res_head() <= kMaxWidth, where, ": model.full_res_head must be 0 (none) to ",
-             kMaxWidth, " channels, got ", o.full_res_head());
+  VMPC_CHECK(o.full_res_head() >= 0 && o.full_res_head() <= kMaxWidth, where,
+             ": model.full_res_head must be 0 (none) to ", kMaxWidth, " channels, got ", o.full_res_head());
   VMPC_CHECK(o.full_res_head() == 0 || o.transform() == "flow", where,
              ": model.full_res_head refines the flow transform's heads; set it to 0 with model.transform = '",
              o.transform(), "'");

@@ -202,40 +202,44 @@ TEST(FusedFlowStep, ItsGradientsGiveTheLossesFiniteDifferences) {
 TEST(FusedFlowStep, ATrainingRolloutGivesTheUnfusedLossAndGradients) {
   if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernel";
   for (const int64_t full_res_head : {0, 4}) {
-  SCOPED_TRACE("model.full_res_head " + std::to_string(full_res_head));
-  torch::manual_seed(5);
-  VideoPredictor net(VideoPredictorOptions(1, 48, 64).encoder_widths({4, 8, 8}).decoder_widths({8, 4}).num_flows(2).nz(0)
-                         .full_res_head(full_res_head));
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : net->parameters()) p.normal_(0, 0.3);
-  }
-  RolloutInput in;
-  in.context = torch::rand({3, 2, 3, 48, 64});
-  in.camera = torch::zeros({3}, torch::kLong);
-  in.state = torch::randn({3, 5});
-  in.actions = torch::randn({3, 6, 4});
-  in.targets = torch::rand({3, 6, 3, 48, 64});
-  in.target_states = torch::randn({3, 6, 5});
-  in.teacher_forcing = 0.5;
-  in.keep_masks = false;
-  in.distributions = flow::Renormalize(torch::rand({3, 2, 48, 64}));
-  std::vector<torch::Tensor> grads[2];
-  double losses[2] = {0, 0};
-  for (const bool fused : {true, false}) {
-    in.fused = fused;
-    net->zero_grad();
-    const auto out = net->forward(in);
-    // the trainer's terms: frames, the flows' total variation, the distributions
-    const auto loss =
-        (out.frames - in.targets).abs().mean() + 0.1 * out.flow_tv + out.distributions.pow(2).sum() * 10;
-    loss.backward();
-    losses[fused] = loss.item<double>();
-    for (const auto& p : net->parameters()) grads[fused].push_back(p.grad().clone());
-  }
-  EXPECT_NEAR(losses[1], losses[0], 1e-6 * std::abs(losses[0]));
-  for (size_t i = 0; i < grads[0].size(); ++i)
-    EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-4f) << net->named_parameters().keys()[i];
+    SCOPED_TRACE("model.full_res_head " + std::to_string(full_res_head));
+    torch::manual_seed(5);
+    VideoPredictor net(VideoPredictorOptions(1, 48, 64)
+                           .encoder_widths({4, 8, 8})
+                           .decoder_widths({8, 4})
+                           .num_flows(2)
+                           .nz(0)
+                           .full_res_head(full_res_head));
+    {
+      torch::NoGradGuard no_grad;
+      for (auto& p : net->parameters()) p.normal_(0, 0.3);
+    }
+    RolloutInput in;
+    in.context = torch::rand({3, 2, 3, 48, 64});
+    in.camera = torch::zeros({3}, torch::kLong);
+    in.state = torch::randn({3, 5});
+    in.actions = torch::randn({3, 6, 4});
+    in.targets = torch::rand({3, 6, 3, 48, 64});
+    in.target_states = torch::randn({3, 6, 5});
+    in.teacher_forcing = 0.5;
+    in.keep_masks = false;
+    in.distributions = flow::Renormalize(torch::rand({3, 2, 48, 64}));
+    std::vector<torch::Tensor> grads[2];
+    double losses[2] = {0, 0};
+    for (const bool fused : {true, false}) {
+      in.fused = fused;
+      net->zero_grad();
+      const auto out = net->forward(in);
+      // the trainer's terms: frames, the flows' total variation, the distributions
+      const auto loss =
+          (out.frames - in.targets).abs().mean() + 0.1 * out.flow_tv + out.distributions.pow(2).sum() * 10;
+      loss.backward();
+      losses[fused] = loss.item<double>();
+      for (const auto& p : net->parameters()) grads[fused].push_back(p.grad().clone());
+    }
+    EXPECT_NEAR(losses[1], losses[0], 1e-6 * std::abs(losses[0]));
+    for (size_t i = 0; i < grads[0].size(); ++i)
+      EXPECT_LE(RelativeError(grads[1][i], grads[0][i]), 1e-4f) << net->named_parameters().keys()[i];
   }
 }
 
