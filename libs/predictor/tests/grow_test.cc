@@ -55,6 +55,14 @@ void ExpectSamePredictions(VideoPredictor a, VideoPredictor b, const RolloutInpu
   EXPECT_GT(x.frames.abs().max().item<double>(), 0.1) << what;
 }
 
+// the first training step's backward (an L1 frame loss); the parameters with their gradients
+torch::OrderedDict<std::string, torch::Tensor> FirstBackward(VideoPredictor& net) {
+  const auto in = Batch(1, /*with_targets=*/true);
+  net->train();
+  (net->forward(in).frames - in.targets).abs().mean().backward();
+  return net->named_parameters();
+}
+
 TEST(GrowPredictor, TheWiderNetworkPredictsWhatTheTrainedOneDoes) {
   auto small = Trained(Shipped());
   auto to = Shipped().encoder_widths({8, 12, 16}).decoder_widths({12, 8});
@@ -122,11 +130,7 @@ TEST(GrowPredictor, AddedConvLstmsStartAddingZeroThenLearn) {
   auto grown = GrowPredictor(small, added);
   ExpectSamePredictions(small, grown, Batch(1), "conv-LSTMs added at 8x12 and in both decoder levels");
   // the scales get a gradient at once: the cells join in from the first step
-  auto in = Batch(1, /*with_targets=*/true);
-  grown->train();
-  auto out = grown->forward(in);
-  (out.frames - in.targets).abs().mean().backward();
-  const auto params = grown->named_parameters();
+  const auto params = FirstBackward(grown);
   for (const char* name : {"enc_added_0_scale", "dec_added_0_scale", "dec_added_1_scale"}) {
     ASSERT_TRUE(params.contains(name)) << name;
     EXPECT_EQ(params[name].abs().max().item<double>(), 0.0) << name;
@@ -150,11 +154,7 @@ TEST(GrowPredictor, AFullResolutionHeadStartsAddingZeroThenLearns) {
   auto grown = GrowPredictor(small, Shipped().full_res_head(4));
   ExpectSamePredictions(small, grown, Batch(1), "a full-resolution head added");
   // its output layer gets a gradient at once, and a step of it changes the prediction
-  auto in = Batch(1, /*with_targets=*/true);
-  grown->train();
-  auto out = grown->forward(in);
-  (out.frames - in.targets).abs().mean().backward();
-  const auto params = grown->named_parameters();
+  const auto params = FirstBackward(grown);
   ASSERT_TRUE(params.contains("full_res_out.weight"));
   EXPECT_EQ(params["full_res_out.weight"].abs().max().item<double>(), 0.0);
   EXPECT_GT(params["full_res_out.weight"].grad().abs().max().item<double>(), 0.0);
