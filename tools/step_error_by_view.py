@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""The predictor's first-step error on the moved objects, split by whether the
-gripper stands between the camera and the object (#40; docs/experiments.md).
+"""The predictor's first-step error on the moved objects, split by where the
+gripper is (between the camera and the object; at the object), per object along
+the true motion, and the predicted frame's own error there (#40; docs/experiments.md).
 
 A run folder's network (tools/bench/pytorch_twin.py's PyTorch copy of it) predicts
 one step from every window of the given trajectories: a bilinear delta at each
@@ -11,7 +12,8 @@ camera is calibrated from the data itself (a direct linear transform from the
 objects' 3-D centres to their pixels); the gripper's fingertip is its recorded
 state, its body the 7 cm above it. "In front": the object's pixel within
 --near px of the gripper's projected body in the predicted frame or the one
-before, and the gripper nearer the camera.
+before, and the gripper nearer the camera. "At it": the fingertips within
+--reach m of the object's centre at the start or the end of the step.
 
     tools/step_error_by_view.py --run models/sim_push/predictor --data /tmp/vmpc_data/sim_push --trajectories 300
 """
@@ -115,9 +117,13 @@ def main():
         start = torch.tensor(np.stack([b[3] for b in batch]), dtype=torch.float32)
         goal = torch.tensor(np.stack([b[4] for b in batch]), dtype=torch.float32)
         n = ctx.size(0)
+        nxt = torch.tensor(np.stack([b[8] for b in batch]), dtype=torch.float32)
         with torch.no_grad():
-            _, dists, _, _, _ = twin(ctx, torch.zeros(n, dtype=torch.long), st, ac, splat(start, H, W),
-                                     pytorch_twin.noise_for(twin, n, 1))
+            frames, dists, _, _, _ = twin(ctx, torch.zeros(n, dtype=torch.long), st, ac, splat(start, H, W),
+                                          pytorch_twin.noise_for(twin, n, 1))
+            # the frame's error around each object's new centre (5×5 px), the model's and copy-last's
+            err_img = (frames[:, 0] - nxt).abs().mean(1)  # [n, H, W]
+            err_copy = (ctx[:, 1] - nxt).abs().mean(1)
             err = pytorch_twin.expected_distance(dists[:, 0], goal)
             still = pytorch_twin.expected_distance(splat(start, H, W), goal)
             xs = torch.arange(W, dtype=torch.float32).view(1, 1, 1, W)
@@ -128,7 +134,10 @@ def main():
         for i, b in enumerate(batch):
             for k in range(start.size(1)):
                 if b[5][k]:
-                    rows.append((err[i, k].item(), still[i, k].item(), b[6][k], gain[i, k].item(), b[7][k]))
+                    x, y = int(round(goal[i, k, 0].item())), int(round(goal[i, k, 1].item()))
+                    win = (slice(max(y - 2, 0), y + 3), slice(max(x - 2, 0), x + 3))
+                    rows.append((err[i, k].item(), still[i, k].item(), b[6][k], gain[i, k].item(), b[7][k],
+                                 err_img[i][win].mean().item(), err_copy[i][win].mean().item()))
         batch.clear()
 
     for t in trajs:
@@ -152,7 +161,7 @@ def main():
             reach = np.minimum(np.linalg.norm(tip[t0 + 1, :2] - t["obj_poses"][t0 + 1, :, :2], axis=-1),
                                np.linalg.norm(tip[t0 + 2, :2] - obj[:, :2], axis=-1))
             batch.append((imgs[t0:t0 + 2], (t["states"][t0 + 1] - s_mean) / s_std,
-                          ((t["actions"][t0 + 1] - a_mean) / a_std)[None], s, g, moved, front, reach))
+                          ((t["actions"][t0 + 1] - a_mean) / a_std)[None], s, g, moved, front, reach, imgs[t0 + 2]))
             if len(batch) == 256:
                 flush()
     flush()
@@ -168,6 +177,8 @@ def main():
         if m.any():
             e, sp = r[m, 0].mean(), r[m, 1].mean()
             print(f"| {name} | {m.sum()} | {e:.2f} / {sp:.2f} | {e / sp:.2f} |")
+    print(f"the predicted frame around the moved objects' new centres (5x5 px, mean |error|): "
+          f"{r[:, 5].mean():.4f} against copy-last's {r[:, 6].mean():.4f} ({r[:, 5].mean() / r[:, 6].mean():.2f}x)")
     # how much of each object's motion the distribution's mean makes along it
     edges = [-np.inf, 0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, np.inf]
     counts, _ = np.histogram(r[:, 3], bins=edges)
