@@ -52,6 +52,7 @@ class Twin(torch.nn.Module):
         self.dec_added = list(model.get("decoder_added_lstm", [])) or [0] * (self.levels - 1)
         self.layer_norm = model["layer_norm"]
         self.full_res_head = model.get("full_res_head", 0)  # a full-resolution refinement of the heads (0: none)
+        self.condition_all_levels = model.get("condition_all_levels", False)  # the action etc. at every level
         self.pad = model["kernel_size"] // 2
         self.keep_frames = True  # False: frames not stacked (the planner's cost reads distributions)
         self.p = torch.nn.ParameterDict({k.replace(".", "__"): torch.nn.Parameter(v.detach().clone())
@@ -156,7 +157,7 @@ class Twin(torch.nn.Module):
             h = x
             for i in range(self.levels):
                 h = self.act(self.conv(f"enc_convs.{i}", h, stride=2))
-                if i == self.levels - 1:
+                if i == self.levels - 1 or self.condition_all_levels:
                     cond = torch.cat([a, s, cam, z], 1)
                     h = torch.cat([h, cond[:, :, None, None].expand(N, cond.size(1), h.size(2), h.size(3))], 1)
                 if self.lstm[i]:

@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
       object_qpos.push_back(m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, ("obj" + std::to_string(i)).c_str())]);
 
     const std::vector<Perturbation> twins = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {5, 0, 0}, {10, 0, 0},
-                                             {0, 2, 0}, {0, 5, 0}, {0, 0, 2}, {0, 0, 5}, {5, 5, 3}};
+                                             {0, 2, 0}, {0, 5, 0}, {0, 0, 2}, {0, 0, 5}, {0, 0, 10},
+                                             {0, 0, 20}, {0, 0, 45}, {5, 5, 3},  {5, 5, 15}, {5, 5, 30}};
     std::vector<Sums> sums(twins.size());
     mjData* twin = mj_makeData(m);
     mjData* fresh = mj_makeData(m);

@@ -118,7 +118,10 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
   for (int64_t i = 0; i < L; ++i) {
     const std::string n = std::to_string(i);
     add("enc_convs." + n, E[i], i == 0 ? Same(3) : E[i - 1]);
-    const Space lstm_in = i == L - 1 ? Cat({E[i], cond}) : E[i];
+    // condition_all_levels added: the levels' new condition inputs start with zero weights
+    const Space lstm_in = i == L - 1 || from.condition_all_levels() ? Cat({E[i], cond})
+                          : to.condition_all_levels()              ? Cat({E[i], Added(static_cast<int64_t>(cond.src.size()))})
+                                                                   : E[i];
     if (from.encoder_lstm()[i]) {
       const Space gates = Cat({E[i], E[i], E[i], E[i]});
       add("enc_lstms." + n + ".gates", gates, Cat({lstm_in, E[i]}));
@@ -221,6 +224,9 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
              " is smaller than the trained network's ", f.kernel_size(), "; growth only enlarges kernels");
   VMPC_CHECK(f.full_res_head() == 0 || t.full_res_head() == f.full_res_head(), where, ": model.full_res_head must stay ",
              f.full_res_head(), " (a full-resolution head can be added, not resized), got ", t.full_res_head());
+  VMPC_CHECK(!f.condition_all_levels() || t.condition_all_levels(), where,
+             ": model.condition_all_levels must stay true (the trained network reads the action at every level; "
+             "growth only adds inputs)");
   VMPC_CHECK(f.nz() == 0 || t.nz() == f.nz(), where, ": model.nz must stay ", f.nz(),
              " (a latent can be added to a deterministic network, not resized), got ", t.nz());
   if (f.nz() > 0) {

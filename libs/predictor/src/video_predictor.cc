@@ -127,8 +127,8 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
   int64_t in = 3;
   for (int64_t i = 0; i < levels; ++i) {
     enc_convs->push_back(conv(in, enc[i], 2));
-    // the action, state, camera and latent are tiled into the bottleneck
-    const int64_t lstm_in = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
+    // the action, state, camera and latent are tiled into the bottleneck (every level with condition_all_levels)
+    const int64_t lstm_in = enc[i] + (i == levels - 1 || o.condition_all_levels() ? cond_channels_ : 0);
     if (o.encoder_lstm()[i])
       enc_lstms->push_back(ConvLstmCell(ConvLstmCellOptions(lstm_in, enc[i]).kernel_size(k).layer_norm(o.layer_norm())));
     else
@@ -359,12 +359,12 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     }
     // encoder
     std::vector<torch::Tensor> skips;
-    torch::Tensor h = x;
+    torch::Tensor h = x, cond;
     for (int64_t i = 0; i < levels; ++i) {
       h = Act(enc_convs[i]->as<torch::nn::Conv2d>()->forward(h));
-      if (i == levels - 1) {
-        auto cond = torch::cat({a, s, cam, z}, 1).unsqueeze(-1).unsqueeze(-1).expand({N, cond_channels_, h.size(2), h.size(3)});
-        h = torch::cat({h, cond}, 1);
+      if (i == levels - 1 || o.condition_all_levels()) {
+        if (!cond.defined()) cond = torch::cat({a, s, cam, z}, 1).unsqueeze(-1).unsqueeze(-1);
+        h = torch::cat({h, cond.expand({N, cond_channels_, h.size(2), h.size(3)})}, 1);
       }
       if (o.encoder_lstm()[i]) {
         auto st = enc_lstms[i]->as<ConvLstmCell>()->forward(h, lstm_state[i]);
@@ -508,7 +508,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
   for (int64_t i = 0; i < levels; ++i) {
     px[i] = static_cast<double>(o.height() * o.width()) / std::pow(4.0, i + 1);
     macs += px[i] * in * enc[i] * k2;
-    const double lin = enc[i] + (i == levels - 1 ? cond_channels_ : 0);
+    const double lin = enc[i] + (i == levels - 1 || o.condition_all_levels() ? cond_channels_ : 0);
     macs += o.encoder_lstm()[i] ? px[i] * (lin + enc[i]) * 4 * enc[i] * k2 : px[i] * lin * enc[i] * k2;
     if (HasAddedLstm(o.encoder_added_lstm(), i)) macs += px[i] * 2 * enc[i] * 4 * enc[i] * k2;
     in = enc[i];

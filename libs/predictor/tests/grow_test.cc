@@ -178,6 +178,36 @@ TEST(GrowPredictor, AFullResolutionHeadStartsAddingZeroThenLearns) {
             "= 'cdna'");
 }
 
+TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
+  auto small = Trained(Shipped());
+  auto grown = GrowPredictor(small, Shipped().condition_all_levels(true));
+  ExpectSamePredictions(small, grown, Batch(1), "the condition at every level");
+  // level 0 (a convolution) reads 4 + 9 more channels, all of them at zero weight until trained
+  const auto params = FirstBackward(grown);
+  const auto w0 = params["enc_lstms.0.weight"];
+  ASSERT_EQ(w0.size(1), 4 + 4 + 5 + 4);  // level 0's width, then action, state, camera embedding
+  EXPECT_EQ(w0.narrow(1, 4, 13).abs().max().item<double>(), 0.0);
+  EXPECT_GT(w0.grad().narrow(1, 4, 13).abs().max().item<double>(), 0.0);
+  // those inputs are wired: weights on them alone change the prediction
+  {
+    torch::NoGradGuard g;
+    w0.narrow(1, 4, 13).add_(torch::randn({4, 13, 3, 3}) * 0.2);
+  }
+  grown->eval();
+  small->eval();
+  {
+    torch::NoGradGuard g;
+    EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
+  }
+  auto with_cond = Trained(Shipped().condition_all_levels(true));
+  ExpectSamePredictions(with_cond, GrowPredictor(with_cond, Shipped().condition_all_levels(true).encoder_widths({8, 12, 16})
+                                                                .decoder_widths({12, 8})),
+                        Batch(1), "the condition at every level, widths x2");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().condition_all_levels(true), Shipped(), "x"); }),
+            "x: model.condition_all_levels must stay true (the trained network reads the action at every level; "
+            "growth only adds inputs)");
+}
+
 TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   auto small = Trained(Shipped());
   EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),

@@ -55,6 +55,11 @@ struct VideoPredictorOptions {
   /// and is added to the up-sampled half-resolution heads (docs/design.md,
   /// "Growing the predictor").
   TORCH_ARG(int64_t, full_res_head) = 0;
+  /// false: the action, state, camera embedding and latent are tiled into the
+  /// bottleneck only; true: into every encoder level's input as well, so that
+  /// the fine levels see what the arm is told to do where the contact is
+  /// (docs/design.md, "Growing the predictor": their weights start at zero).
+  TORCH_ARG(bool, condition_all_levels) = false;
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, layer_norm) = true;
   /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
@@ -92,6 +97,7 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.encoder_added_lstm", o.encoder_added_lstm(), kAddedLater);
   v("model.decoder_added_lstm", o.decoder_added_lstm(), kAddedLater);
   v("model.full_res_head", o.full_res_head(), kAddedLater);
+  v("model.condition_all_levels", o.condition_all_levels(), kAddedLater);
   v("model.kernel_size", o.kernel_size());
   v("model.layer_norm", o.layer_norm());
   v("model.transform", o.transform());
