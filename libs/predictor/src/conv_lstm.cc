@@ -16,7 +16,7 @@ ConvLstmCellImpl::ConvLstmCellImpl(const ConvLstmCellOptions& o) : options(o) {
   if (o.layer_norm()) norm = register_module("norm", torch::nn::GroupNorm(1, 4 * o.hidden_channels()));
 }
 
-LstmState ConvLstmCellImpl::forward(const torch::Tensor& x, const std::optional<LstmState>& state) {
+LstmState ConvLstmCellImpl::forward(const torch::Tensor& x, const std::optional<LstmState>& state, bool fused) {
   const int64_t hidden = options.hidden_channels();
   torch::Tensor h, c;
   if (state) {
@@ -28,10 +28,10 @@ LstmState ConvLstmCellImpl::forward(const torch::Tensor& x, const std::optional<
   auto g = gates(torch::cat({x, h}, 1));
   // the planner's network (channels-last, no gradient): the chain in one pass
   const bool affine = norm && norm->options.num_groups() == 1 && norm->options.affine();
-  if (!options.layer_norm() || affine)
-    if (auto fused = detail::FusedLstmGates(g, state ? &c : nullptr, affine ? &norm->weight : nullptr,
+  if (fused && (!options.layer_norm() || affine))
+    if (auto one_pass = detail::FusedLstmGates(g, state ? &c : nullptr, affine ? &norm->weight : nullptr,
                                             affine ? &norm->bias : nullptr, affine ? norm->options.eps() : 0.0, hidden))
-      return {fused->first, fused->second};
+      return {one_pass->first, one_pass->second};
   if (options.layer_norm()) g = norm(g);
   auto chunks = g.chunk(4, 1);
   auto i = torch::sigmoid(chunks[0]), f = torch::sigmoid(chunks[1] + 1.0), o = torch::sigmoid(chunks[2]);

@@ -318,10 +318,10 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
   torch::Tensor cam = o.camera_embedding() > 0 ? camera_embedding(in.camera.to(dev)) : torch::zeros({N, 0}, in.context.options());
   std::vector<std::optional<LstmState>> lstm_state(levels), enc_added_state(levels), dec_added_state(levels - 1);
   // h + scale ⊙ (the added conv-LSTM's output), its state carried in `state`
-  const auto plus_added = [](ConvLstmCell& lstm, const torch::Tensor& scale, const torch::Tensor& h,
-                             std::optional<LstmState>& state) {
+  const auto plus_added = [&in](ConvLstmCell& lstm, const torch::Tensor& scale, const torch::Tensor& h,
+                                std::optional<LstmState>& state) {
     if (!lstm) return h;
-    state = lstm->forward(h, state);
+    state = lstm->forward(h, state, in.fused);
     return h + scale.view({1, -1, 1, 1}) * std::get<0>(*state);
   };
   std::optional<std::tuple<torch::Tensor, torch::Tensor>> prior_state;
@@ -367,7 +367,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
         h = torch::cat({h, cond.expand({N, cond_channels_, h.size(2), h.size(3)})}, 1);
       }
       if (o.encoder_lstm()[i]) {
-        auto st = enc_lstms[i]->as<ConvLstmCell>()->forward(h, lstm_state[i]);
+        auto st = enc_lstms[i]->as<ConvLstmCell>()->forward(h, lstm_state[i], in.fused);
         lstm_state[i] = st;
         h = std::get<0>(st);
       } else {

@@ -58,5 +58,25 @@ TEST(ConvLstm, TheFusedGatesGiveTheChainsNumbers) {
     }
 }
 
+// fused = false keeps ATen's chain on the planner's layout too (RolloutInput::fused)
+TEST(ConvLstm, FusedFalseKeepsTheChain) {
+  if (!detail::FusedFlowStepAvailable()) GTEST_SKIP() << "no AVX2 + FMA here, or built without the fused kernels";
+  torch::manual_seed(4);
+  ConvLstmCell cell(ConvLstmCellOptions(5, 16).kernel_size(3));
+  torch::NoGradGuard g;
+  cell->norm->weight.uniform_(0.5, 1.5);
+  cell->norm->bias.uniform_(-0.5, 0.5);
+  for (auto& p : cell->parameters())
+    if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  const auto x = (torch::randn({3, 5, 6, 8}) * 2).contiguous(torch::MemoryFormat::ChannelsLast);
+  const auto state = cell->forward(x, std::nullopt);
+  const auto [h, c] = cell->forward(x, state, /*fused=*/false);
+  // ATen's chain, written out
+  auto n = cell->norm(cell->gates(torch::cat({x, std::get<0>(state)}, 1))).chunk(4, 1);
+  const auto c_chain = torch::sigmoid(n[1] + 1.0) * std::get<1>(state) + torch::sigmoid(n[0]) * torch::tanh(n[3]);
+  EXPECT_TRUE(torch::equal(c, c_chain));
+  EXPECT_TRUE(torch::equal(h, torch::sigmoid(n[2]) * torch::tanh(c_chain)));
+}
+
 }  // namespace
 }  // namespace vmpc::predictor

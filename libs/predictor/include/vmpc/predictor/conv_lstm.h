@@ -30,7 +30,9 @@ class ConvLstmCellImpl : public torch::nn::Module {
  public:
   explicit ConvLstmCellImpl(const ConvLstmCellOptions& options);
   /// x [N, in, H, W]; state (h, c) [N, hidden, H, W] or nullopt for zeros.
-  LstmState forward(const torch::Tensor& x, const std::optional<LstmState>& state);
+  /// fused: the gate chain in one pass where it applies (no gradient wanted,
+  /// channels-last; docs/design.md, "Speed"); false keeps ATen's kernels.
+  LstmState forward(const torch::Tensor& x, const std::optional<LstmState>& state, bool fused = true);
   void pretty_print(std::ostream& stream) const override;
 
   ConvLstmCellOptions options;
