@@ -30,7 +30,8 @@ LstmState ConvLstmCellImpl::forward(const torch::Tensor& x, const std::optional<
   const bool affine = norm && norm->options.num_groups() == 1 && norm->options.affine();
   if (fused && (!options.layer_norm() || affine))
     if (auto one_pass = detail::FusedLstmGates(g, state ? &c : nullptr, affine ? &norm->weight : nullptr,
-                                            affine ? &norm->bias : nullptr, affine ? norm->options.eps() : 0.0, hidden))
+                                               affine ? &norm->bias : nullptr, affine ? norm->options.eps() : 0.0,
+                                               hidden))
       return {one_pass->first, one_pass->second};
   if (options.layer_norm()) g = norm(g);
   auto chunks = g.chunk(4, 1);

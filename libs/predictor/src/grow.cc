@@ -119,8 +119,9 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
     const std::string n = std::to_string(i);
     add("enc_convs." + n, E[i], i == 0 ? Same(3) : E[i - 1]);
     // condition_all_levels added: the levels' new condition inputs start with zero weights
+    const Space new_cond = Added(static_cast<int64_t>(cond.src.size()));
     const Space lstm_in = i == L - 1 || from.condition_all_levels() ? Cat({E[i], cond})
-                          : to.condition_all_levels()              ? Cat({E[i], Added(static_cast<int64_t>(cond.src.size()))})
+                          : to.condition_all_levels()              ? Cat({E[i], new_cond})
                                                                    : E[i];
     if (from.encoder_lstm()[i]) {
       const Space gates = Cat({E[i], E[i], E[i], E[i]});

@@ -200,9 +200,8 @@ TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
     EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
   }
   auto with_cond = Trained(Shipped().condition_all_levels(true));
-  ExpectSamePredictions(with_cond, GrowPredictor(with_cond, Shipped().condition_all_levels(true).encoder_widths({8, 12, 16})
-                                                                .decoder_widths({12, 8})),
-                        Batch(1), "the condition at every level, widths x2");
+  const auto wider = Shipped().condition_all_levels(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  ExpectSamePredictions(with_cond, GrowPredictor(with_cond, wider), Batch(1), "the condition everywhere, widths x2");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().condition_all_levels(true), Shipped(), "x"); }),
             "x: model.condition_all_levels must stay true (the trained network reads the action at every level; "
             "growth only adds inputs)");
