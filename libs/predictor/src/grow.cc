@@ -177,8 +177,8 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
 void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t, const std::string& where) {
   auto same = [&](const char* key, const auto& a, const auto& b) {
     VMPC_CHECK(a == b, where, ": ", key, " must stay ", a, " to grow the trained network (got ", b,
-               "); growth widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing "
-               "else");
+               "); growth widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at "
+               "every level and a latent, nothing else");
   };
   same("model.num_cameras", f.num_cameras(), t.num_cameras());
   same("model.height", f.height(), t.height());

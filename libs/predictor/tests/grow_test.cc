@@ -218,14 +218,16 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().encoder_widths({4, 6, 8, 8}).decoder_widths({8, 6, 4})
                                                    .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
             "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
-            "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing else");
+            "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at every level "
+            "and a latent, nothing else");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
             "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
             "x: model.nz must stay 2 (a latent can be added to a deterministic network, not resized), got 4");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
             "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
-            "kernels, adds conv-LSTMs, a full-resolution head and a latent, nothing else");
+            "kernels, adds conv-LSTMs, a full-resolution head, the condition at every level and a latent, nothing "
+            "else");
 }
 
 }  // namespace

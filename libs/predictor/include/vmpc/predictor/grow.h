@@ -1,7 +1,7 @@
 #pragma once
 /// Function-preserving growth of a trained video predictor (Net2WiderNet,
 /// Chen et al. 2016; docs/design.md, "Growing the predictor"): a network with
-/// wider levels, larger kernels or a latent added, that predicts what the
+/// wider levels, larger kernels or inputs and modules added, that predicts what the
 /// trained one predicts before its first step of training.
 ///
 ///   VideoPredictorOptions wide = small->options;
@@ -25,6 +25,8 @@
 /// - A full-resolution head (model.full_res_head 0 -> n): its output layer
 ///   starts at zero, so the heads are the up-sampled half-resolution ones
 ///   until training moves it.
+/// - The condition at every level (model.condition_all_levels false -> true):
+///   the levels' new action, state, camera and latent inputs start at zero weight.
 /// Everything else (transform, levels, which levels are conv-LSTMs, cameras,
 /// image size) must be equal.
 #include <cstdint>
