@@ -33,6 +33,8 @@ int RunCollect(const CollectFlags& flags) {
   ReadFields(cfg, o, FieldUse::kConfig, FieldPart::kWithoutRunOnly);
   VMPC_CHECK(o.min_object_displacement == 0 || robot.name == "sim", cfg.source(),
              ": collect.min_object_displacement needs the simulator's object poses; use 0 with --robot ", robot.name);
+  VMPC_CHECK(o.explore.aim_at_object == 0 || robot.name == "sim", cfg.source(),
+             ": explore.aim_at_object needs the simulator's object positions; use 0 with --robot ", robot.name);
   o.config_hash = cfg.Fingerprint();
   ReadFields(cfg, o, FieldUse::kConfig, FieldPart::kRunOnly);
   cfg.CheckAllUsed();

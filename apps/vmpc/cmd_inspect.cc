@@ -1,5 +1,6 @@
 // vmpc inspect DIR: what a dataset holds, and a contact sheet of its frames.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <limits>
@@ -96,6 +97,9 @@ int RunInspect(const InspectFlags& flags) {
   const auto& first = index.trajectories.front();
   int tmin = std::numeric_limits<int>::max(), tmax = 0;
   long frames = 0, closed = 0;
+  // objects in motion, in the first camera's pixels: object-steps that move more than kMovingPx, and steps with any
+  long object_steps = 0, moving_object_steps = 0, steps = 0, moving_steps = 0;
+  constexpr double kMovingPx = 0.5;
   Range actions[dataset::kActionDim], states[dataset::kStateDim];
   std::vector<std::string> robots;
   for (const auto& info : index.trajectories) {
@@ -109,6 +113,22 @@ int RunInspect(const InspectFlags& flags) {
     for (int t = 0; t < T; ++t) {
       for (int k = 0; k < dataset::kStateDim; ++k) states[k].Add(w.states[t * dataset::kStateDim + k]);
       closed += w.gripper_closed[t] != 0;
+    }
+    if (info.has_objects) {
+      const int C = info.dims.C, N = info.dims.N;
+      for (int t = 0; t + 1 < T; ++t) {
+        bool any = false;
+        for (int k = 0; k < N; ++k) {
+          const float* a = &w.obj_pixels[((static_cast<size_t>(t) * C) * N + k) * 2];
+          const float* b = &w.obj_pixels[((static_cast<size_t>(t + 1) * C) * N + k) * 2];
+          const bool moving = std::hypot(b[0] - a[0], b[1] - a[1]) > kMovingPx;
+          moving_object_steps += moving;
+          any = any || moving;
+        }
+        object_steps += N;
+        moving_steps += any;
+        ++steps;
+      }
     }
     if (std::find(robots.begin(), robots.end(), info.meta.robot) == robots.end()) robots.push_back(info.meta.robot);
   }
@@ -124,6 +144,14 @@ int RunInspect(const InspectFlags& flags) {
   char pct[32];
   std::snprintf(pct, sizeof(pct), "%.1f%%", 100.0 * closed / std::max(1L, frames));
   std::cout << "gripper closed " << pct << " of frames\n";
+  if (object_steps > 0) {
+    std::snprintf(pct, sizeof(pct), "%.1f%%", 100.0 * moving_object_steps / object_steps);
+    std::cout << "object motion " << pct << " of object-steps move more than " << kMovingPx << " px ("
+              << first.meta.camera_names.front() << " camera); "
+              << Fmt("%.1f of %.0f steps per trajectory with an object moving\n",
+                     static_cast<double>(moving_steps) / index.trajectories.size(),
+                     static_cast<double>(steps) / index.trajectories.size());
+  }
   const char* an[] = {"dx", "dy", "dz", "dyaw"};
   const char* sn[] = {"x", "y", "z", "yaw", "gripper"};
   std::cout << "action range ";

@@ -49,7 +49,15 @@ RecordedEpisode RecordEpisode(robot::Robot& robot, const robot::ExplorationOptio
       attempt == 0 ? DeriveSeed(seed, {static_cast<std::uint64_t>(index)})
                    : DeriveSeed(seed, {static_cast<std::uint64_t>(index), static_cast<std::uint64_t>(attempt)});
   Rng rng(DeriveSeed(episode_seed, {1}));
-  const auto actions = robot::SampleExploration(explore, rng);
+  auto* sim = robot.privileged();
+  const bool aimed = explore.aim_at_object > 0;
+  VMPC_CHECK(!aimed || (sim && sim->num_objects() > 0), "explore.aim_at_object = ", explore.aim_at_object,
+             " needs the simulator's object positions; robot '", robot.name(),
+             "' has none: set explore.aim_at_object = 0");
+  robot::ValidateExploration(explore);
+  // unaimed: every macro-action drawn up front (the data sets' bytes); aimed: one at a time from where the gripper is
+  const auto actions = aimed ? std::vector<robot::Action>{} : robot::SampleExploration(explore, rng);
+  const size_t num_actions = static_cast<size_t>(explore.macro_actions) * static_cast<size_t>(explore.repeat);
 
   RecordedEpisode ep;
   dataset::Trajectory& t = ep.trajectory;
@@ -67,12 +75,26 @@ RecordedEpisode RecordEpisode(robot::Robot& robot, const robot::ExplorationOptio
   m.seed = seed;
   m.config_hash = config_hash;
   m.created_by = "vmpc collect 0.1.0";
-  auto* sim = robot.privileged();
   t.num_objects = sim ? sim->num_objects() : 0;
 
   std::vector<robot::Pose> first_poses;
-  AppendFrame(robot.Reset(episode_seed), robot, t, &first_poses, ep.stats);
-  for (const robot::Action& a : actions) {
+  const robot::Observation first = robot.Reset(episode_seed);
+  AppendFrame(first, robot, t, &first_poses, ep.stats);
+  robot::State last = first.state;  // where the gripper is, for an aimed macro-action
+  robot::Action a{};
+  for (size_t i = 0; i < num_actions; ++i) {
+    if (!aimed) {
+      a = actions[i];
+    } else if (i % static_cast<size_t>(explore.repeat) == 0) {
+      if (rng.Bernoulli(explore.aim_at_object)) {
+        const auto poses = sim->ObjectPoses();
+        const auto& object = poses[static_cast<size_t>(rng.Int(0, static_cast<std::int64_t>(poses.size()) - 1))];
+        const robot::AimPoints aim{{last[0], last[1], last[2]}, object.position};
+        a = robot::SampleMacroAction(explore, rng, &aim);
+      } else {
+        a = robot::SampleMacroAction(explore, rng);
+      }
+    }
     const robot::StepResult r = robot.Step(a);
     if (r.status != robot::StepStatus::kOk) {
       ep.stats.status = r.status;
@@ -82,8 +104,9 @@ RecordedEpisode RecordEpisode(robot::Robot& robot, const robot::ExplorationOptio
     const robot::Action executed = ws.ClipAction(a);
     for (int k = 0; k < 4; ++k) t.actions.push_back(static_cast<float>(executed[k]));
     AppendFrame(r.observation, robot, t, &first_poses, ep.stats);
+    last = r.observation.state;
   }
-  t.num_frames = static_cast<int>(actions.size()) + 1;
+  t.num_frames = static_cast<int>(num_actions) + 1;
   return ep;
 }
 

@@ -53,5 +53,24 @@ TEST(Recorder, StoresTheExecutedActionsAndRedrawsByAttempt) {
   EXPECT_EQ(c.trajectory.images, d.trajectory.images);
 }
 
+// explore.aim_at_object: macro-actions aimed through an object move the objects more than the walk alone
+// (the same scenes: attempt 0 of each index), and the aimed trajectory is itself deterministic.
+TEST(Recorder, AimedExplorationPushesMoreThanTheWalk) {
+  auto robot = sim::MakeSimRobot(testing::TinySim());
+  robot::ExplorationOptions walk = testing::ShortExploration(), aimed = walk;
+  aimed.aim_at_object = 1.0;
+  double moved_walk = 0, moved_aimed = 0;
+  for (int i = 0; i < 6; ++i) {
+    moved_walk += RecordEpisode(*robot, walk, 11, i, false, "h").stats.max_object_displacement;
+    moved_aimed += RecordEpisode(*robot, aimed, 11, i, false, "h").stats.max_object_displacement;
+  }
+  EXPECT_GT(moved_aimed, 2 * moved_walk) << "aimed " << moved_aimed << " m, walk " << moved_walk << " m";
+  const RecordedEpisode a = RecordEpisode(*robot, aimed, 11, 2, false, "h");
+  const RecordedEpisode b = RecordEpisode(*robot, aimed, 11, 2, false, "h");
+  EXPECT_EQ(a.trajectory.actions, b.trajectory.actions);
+  EXPECT_EQ(a.trajectory.images, b.trajectory.images);
+  EXPECT_EQ(a.trajectory.num_frames, 13);
+}
+
 }  // namespace
 }  // namespace vmpc::data_collection

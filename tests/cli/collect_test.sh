@@ -10,6 +10,7 @@ check "collect config" test -f "$tmp/d/config.toml"
 out=$("$vmpc" inspect "$tmp/d" 2>&1)
 check "inspect validates" contains "$out" "3 valid, 0 invalid"
 check "inspect steps" contains "$out" "6 actions per trajectory"
+check "inspect object motion" contains "$out" "of object-steps move more than 0.5 px (front camera); "
 out=$("$vmpc" collect --out "$tmp/d" --trajectories 4 "${small[@]}" 2>&1)
 check "resume" contains "$out" "1 written, 3 kept"
 out=$("$vmpc" collect --out "$tmp/d" --trajectories 4 --seed 9 "${small[@]}" 2>&1); rc=$?
@@ -41,6 +42,8 @@ out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.count=0 2>&1)
 check "zero objects" contains "$out" "scene.objects.count must be in [1, 8], got 0"
 out=$("$vmpc" collect --out "$tmp/e" --set explore.sigma_xy=-1 2>&1)
 check "negative sigma" contains "$out" "explore.sigma_xy must be >= 0, got -1"
+out=$("$vmpc" collect --out "$tmp/e" --set explore.aim_at_object=2 2>&1)
+check "aim probability" contains "$out" "explore.aim_at_object must be a probability (0 to 1), got 2"
 out=$("$vmpc" collect --out "$tmp/e" --set sim.objects.colour=1 2>&1)
 check "unknown key" contains "$out" "unknown key 'sim.objects.colour'; valid keys in [sim.objects] are:"
 out=$("$vmpc" collect --out "$tmp/e" --robot sawyer 2>&1); rc=$?

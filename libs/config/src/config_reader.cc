@@ -346,6 +346,11 @@ bool ConfigReader::Has(const std::string& key) const {
   return static_cast<bool>(state_->table.at_path(key));
 }
 
+void ConfigReader::MarkKnown(const std::string& key) {
+  VMPC_CHECK(ValidKey(key), "ConfigReader::MarkKnown: invalid key '", key, "'");
+  state_->used.insert(key);
+}
+
 const std::string& ConfigReader::source() const { return state_->source; }
 
 template <typename T>

@@ -213,5 +213,48 @@ TEST(Fields, TheRunOnlyFieldsAreReadAfterTheFingerprintAndLeaveItUnchanged) {
   EXPECT_NE(other_seed.Fingerprint(), print);
 }
 
+// kOmittedUnlessSet: a key added after data were fingerprinted without it
+struct Before {
+  int k = 1;
+};
+struct After {
+  int k = 1;
+  double aim = 0;
+};
+template <class V>
+void VisitFields(V& v, Before& o) {
+  v("x.k", o.k);
+}
+template <class V>
+void VisitFields(V& v, After& o) {
+  v("x.k", o.k);
+  v("x.aim", o.aim, kOmittedUnlessSet);
+}
+
+TEST(Fields, AKeyOmittedUnlessSetKeepsTheFingerprintsOfConfigsWithoutIt) {
+  auto before = ConfigReader::FromString("[x]\nk = 2\n", "a.toml");
+  Before b;
+  ReadFields(before, b);
+  auto after = ConfigReader::FromString("[x]\nk = 2\n", "a.toml");
+  After a;
+  ReadFields(after, a);
+  EXPECT_EQ(after.Fingerprint(), before.Fingerprint());
+  EXPECT_EQ(after.EffectiveToml().find("aim"), std::string::npos);
+  EXPECT_EQ(a.aim, 0.0);
+  // set, it is read, saved and fingerprinted
+  auto set = ConfigReader::FromString("[x]\nk = 2\naim = 0.5\n", "b.toml");
+  After s;
+  ReadFields(set, s);
+  EXPECT_EQ(s.aim, 0.5);
+  EXPECT_NE(set.EffectiveToml().find("aim = 0.5"), std::string::npos);
+  EXPECT_NE(set.Fingerprint(), before.Fingerprint());
+  EXPECT_NO_THROW(set.CheckAllUsed());
+  // unset, it is still a valid key when a misspelt one is reported
+  auto typo = ConfigReader::FromString("[x]\naimm = 0.5\n", "c.toml");
+  After t;
+  ReadFields(typo, t);
+  EXPECT_EQ(ErrorOf([&] { typo.CheckAllUsed(); }), "c.toml: unknown key 'x.aimm'; valid keys in [x] are: aim, k");
+}
+
 }  // namespace
 }  // namespace vmpc

@@ -57,6 +57,10 @@ class ConfigReader {
   /// True if the key is present (does not mark it used).
   bool Has(const std::string& key) const;
 
+  /// Counts `key` as a valid key (CheckAllUsed lists it among its section's)
+  /// without reading it or adding it to the effective config.
+  void MarkKnown(const std::string& key);
+
   /// @throws vmpc::Error listing every key in the file or the overrides that
   /// no Get/Require asked for, with the known keys of its section.
   void CheckAllUsed() const;

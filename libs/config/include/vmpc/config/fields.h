@@ -47,6 +47,10 @@ enum FieldFlags : unsigned {
   /// sets how a run goes, not what it makes (counts, workers): read after
   /// the command took its config's fingerprint (FieldPart::kRunOnly)
   kRunOnly = 1u << 3,
+  /// added after data sets were made with its default: a config that does not
+  /// set it leaves it out of its effective config, so that the fingerprints
+  /// (data sets' config hashes) of the configs written before stay the same
+  kOmittedUnlessSet = 1u << 4,
 };
 
 enum class FieldUse {
@@ -138,6 +142,10 @@ void ReadFields(ConfigReader& cfg, Options& o, FieldUse use = FieldUse::kConfig,
     if (part != FieldPart::kAll && ((flags & kRunOnly) != 0) != (part == FieldPart::kRunOnly)) return;
     if (use == FieldUse::kConfig && (flags & kFromData)) return;
     if (use == FieldUse::kRunFolder && (flags & kNotSaved)) return;
+    if ((flags & kOmittedUnlessSet) && !cfg.Has(key)) {
+      cfg.MarkKnown(key);
+      return;
+    }
     fields_detail::Read(cfg, key, field, use == FieldUse::kRunFolder && !(flags & kAddedLater));
   };
   VisitFields(visit, o);
