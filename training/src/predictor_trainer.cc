@@ -73,6 +73,8 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
              o.object_motion_share);
   VMPC_CHECK(o.object_weight >= 0, "train.object_weight must be >= 0, got ", o.object_weight);
+  VMPC_CHECK(std::isfinite(o.max_grad_norm) && o.max_grad_norm >= 0,
+             "train.max_grad_norm must be >= 0 (0 = no clipping), got ", o.max_grad_norm);
   data_ = LoadTrainData(data, o.validation_fraction);
   // cameras, image size and action bounds from the first dataset
   const auto& first = data_.first();
@@ -214,10 +216,11 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
     d_loss_value = d_loss.item<double>();
     g_gan_value = g_gan.item<double>();
   }
-  if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
+  const std::optional<double> grad_norm = GuardedStep(loss, *optimizer_, options_.max_grad_norm);
+  if (!grad_norm) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
   Metrics m = {{"loss", loss.item<double>()}, {"l1", l1.item<double>()}, {"kl", out.kl.item<double>()},
                {"flow_tv", out.flow_tv.item<double>()}, {"state_mse", state.item<double>()},
-               {"teacher_forcing", p.input.teacher_forcing}, {"learning_rate", lr}};
+               {"teacher_forcing", p.input.teacher_forcing}, {"learning_rate", lr}, {"grad_norm", *grad_norm}};
   if (object.defined()) m.emplace_back("obj_dist", object.item<double>());
   if (disc_) {
     m.emplace_back("gan_g", g_gan_value);

@@ -52,6 +52,8 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
     : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
   VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
   VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
+  VMPC_CHECK(std::isfinite(options_.max_grad_norm) && options_.max_grad_norm >= 0,
+             "train.max_grad_norm must be >= 0 (0 = no clipping), got ", options_.max_grad_norm);
   CheckStepDecay(options_.lr_decay_steps, options_.lr_decay_factor);
   VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
              "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");
@@ -232,10 +234,11 @@ Metrics RegistrationTask::TrainStep(std::int64_t step) {
     loss = loss + options_.object_flow_weight * object;
     out.emplace_back("object_flow", object.item<double>());
   }
-  if (!GuardedStep(loss, *optimizer_)) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
+  const std::optional<double> grad_norm = GuardedStep(loss, *optimizer_, options_.max_grad_norm);
+  if (!grad_norm) return {{"loss", std::numeric_limits<double>::quiet_NaN()}};
   out.insert(out.begin(), {{"loss", loss.item<double>()}, {"photometric", photo.item<double>()},
                            {"smoothness", smooth.item<double>()}, {"forward_backward", fb.item<double>()},
-                           {"h_max", static_cast<double>(h_max)}, {"learning_rate", lr}});
+                           {"h_max", static_cast<double>(h_max)}, {"learning_rate", lr}, {"grad_norm", *grad_norm}});
   return out;
 }
 

@@ -199,20 +199,27 @@ void WarnNonFinite(spdlog::logger& log, std::int64_t step, const Metrics& v) {
 
 }  // namespace
 
-bool TrainTask::GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer) {
+std::optional<double> TrainTask::GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer,
+                                             double max_grad_norm) {
   optimizer.zero_grad();
   const bool finite_loss = std::isfinite(loss.item<double>());
   if (finite_loss) loss.backward();
-  bool finite = finite_loss;
   for (auto& group : optimizer.param_groups())
     for (auto& p : group.params()) {
       if (!finite_loss || !p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
     }
   AfterBackward();
+  // the norm in double: finite exactly when every gradient is
+  double squares = 0;
   for (auto& group : optimizer.param_groups())
-    for (auto& p : group.params()) finite = finite && torch::isfinite(p.grad()).all().item<bool>();
-  if (finite) optimizer.step();
-  return finite;
+    for (auto& p : group.params()) squares += p.grad().to(torch::kFloat64).pow(2).sum().item<double>();
+  const double norm = std::sqrt(squares);
+  if (!finite_loss || !std::isfinite(norm)) return std::nullopt;
+  if (max_grad_norm > 0 && norm > max_grad_norm)
+    for (auto& group : optimizer.param_groups())
+      for (auto& p : group.params()) p.mutable_grad().mul_(max_grad_norm / norm);
+  optimizer.step();
+  return norm;
 }
 
 TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::atomic<bool>* stop) {

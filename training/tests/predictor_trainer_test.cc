@@ -382,6 +382,10 @@ TEST(PredictorTrainer, TheObjectTermTrainsTheDesignatedPixelsToFollowTheObjects)
   o.object_weight = -1;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
             "train.object_weight must be >= 0, got -1");
+  o.object_weight = 0;
+  o.max_grad_norm = -2;
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.max_grad_norm must be >= 0 (0 = no clipping), got -2");
 }
 
 // The config's keys, once: every field written and read back equal, an

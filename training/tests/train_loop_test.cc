@@ -46,6 +46,41 @@ class LineTask : public TrainTask {
   std::int64_t nan_at = -1, nan_gradient_at = -1;
 };
 
+// GuardedStep on loss = w · (3, 4) with plain SGD at rate 1: the gradient is (3, 4), its norm 5.
+class StepProbe : public TrainTask {
+ public:
+  StepProbe() : net_(torch::nn::LinearOptions(2, 1).bias(false)), sgd_(net_->parameters(), torch::optim::SGDOptions(1.0)) {
+    torch::NoGradGuard g;
+    net_->weight.zero_();
+  }
+  std::optional<double> Step(double max_grad_norm, bool nan_loss = false) {
+    auto loss = net_(torch::tensor({{3.0f, 4.0f}})).sum();
+    if (nan_loss) loss = loss * std::nan("");
+    return GuardedStep(loss, sgd_, max_grad_norm);
+  }
+  std::string name() const override { return "probe"; }
+  torch::nn::Module& model() override { return *net_; }
+  torch::optim::Optimizer& optimizer() override { return sgd_; }
+  Metrics TrainStep(std::int64_t) override { return {}; }
+  Metrics Evaluate(std::int64_t, const std::string&) override { return {}; }
+  void Export(const std::string&) override {}
+  torch::nn::Linear net_;
+  torch::optim::SGD sgd_;
+};
+
+TEST(TrainLoop, AGuardedStepReportsTheGradientNormAndClipsIt) {
+  StepProbe free, clipped, bad;
+  EXPECT_NEAR(free.Step(0).value(), 5.0, 1e-6);  // not clipped: w = -(3, 4)
+  EXPECT_NEAR(free.net_->weight[0][0].item<double>(), -3.0, 1e-6);
+  EXPECT_NEAR(clipped.Step(1.0).value(), 5.0, 1e-6);  // the norm before clipping; the step has norm 1
+  EXPECT_NEAR(clipped.net_->weight[0][0].item<double>(), -0.6, 1e-6);
+  EXPECT_NEAR(clipped.net_->weight[0][1].item<double>(), -0.8, 1e-6);
+  EXPECT_NEAR(clipped.Step(10.0).value(), 5.0, 1e-6);  // shorter than the bound: as it is
+  EXPECT_NEAR(clipped.net_->weight[0][0].item<double>(), -3.6, 1e-6);
+  EXPECT_FALSE(bad.Step(1.0, /*nan_loss=*/true).has_value());  // no step
+  EXPECT_EQ(bad.net_->weight[0][0].item<double>(), 0.0);
+}
+
 TrainLoopOptions Options(const std::string& dir, std::int64_t steps) {
   TrainLoopOptions o;
   o.out_dir = dir;

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,7 +66,11 @@ class TrainTask {
   /// return false; the step then reports its loss as NaN and RunTraining
   /// stops the run with the last good checkpoint.  The all-reduce runs on
   /// every rank either way (zero gradients where the loss was not finite).
-  bool GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer);
+  /// Returns the gradient's norm over every parameter (after the all-reduce,
+  /// before clipping), nullopt where it was not finite (no step taken);
+  /// `max_grad_norm` > 0 first scales a gradient longer than that down to it.
+  std::optional<double> GuardedStep(const at::Tensor& loss, torch::optim::Optimizer& optimizer,
+                                    double max_grad_norm = 0);
   int shard_rank_ = 0, shard_count_ = 1;
 
  private:

@@ -22,6 +22,9 @@ struct TrainOptions {
   /// The share of windows (predictor) or pairs (registration) picked for a
   /// moving object, with train.window_sampling / train.pair_sampling = object_motion.
   double object_motion_share = 0.5;
+  /// > 0: a step's gradient longer than this (its norm over every parameter)
+  /// is scaled down to it; 0: never clipped.  Every step logs the norm (grad_norm).
+  double max_grad_norm = 0;
 };
 
 /// The config's keys, once (vmpc/config/fields.h).
@@ -36,6 +39,7 @@ void VisitFields(V& v, TrainOptions& o) {
   v("train.validation_fraction", o.validation_fraction);
   v("train.val_batches", o.val_batches);
   v("train.object_motion_share", o.object_motion_share);
+  v("train.max_grad_norm", o.max_grad_norm);
 }
 
 }  // namespace vmpc::training
