@@ -6,9 +6,9 @@
 ///   auto actions = SampleExploration(opts, rng);
 ///
 /// With aim_at_object > 0 (simulation only: it needs the objects' positions)
-/// a macro-action is, with that probability, aimed: its (x, y) carries the
-/// gripper through an object (docs/design.md, "Aimed exploration"), so that a
-/// trajectory holds more pushes.  The recorder draws those one at a time
+/// a macro-action is, with that probability, aimed: it carries the gripper to
+/// an object's centre height and through the object (docs/design.md, "Aimed
+/// exploration"), so that a trajectory holds more pushes.  The recorder draws those one at a time
 /// (SampleMacroAction) from where the gripper is.
 #include <array>
 #include <vector>
