@@ -209,10 +209,13 @@ std::optional<double> TrainTask::GuardedStep(const at::Tensor& loss, torch::opti
       if (!finite_loss || !p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
     }
   AfterBackward();
-  // the norm in double: finite exactly when every gradient is
+  // one reduction per parameter, no copies; not finite where any gradient is not
   double squares = 0;
   for (auto& group : optimizer.param_groups())
-    for (auto& p : group.params()) squares += p.grad().to(torch::kFloat64).pow(2).sum().item<double>();
+    for (auto& p : group.params()) {
+      const double n = p.grad().norm().item<double>();
+      squares += n * n;
+    }
   const double norm = std::sqrt(squares);
   if (!finite_loss || !std::isfinite(norm)) return std::nullopt;
   if (max_grad_norm > 0 && norm > max_grad_norm)
