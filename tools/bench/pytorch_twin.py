@@ -53,6 +53,7 @@ class Twin(torch.nn.Module):
         self.layer_norm = model["layer_norm"]
         self.full_res_head = model.get("full_res_head", 0)  # a full-resolution refinement of the heads (0: none)
         self.condition_all_levels = model.get("condition_all_levels", False)  # the action etc. at every level
+        self.previous_frame_input = model.get("previous_frame_input", False)  # the encoder reads the frame before too
         self.pad = model["kernel_size"] // 2
         self.keep_frames = True  # False: frames not stacked (the planner's cost reads distributions)
         self.p = torch.nn.ParameterDict({k.replace(".", "__"): torch.nn.Parameter(v.detach().clone())
@@ -154,7 +155,7 @@ class Twin(torch.nn.Module):
                 else:
                     z = prior[0] + (0.5 * prior[1]).exp() * noise[:, step - 1] if prior else noise[:, step - 1]
             skips = []
-            h = x
+            h = torch.cat([x, x_prev], 1) if self.previous_frame_input else x
             for i in range(self.levels):
                 h = self.act(self.conv(f"enc_convs.{i}", h, stride=2))
                 if i == self.levels - 1 or self.condition_all_levels:

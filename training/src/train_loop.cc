@@ -261,6 +261,7 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
   std::int64_t steps_at_last_log = result.first_step;
   double wait_at_last_log = task.loader_wait_seconds();
   bool warned_wait = false;
+  double grad_norm_max = -1;  // the largest "grad_norm" a step reported since the last logged row; < 0: none
   for (std::int64_t step = result.first_step; step < o.steps; ++step) {
     bool stop_now = stop && stop->load();
     bool out_of_time =
@@ -292,6 +293,8 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       return result;
     }
     result.last_step = step + 1;
+    for (const auto& [name, value] : m)
+      if (name == "grad_norm") grad_norm_max = std::max(grad_norm_max, value);
     if (result.last_step % o.log_every == 0 || result.last_step == o.steps) {
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - last_log).count();
@@ -303,6 +306,9 @@ TrainResult RunTraining(TrainTask& task, const TrainLoopOptions& o, const std::a
       Metrics row = m;
       row.emplace_back("steps_per_s", rate);
       row.emplace_back("loader_wait_share", wait_share);
+      // a logged row holds one step's figures: the window's largest gradient shows a spike between rows
+      if (grad_norm_max >= 0) row.emplace_back("grad_norm_max", grad_norm_max);
+      grad_norm_max = -1;
       if (writer) metrics->Write(result.last_step, "train", row);
       if (writer && wait_share > kLoaderWaitWarning && !warned_wait) {
         log->warn("steps {}-{}: the trainer waited {:.0f} % of the time for its data loader; more readers "

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -280,6 +282,34 @@ TEST(TrainLoop, TheShareOfTimeSpentWaitingForDataIsAMetric) {
     EXPECT_LE(ws[i], 1.0) << i;
   }
   for (double s : ps) EXPECT_EQ(s, 0.0);
+}
+
+TEST(TrainLoop, ALoggedRowHoldsTheLargestGradientNormSinceTheLastOne) {
+  // steps report gradient norms 1, 7, 2 | 3, 4, 5 | 9: rows every 3 steps and at the last
+  struct NormLine : LineTask {
+    Metrics TrainStep(std::int64_t step) override {
+      Metrics m = LineTask::TrainStep(step);
+      m.emplace_back("grad_norm", std::vector<double>{1, 7, 2, 3, 4, 5, 9}.at(static_cast<size_t>(step)));
+      return m;
+    }
+  };
+  vmpc::testing::TempDir dir, plain;
+  NormLine t;
+  TrainLoopOptions o = Options(dir.path(), 7);
+  o.log_every = 3;
+  RunTraining(t, o);
+  std::ifstream in(dir.path() + "/metrics.csv");
+  std::string rows, line;
+  while (std::getline(in, line))
+    if (line.find(",grad_norm") != std::string::npos) rows += line + "\n";
+  EXPECT_EQ(rows, "3,train,grad_norm,2\n3,train,grad_norm_max,7\n6,train,grad_norm,5\n6,train,grad_norm_max,5\n"
+                  "7,train,grad_norm,9\n7,train,grad_norm_max,9\n");
+  LineTask no_norm;  // a task that reports none gets no such row
+  RunTraining(no_norm, Options(plain.path(), 2));
+  std::ifstream plain_in(plain.path() + "/metrics.csv");
+  const std::string plain_rows((std::istreambuf_iterator<char>(plain_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(plain_rows.find(",train,loss,"), std::string::npos);
+  EXPECT_EQ(plain_rows.find("grad_norm"), std::string::npos);
 }
 
 TEST(TrainLoop, TeacherForcingScheduleAndDevices) {

@@ -117,7 +117,9 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
   const Space cond = Cat({Same(4 + 5 + from.camera_embedding()), from.nz() == to.nz() ? Same(to.nz()) : Added(to.nz())});
   for (int64_t i = 0; i < L; ++i) {
     const std::string n = std::to_string(i);
-    add("enc_convs." + n, E[i], i == 0 ? Same(3) : E[i - 1]);
+    // previous_frame_input added: the previous frame's channels start with zero weights
+    const Space frames = from.previous_frame_input() ? Same(6) : to.previous_frame_input() ? Cat({Same(3), Added(3)}) : Same(3);
+    add("enc_convs." + n, E[i], i == 0 ? frames : E[i - 1]);
     // condition_all_levels added: the levels' new condition inputs start with zero weights
     const Space new_cond = Added(static_cast<int64_t>(cond.src.size()));
     const Space lstm_in = i == L - 1 || from.condition_all_levels() ? Cat({E[i], cond})
@@ -178,7 +180,7 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
   auto same = [&](const char* key, const auto& a, const auto& b) {
     VMPC_CHECK(a == b, where, ": ", key, " must stay ", a, " to grow the trained network (got ", b,
                "); growth widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at "
-               "every level and a latent, nothing else");
+               "every level, the previous frame as an input and a latent, nothing else");
   };
   same("model.num_cameras", f.num_cameras(), t.num_cameras());
   same("model.height", f.height(), t.height());
@@ -228,6 +230,9 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
   VMPC_CHECK(!f.condition_all_levels() || t.condition_all_levels(), where,
              ": model.condition_all_levels must stay true (the trained network reads the action at every level; "
              "growth only adds inputs)");
+  VMPC_CHECK(!f.previous_frame_input() || t.previous_frame_input(), where,
+             ": model.previous_frame_input must stay true (the trained network reads the frame before; growth only "
+             "adds inputs)");
   VMPC_CHECK(f.nz() == 0 || t.nz() == f.nz(), where, ": model.nz must stay ", f.nz(),
              " (a latent can be added to a deterministic network, not resized), got ", t.nz());
   if (f.nz() > 0) {

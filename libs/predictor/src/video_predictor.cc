@@ -124,7 +124,7 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
   cond_channels_ = 4 + 5 + o.camera_embedding() + o.nz();
   enc_convs = register_module("enc_convs", torch::nn::ModuleList());
   enc_lstms = register_module("enc_lstms", torch::nn::ModuleList());
-  int64_t in = 3;
+  int64_t in = o.previous_frame_input() ? 6 : 3;  // the frame fed in [and the one before it]
   for (int64_t i = 0; i < levels; ++i) {
     enc_convs->push_back(conv(in, enc[i], 2));
     // the action, state, camera and latent are tiled into the bottleneck (every level with condition_all_levels)
@@ -359,7 +359,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     }
     // encoder
     std::vector<torch::Tensor> skips;
-    torch::Tensor h = x, cond;
+    torch::Tensor h = o.previous_frame_input() ? torch::cat({x, x_prev}, 1) : x, cond;
     for (int64_t i = 0; i < levels; ++i) {
       h = Act(enc_convs[i]->as<torch::nn::Conv2d>()->forward(h));
       if (i == levels - 1 || o.condition_all_levels()) {
@@ -503,7 +503,7 @@ double VideoPredictorImpl::MacsPerFrame() const {
   const double k2 = static_cast<double>(o.kernel_size() * o.kernel_size());
   const auto& enc = o.encoder_widths();
   const auto levels = static_cast<int64_t>(enc.size());
-  double macs = 0, in = 3;
+  double macs = 0, in = o.previous_frame_input() ? 6 : 3;
   std::vector<double> px(levels);
   for (int64_t i = 0; i < levels; ++i) {
     px[i] = static_cast<double>(o.height() * o.width()) / std::pow(4.0, i + 1);

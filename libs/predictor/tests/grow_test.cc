@@ -207,6 +207,36 @@ TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
             "growth only adds inputs)");
 }
 
+TEST(GrowPredictor, ThePreviousFrameAsAnInputStartsWithZeroWeightsThenLearns) {
+  auto small = Trained(Shipped());
+  auto grown = GrowPredictor(small, Shipped().previous_frame_input(true));
+  ExpectSamePredictions(small, grown, Batch(1), "the previous frame as an input");
+  // the first convolution reads 3 more channels (the frame before), at zero weight until trained
+  const auto params = FirstBackward(grown);
+  const auto w0 = params["enc_convs.0.weight"];
+  ASSERT_EQ(w0.size(1), 6);
+  EXPECT_EQ(w0.narrow(1, 3, 3).abs().max().item<double>(), 0.0);
+  EXPECT_GT(w0.grad().narrow(1, 3, 3).abs().max().item<double>(), 0.0);
+  // the frame before is wired: weights on it alone change the prediction
+  {
+    torch::NoGradGuard g;
+    w0.narrow(1, 3, 3).add_(torch::randn({4, 3, 3, 3}) * 0.2);
+  }
+  grown->eval();
+  small->eval();
+  {
+    torch::NoGradGuard g;
+    EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
+  }
+  auto with_prev = Trained(Shipped().previous_frame_input(true));
+  const auto wider = Shipped().previous_frame_input(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  ExpectSamePredictions(with_prev, GrowPredictor(with_prev, wider), Batch(1), "the previous frame, widths x2");
+  EXPECT_GT(with_prev->MacsPerFrame(), small->MacsPerFrame());
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().previous_frame_input(true), Shipped(), "x"); }),
+            "x: model.previous_frame_input must stay true (the trained network reads the frame before; growth only "
+            "adds inputs)");
+}
+
 TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   auto small = Trained(Shipped());
   EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),
@@ -218,16 +248,16 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().encoder_widths({4, 6, 8, 8}).decoder_widths({8, 6, 4})
                                                    .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
             "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
-            "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at every level "
-            "and a latent, nothing else");
+            "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at every level, "
+            "the previous frame as an input and a latent, nothing else");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
             "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
             "x: model.nz must stay 2 (a latent can be added to a deterministic network, not resized), got 4");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
             "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
-            "kernels, adds conv-LSTMs, a full-resolution head, the condition at every level and a latent, nothing "
-            "else");
+            "kernels, adds conv-LSTMs, a full-resolution head, the condition at every level, the previous frame as an "
+            "input and a latent, nothing else");
 }
 
 }  // namespace

@@ -27,6 +27,8 @@
 ///   until training moves it.
 /// - The condition at every level (model.condition_all_levels false -> true):
 ///   the levels' new action, state, camera and latent inputs start at zero weight.
+/// - The previous frame as an input (model.previous_frame_input false -> true):
+///   the first convolution's three new input channels start at zero weight.
 /// Everything else (transform, levels, which levels are conv-LSTMs, cameras,
 /// image size) must be equal.
 #include <cstdint>

@@ -60,6 +60,11 @@ struct VideoPredictorOptions {
   /// the fine levels see what the arm is told to do where the contact is
   /// (docs/design.md, "Growing the predictor": their weights start at zero).
   TORCH_ARG(bool, condition_all_levels) = false;
+  /// false: the encoder reads the frame fed in; true: that frame and the one
+  /// fed in a step before, side by side (6 channels), so that the finest level
+  /// sees the last motion (docs/design.md, "Growing the predictor": their
+  /// weights start at zero).
+  TORCH_ARG(bool, previous_frame_input) = false;
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, layer_norm) = true;
   /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
@@ -98,6 +103,7 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.decoder_added_lstm", o.decoder_added_lstm(), kAddedLater);
   v("model.full_res_head", o.full_res_head(), kAddedLater);
   v("model.condition_all_levels", o.condition_all_levels(), kAddedLater);
+  v("model.previous_frame_input", o.previous_frame_input(), kAddedLater);
   v("model.kernel_size", o.kernel_size());
   v("model.layer_norm", o.layer_norm());
   v("model.transform", o.transform());
