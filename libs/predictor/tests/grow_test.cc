@@ -178,27 +178,32 @@ TEST(GrowPredictor, AFullResolutionHeadStartsAddingZeroThenLearns) {
             "= 'cdna'");
 }
 
+// A grown network's new inputs of `param` (its input channels from..from+count
+// of `inputs`): zero weights, a gradient at the first step, and wired (weights
+// on them alone change the prediction).
+void ExpectNewInputsStartAtZeroAndMatter(VideoPredictor small, VideoPredictor grown, const std::string& param,
+                                         int64_t inputs, int64_t from, int64_t count) {
+  const auto params = FirstBackward(grown);
+  const auto w = params[param];
+  ASSERT_EQ(w.size(1), inputs) << param;
+  EXPECT_EQ(w.narrow(1, from, count).abs().max().item<double>(), 0.0) << param;
+  EXPECT_GT(w.grad().narrow(1, from, count).abs().max().item<double>(), 0.0) << param;
+  {
+    torch::NoGradGuard g;
+    w.narrow(1, from, count).add_(torch::randn_like(w.narrow(1, from, count)) * 0.2);
+  }
+  grown->eval();
+  small->eval();
+  torch::NoGradGuard g;
+  EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4) << param;
+}
+
 TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
   auto small = Trained(Shipped());
   auto grown = GrowPredictor(small, Shipped().condition_all_levels(true));
   ExpectSamePredictions(small, grown, Batch(1), "the condition at every level");
-  // level 0 (a convolution) reads 4 + 9 more channels, all of them at zero weight until trained
-  const auto params = FirstBackward(grown);
-  const auto w0 = params["enc_lstms.0.weight"];
-  ASSERT_EQ(w0.size(1), 4 + 4 + 5 + 4);  // level 0's width, then action, state, camera embedding
-  EXPECT_EQ(w0.narrow(1, 4, 13).abs().max().item<double>(), 0.0);
-  EXPECT_GT(w0.grad().narrow(1, 4, 13).abs().max().item<double>(), 0.0);
-  // those inputs are wired: weights on them alone change the prediction
-  {
-    torch::NoGradGuard g;
-    w0.narrow(1, 4, 13).add_(torch::randn({4, 13, 3, 3}) * 0.2);
-  }
-  grown->eval();
-  small->eval();
-  {
-    torch::NoGradGuard g;
-    EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
-  }
+  // level 0 (a convolution) reads its width 4, then 4 + 5 + 4 more channels (action, state, camera embedding)
+  ExpectNewInputsStartAtZeroAndMatter(small, grown, "enc_lstms.0.weight", 4 + 4 + 5 + 4, 4, 13);
   auto with_cond = Trained(Shipped().condition_all_levels(true));
   const auto wider = Shipped().condition_all_levels(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
   ExpectSamePredictions(with_cond, GrowPredictor(with_cond, wider), Batch(1), "the condition everywhere, widths x2");
@@ -211,23 +216,8 @@ TEST(GrowPredictor, ThePreviousFrameAsAnInputStartsWithZeroWeightsThenLearns) {
   auto small = Trained(Shipped());
   auto grown = GrowPredictor(small, Shipped().previous_frame_input(true));
   ExpectSamePredictions(small, grown, Batch(1), "the previous frame as an input");
-  // the first convolution reads 3 more channels (the frame before), at zero weight until trained
-  const auto params = FirstBackward(grown);
-  const auto w0 = params["enc_convs.0.weight"];
-  ASSERT_EQ(w0.size(1), 6);
-  EXPECT_EQ(w0.narrow(1, 3, 3).abs().max().item<double>(), 0.0);
-  EXPECT_GT(w0.grad().narrow(1, 3, 3).abs().max().item<double>(), 0.0);
-  // the frame before is wired: weights on it alone change the prediction
-  {
-    torch::NoGradGuard g;
-    w0.narrow(1, 3, 3).add_(torch::randn({4, 3, 3, 3}) * 0.2);
-  }
-  grown->eval();
-  small->eval();
-  {
-    torch::NoGradGuard g;
-    EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4);
-  }
+  // the first convolution reads the frame fed in, then the 3 channels of the one before
+  ExpectNewInputsStartAtZeroAndMatter(small, grown, "enc_convs.0.weight", 6, 3, 3);
   auto with_prev = Trained(Shipped().previous_frame_input(true));
   const auto wider = Shipped().previous_frame_input(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
   ExpectSamePredictions(with_prev, GrowPredictor(with_prev, wider), Batch(1), "the previous frame, widths x2");
