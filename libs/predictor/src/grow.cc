@@ -115,10 +115,12 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
   std::vector<Space> E;
   for (int64_t i = 0; i < L; ++i) E.push_back(Copies(eo[i], en[i]));
   const Space cond = Cat({Same(4 + 5 + from.camera_embedding()), from.nz() == to.nz() ? Same(to.nz()) : Added(to.nz())});
+  // the first convolution's input frames; previous_frame_input added: the frame before starts with zero weights
+  const Space frames = from.previous_frame_input() ? Same(6)
+                       : to.previous_frame_input() ? Cat({Same(3), Added(3)})
+                                                   : Same(3);
   for (int64_t i = 0; i < L; ++i) {
     const std::string n = std::to_string(i);
-    // previous_frame_input added: the previous frame's channels start with zero weights
-    const Space frames = from.previous_frame_input() ? Same(6) : to.previous_frame_input() ? Cat({Same(3), Added(3)}) : Same(3);
     add("enc_convs." + n, E[i], i == 0 ? frames : E[i - 1]);
     // condition_all_levels added: the levels' new condition inputs start with zero weights
     const Space new_cond = Added(static_cast<int64_t>(cond.src.size()));
