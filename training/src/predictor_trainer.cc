@@ -73,8 +73,7 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
              o.object_motion_share);
   VMPC_CHECK(o.object_weight >= 0, "train.object_weight must be >= 0, got ", o.object_weight);
-  VMPC_CHECK(std::isfinite(o.max_grad_norm) && o.max_grad_norm >= 0,
-             "train.max_grad_norm must be >= 0 (0 = no clipping), got ", o.max_grad_norm);
+  CheckMaxGradNorm(o.max_grad_norm);
   data_ = LoadTrainData(data, o.validation_fraction);
   // cameras, image size and action bounds from the first dataset
   const auto& first = data_.first();

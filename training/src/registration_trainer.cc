@@ -52,8 +52,7 @@ RegistrationTask::RegistrationTask(registration::RegistrationNetOptions model, R
     : model_options_(std::move(model)), options_(std::move(o)), device_(device) {
   VMPC_CHECK(options_.batch_size >= 1, "train.batch_size must be >= 1, got ", options_.batch_size);
   VMPC_CHECK(options_.learning_rate > 0, "train.learning_rate must be > 0, got ", options_.learning_rate);
-  VMPC_CHECK(std::isfinite(options_.max_grad_norm) && options_.max_grad_norm >= 0,
-             "train.max_grad_norm must be >= 0 (0 = no clipping), got ", options_.max_grad_norm);
+  CheckMaxGradNorm(options_.max_grad_norm);
   CheckStepDecay(options_.lr_decay_steps, options_.lr_decay_factor);
   VMPC_CHECK(options_.pair_sampling == "uniform" || options_.pair_sampling == "object_motion",
              "train.pair_sampling '", options_.pair_sampling, "' is not a pair sampling; valid values are: uniform, object_motion");

@@ -47,6 +47,11 @@ void CheckStepDecay(const std::vector<std::int64_t>& at, double factor) {
                at[i], " at position ", i);
 }
 
+void CheckMaxGradNorm(double max_grad_norm) {
+  VMPC_CHECK(std::isfinite(max_grad_norm) && max_grad_norm >= 0,
+             "train.max_grad_norm must be >= 0 (0 = no clipping), got ", max_grad_norm);
+}
+
 void SetAdamLearningRate(torch::optim::Optimizer& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 }

@@ -153,6 +153,9 @@ double StepDecay(double base, const std::vector<std::int64_t>& at, double factor
 /// in (0, 1] (the message names train.lr_decay_steps / train.lr_decay_factor).
 void CheckStepDecay(const std::vector<std::int64_t>& at, double factor);
 
+/// @throws vmpc::Error unless `max_grad_norm` (train.max_grad_norm) is finite and >= 0.
+void CheckMaxGradNorm(double max_grad_norm);
+
 /// Sets the learning rate of every parameter group of an Adam optimiser.
 void SetAdamLearningRate(torch::optim::Optimizer& optimizer, double lr);
 
