@@ -73,6 +73,8 @@ PredictorTask::PredictorTask(predictor::VideoPredictorOptions model, PredictorTr
   VMPC_CHECK(o.object_motion_share >= 0 && o.object_motion_share <= 1, "train.object_motion_share must be in [0, 1], got ",
              o.object_motion_share);
   VMPC_CHECK(o.object_weight >= 0, "train.object_weight must be >= 0, got ", o.object_weight);
+  VMPC_CHECK(o.object_pairs == "all" || o.object_pairs == "balanced", "train.object_pairs '", o.object_pairs,
+             "' is not a way to average the object term; valid values are: all, balanced");
   CheckMaxGradNorm(o.max_grad_norm);
   data_ = LoadTrainData(data, o.validation_fraction);
   // cameras, image size and action bounds from the first dataset
@@ -196,7 +198,8 @@ Metrics PredictorTask::TrainStep(std::int64_t step) {
   auto loss = l1 + options_.tv_weight * out.flow_tv + options_.kl_weight * out.kl + options_.state_weight * state;
   torch::Tensor object;
   if (tracks.start.defined()) {
-    object = ObjectTrackingLoss(out.distributions, tracks.start, tracks.truth);
+    object = ObjectTrackingLoss(out.distributions, tracks.start, tracks.truth,
+                                options_.object_pairs == "balanced" ? ObjectPairs::kBalanced : ObjectPairs::kAll);
     loss = loss + options_.object_weight * object;
   }
   double d_loss_value = 0, g_gan_value = 0;

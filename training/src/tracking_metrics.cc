@@ -25,13 +25,24 @@ at::Tensor Inside(const at::Tensor& p, int64_t H, int64_t W) {
 
 }  // namespace
 
-at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth) {
+at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth,
+                              ObjectPairs pairs, double min_motion) {
   CheckShapes("ObjectTrackingLoss", moved, start, truth);
   const int64_t N = moved.size(0), T = moved.size(1), K = moved.size(2), H = moved.size(3), W = moved.size(4);
   // [N, T, K]: counted pairs
-  const auto counted = Inside(start, H, W).unsqueeze(1).logical_and(Inside(truth, H, W)).to(moved.scalar_type());
+  const auto inside = Inside(start, H, W).unsqueeze(1).logical_and(Inside(truth, H, W));
   const auto dist = flow::ExpectedDistance(moved.reshape({N * T, K, H, W}), truth.reshape({N * T, K, 2})).view({N, T, K});
-  return (dist * counted).sum() / counted.sum().clamp_min(1);
+  if (pairs == ObjectPairs::kAll) {
+    const auto counted = inside.to(moved.scalar_type());
+    return (dist * counted).sum() / counted.sum().clamp_min(1);
+  }
+  const auto has_moved = (truth - start.unsqueeze(1)).norm(2, -1) > min_motion;
+  const auto in_motion = inside.logical_and(has_moved).to(moved.scalar_type());
+  const auto at_rest = inside.logical_and(has_moved.logical_not()).to(moved.scalar_type());
+  const auto n_motion = in_motion.sum(), n_rest = at_rest.sum();
+  const auto groups = (n_motion > 0).to(moved.scalar_type()) + (n_rest > 0).to(moved.scalar_type());
+  const auto weight = in_motion / n_motion.clamp_min(1) + at_rest / n_rest.clamp_min(1);
+  return (dist * weight).sum() / groups.clamp_min(1);
 }
 
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,

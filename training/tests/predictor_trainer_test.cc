@@ -382,6 +382,11 @@ TEST(PredictorTrainer, TheObjectTermTrainsTheDesignatedPixelsToFollowTheObjects)
   o.object_weight = -1;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
             "train.object_weight must be >= 0, got -1");
+  o.object_weight = 0.1;
+  o.object_pairs = "moved";
+  EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
+            "train.object_pairs 'moved' is not a way to average the object term; valid values are: all, balanced");
+  o.object_pairs = "all";
   o.object_weight = 0;
   o.max_grad_norm = -2;
   EXPECT_EQ(vmpc::testing::ErrorOf([&] { PredictorTask(TinyModel(), o, {{data.path(), 1.0}}, torch::kCPU); }),
@@ -397,6 +402,7 @@ TEST(PredictorTrainer, TheOptionsRoundTripThroughTheirFieldList) {
   o.seed = 7;
   o.window_sampling = "object_motion";
   o.object_weight = 0.005;
+  o.object_pairs = "balanced";
   o.lr_decay_steps = {100, 250};
   o.lr_decay_factor = 0.25;
   o.discriminator_widths = {4, 8};

@@ -147,6 +147,32 @@ TEST(PixelTracking, TheLossIsTheMeanExpectedDistanceOfEveryObjectInsideAndHasGra
               3.0 / 3.0, 1e-5);
 }
 
+// balanced: the moved pairs' mean and the resting pairs' mean, weighted
+// equally; with one group empty, the other alone.
+TEST(PixelTracking, TheBalancedLossWeighsTheMovedPairsAsMuchAsThoseAtRest) {
+  Scene s;
+  // object 0 moves 0.5 px (at rest: under 1 px) by step 1, 6 px by step 2; object 1 stays
+  auto truth = s.truth.clone();
+  truth[0][0][0][0] = 2.5f;
+  // the model leaves object 0 where it was and drags object 1 2 px down, then 4 px
+  auto made = s.start.unsqueeze(1).expand({1, 2, 2, 2}).contiguous();
+  made[0][0][1][1] = 3.0f;
+  made[0][1][1][1] = 5.0f;
+  auto moved = s.Moved(made).requires_grad_(true);
+  EXPECT_NEAR(ObjectTrackingLoss(moved, s.start, truth).item<double>(), (0.5 + 6 + 2 + 4) / 4.0, 1e-5);
+  auto balanced = ObjectTrackingLoss(moved, s.start, truth, ObjectPairs::kBalanced);
+  EXPECT_NEAR(balanced.item<double>(), 0.5 * 6 + 0.5 * (0.5 + 2 + 4) / 3.0, 1e-5);
+  balanced.backward();
+  EXPECT_GT(moved.grad().abs().sum().item<double>(), 0);
+  // the moving threshold is the caller's: at 0.25 px both of object 0's pairs moved
+  EXPECT_NEAR(ObjectTrackingLoss(moved, s.start, truth, ObjectPairs::kBalanced, 0.25).item<double>(),
+              0.5 * (0.5 + 6) / 2.0 + 0.5 * (2 + 4) / 2.0, 1e-5);
+  // nothing moved: the resting pairs' mean alone, as kAll
+  auto rest = s.start.unsqueeze(1).expand({1, 2, 2, 2}).contiguous();
+  EXPECT_NEAR(ObjectTrackingLoss(moved, s.start, rest, ObjectPairs::kBalanced).item<double>(),
+              ObjectTrackingLoss(moved, s.start, rest).item<double>(), 1e-6);
+}
+
 TEST(PixelTracking, ObjectsOutsideTheImageAreNotCounted) {
   Scene s;
   auto truth = s.truth.clone();

@@ -51,6 +51,10 @@ struct PredictorTrainOptions : TrainOptions {
   /// object inside the image.  Supervision the simulator records and a real
   /// robot does not (the Sawyer recipes leave it at 0).  0 = off.
   double object_weight = 0;
+  /// Which pairs the object term averages: "all" (every object inside the
+  /// image at every step, equally) or "balanced" (those that moved more than
+  /// 1 px and those at rest averaged apart, the two means weighted equally).
+  std::string object_pairs = "all";
 };
 
 /// The config's keys, once (vmpc/config/fields.h).
@@ -67,6 +71,7 @@ void VisitFields(V& v, PredictorTrainOptions& o) {
   v("train.strip_sequences", o.strip_sequences);
   v("train.window_sampling", o.window_sampling);
   v("train.object_weight", o.object_weight);
+  v("train.object_pairs", o.object_pairs);
   v("train.gan_weight", o.gan_weight);
   v("train.gan_learning_rate", o.gan_learning_rate);
   v("train.discriminator_widths", o.discriminator_widths);

@@ -43,10 +43,22 @@ struct PixelTrackingSums {
 void AddPixelTracking(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth, PixelTrackingSums& sums,
                       double min_motion = 1.0, double drag_px = 2.0, const at::Tensor& before = {});
 
+/// Which (object, step) pairs the training loss averages over, and how.
+enum class ObjectPairs {
+  kAll,       ///< every pair inside the image, moved or not, equally
+  kBalanced,  ///< the moved pairs' mean and the resting pairs' mean, weighted equally
+};
+
 /// The same expected distance as a training loss: its mean over every step and
 /// every object inside the image at the start and at that step, moved or not
 /// (an object at rest should stay put too); differentiable in `moved`.
+/// kBalanced: the pairs that moved more than `min_motion` px from the start
+/// (those the evaluation's obj_dist counts) and the others are averaged
+/// apart and the two means weighted equally (one group alone when the other
+/// is empty), so that the few moved pairs weigh as much as the many at rest
+/// (docs/design.md section 4, the loss).
 /// 0 when no object is inside.  Shapes as AddPixelTracking.
-at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth);
+at::Tensor ObjectTrackingLoss(const at::Tensor& moved, const at::Tensor& start, const at::Tensor& truth,
+                              ObjectPairs pairs = ObjectPairs::kAll, double min_motion = 1.0);
 
 }  // namespace vmpc::training
