@@ -39,6 +39,8 @@ class Twin(torch.nn.Module):
         if model["transform"] != "flow" or not model.get("shared_views", True):
             fail("the twin covers transform = \"flow\", shared_views = true; this run has "
                  f"transform = {model['transform']!r}, shared_views = {model.get('shared_views', True)}")
+        if model.get("carry_flows", False):
+            fail("the twin does not carry the flows on; this run has carry_flows = true")
         self.nz = model["nz"]
         self.learned_prior = self.nz > 0 and model.get("prior", "fixed") == "learned"
         self.latent_levels = min(len(model["encoder_widths"]), 3)

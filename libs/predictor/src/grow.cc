@@ -158,6 +158,7 @@ void AddRules(const VideoPredictorOptions& from, const VideoPredictorOptions& to
     add("full_res_conv", Same(from.full_res_head()), Cat({d, Same(3)}));
     add("full_res_out", Same(masks + 4 * from.num_flows()), Same(from.full_res_head()));
   }
+  if (from.carry_flows()) add("carry_head", Same(4 * from.num_flows()), Same(2));
   add("cdna_head", Same(from.num_cdna_kernels() * from.cdna_kernel_size() * from.cdna_kernel_size()), E[L - 1]);
   add("state_head", Same(5), E[L - 1]);
   (*rules)[prefix + "camera_embedding.weight"] = Rule{Same(from.num_cameras()), std::nullopt};
@@ -182,7 +183,7 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
   auto same = [&](const char* key, const auto& a, const auto& b) {
     VMPC_CHECK(a == b, where, ": ", key, " must stay ", a, " to grow the trained network (got ", b,
                "); growth widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at "
-               "every level, the previous frame as an input and a latent, nothing else");
+               "every level, the previous frame as an input, the flows carried on and a latent, nothing else");
   };
   same("model.num_cameras", f.num_cameras(), t.num_cameras());
   same("model.height", f.height(), t.height());
@@ -235,6 +236,8 @@ void CheckGrowth(const VideoPredictorOptions& f, const VideoPredictorOptions& t,
   VMPC_CHECK(!f.previous_frame_input() || t.previous_frame_input(), where,
              ": model.previous_frame_input must stay true (the trained network reads the frame before; growth only "
              "adds inputs)");
+  VMPC_CHECK(!f.carry_flows() || t.carry_flows(), where,
+             ": model.carry_flows must stay true (the trained network carries its flows on; growth only adds inputs)");
   VMPC_CHECK(f.nz() == 0 || t.nz() == f.nz(), where, ": model.nz must stay ", f.nz(),
              " (a latent can be added to a deterministic network, not resized), got ", t.nz());
   if (f.nz() > 0) {
@@ -258,12 +261,14 @@ VideoPredictor GrowPredictor(VideoPredictor& source, const VideoPredictorOptions
   for (auto& p : grown->named_parameters()) {
     const torch::Tensor* old = old_params.find(p.key());
     if (old == nullptr) {
-      // only the latent's networks, added conv-LSTMs and a full-resolution head
-      // may be new: they keep a new network's initialisation (the added cells'
-      // scales and the head's output start at zero)
+      // only the latent's networks, added conv-LSTMs, a full-resolution head and
+      // the carried flows' convolution may be new: they keep a new network's
+      // initialisation (the added cells' scales, the head's output and the
+      // carried flows' weights start at zero)
       const bool added_lstm = p.key().find("_added_") != std::string::npos;
       const bool full_res = p.key().find("full_res_") != std::string::npos && source->options.full_res_head() == 0;
-      VMPC_CHECK(added_lstm || full_res || (source->options.nz() == 0 && to.nz() > 0),
+      const bool carry = p.key() == "carry_head.weight" && !source->options.carry_flows();
+      VMPC_CHECK(added_lstm || full_res || carry || (source->options.nz() == 0 && to.nz() > 0),
                  "internal: growing the predictor: no trained weights for ", p.key());
       continue;
     }

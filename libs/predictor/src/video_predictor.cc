@@ -40,6 +40,22 @@ torch::Tensor ApplyKernels(const torch::Tensor& x, const torch::Tensor& kernels)
   return out.view({N, C, K, H, W}).transpose(1, 2);
 }
 
+// model.carry_flows: the per-step motion the flow heads predict at half
+// resolution (full-resolution pixels), the flows averaged under their masks —
+// those of the current frame as they are, those of the frame before (two
+// steps) halved, the backgrounds' zero — then moved along itself, so that it
+// sits where the content it describes goes next (docs/design.md, "Growing the
+// predictor"). heads [N, M + 4·nf, h, w] -> [N, 2, h, w].
+torch::Tensor CarriedMotion(const torch::Tensor& heads, int64_t M, int64_t nf) {
+  const int64_t N = heads.size(0), h = heads.size(2), w = heads.size(3);
+  const auto mask = torch::softmax(heads.narrow(1, 0, M), 1);
+  const auto flows = heads.narrow(1, M, 4 * nf).reshape({N, 2 * nf, 2, h, w});
+  auto share = mask.narrow(1, 0, 2 * nf);
+  share = torch::cat({share.narrow(1, 0, nf), share.narrow(1, nf, nf) * 0.5}, 1);
+  const auto motion = (flows * share.unsqueeze(2)).sum(1);  // [N, 2, h, w]
+  return flow::Sample(motion, flow::SamplingGrid(motion * 0.5));  // half-resolution pixels
+}
+
 }  // namespace
 
 void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
@@ -74,6 +90,9 @@ void CheckOptions(const VideoPredictorOptions& o, const std::string& where) {
              ": model.full_res_head must be 0 (none) to ", kMaxWidth, " channels, got ", o.full_res_head());
   VMPC_CHECK(o.full_res_head() == 0 || o.transform() == "flow", where,
              ": model.full_res_head refines the flow transform's heads; set it to 0 with model.transform = '",
+             o.transform(), "'");
+  VMPC_CHECK(!o.carry_flows() || o.transform() == "flow", where,
+             ": model.carry_flows carries the flow transform's flows on; set it to false with model.transform = '",
              o.transform(), "'");
   VMPC_CHECK(o.kernel_size() >= 1 && o.kernel_size() <= 15 && o.kernel_size() % 2 == 1, where,
              ": model.kernel_size must be an odd number from 1 to 15, got ", o.kernel_size());
@@ -170,6 +189,12 @@ VideoPredictorImpl::VideoPredictorImpl(const VideoPredictorOptions& o) : options
     torch::NoGradGuard g;  // adds nothing until trained
     full_res_out->weight.zero_();
     full_res_out->bias.zero_();
+  }
+  if (o.carry_flows()) {
+    carry_head = register_module(
+        "carry_head", torch::nn::Conv2d(torch::nn::Conv2dOptions(2, 4 * o.num_flows(), 1).bias(false)));
+    torch::NoGradGuard g;  // adds nothing until trained
+    carry_head->weight.zero_();
   }
   state_head = register_module("state_head", torch::nn::Linear(enc.back(), 5));
   // start as "copy the previous frame": flows 0, state delta 0
@@ -337,6 +362,7 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
     head_weight = torch::cat({mask_head->weight, flow_head->weight * 2.0}, 0);
     head_bias = torch::cat({mask_head->bias, flow_head->bias * 2.0}, 0);
   }
+  torch::Tensor carried;  // model.carry_flows: the motion of the step before, moved along itself
   torch::Tensor x_prev = in.context.select(1, 0), x = x_prev;
   torch::Tensor p_first = in.distributions, p_prev = in.distributions, p = in.distributions;
   torch::Tensor s = in.state;
@@ -400,7 +426,13 @@ RolloutOutput VideoPredictorImpl::forward(const RolloutInput& in) {
       // are predicted at half resolution in half-resolution pixels, and the ×2
       // that makes them full-resolution pixels is folded into the weights (exact)
       const auto head_options = F::Conv2dFuncOptions().bias(head_bias).padding(o.kernel_size() / 2);
-      const auto heads_half = F::conv2d(d, head_weight, head_options);
+      torch::Tensor heads_half = F::conv2d(d, head_weight, head_options);
+      if (carry_head) {
+        // model.carry_flows: the step before's motion into every flow (zero at step 1)
+        if (carried.defined())
+          heads_half = heads_half + F::pad(carry_head(carried), F::PadFuncOptions({0, 0, 0, 0, M, 0}));
+        carried = CarriedMotion(heads_half, M, nf);
+      }
       // y = Σ_c mask_c · candidate_c over the image and its distributions together
       // ([N, 3 + K, H, W]: one sampling call and one accumulation serve both)
       const torch::Tensor cur = cur_both.defined() ? cur_both : has_dist ? torch::cat({x, p}, 1) : x;
@@ -526,6 +558,8 @@ double VideoPredictorImpl::MacsPerFrame() const {
   const double full = static_cast<double>(o.height() * o.width());
   if (o.full_res_head() > 0)
     macs += full * o.full_res_head() * ((prev + 3) + num_masks() + 4 * o.num_flows()) * k2;
+  // model.carry_flows: the masks' average of the flows, its bilinear move, the 1×1 convolution
+  if (o.carry_flows()) macs += half * (2 * 2 * o.num_flows() * 2 + 2 * 4 + 2 * 4 * o.num_flows());
   // compositing and warping: ~4 MACs per bilinear sample, 3 channels per candidate
   macs += full * 3 * num_masks() * (o.transform() == "flow" ? 4 : o.cdna_kernel_size() * o.cdna_kernel_size());
   // the learned prior's frame encoder runs at every predicted frame (the

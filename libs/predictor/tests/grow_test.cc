@@ -227,6 +227,22 @@ TEST(GrowPredictor, ThePreviousFrameAsAnInputStartsWithZeroWeightsThenLearns) {
             "adds inputs)");
 }
 
+TEST(GrowPredictor, TheCarriedFlowsStartWithZeroWeightsThenLearn) {
+  auto small = Trained(Shipped());
+  auto grown = GrowPredictor(small, Shipped().carry_flows(true));
+  ExpectSamePredictions(small, grown, Batch(1), "the flows carried on");
+  // the 1×1 convolution reads the step before's motion (x, y)
+  ExpectNewInputsStartAtZeroAndMatter(small, grown, "carry_head.weight", 2, 0, 2);
+  auto with_carry = Trained(Shipped().carry_flows(true));
+  const auto wider = Shipped().carry_flows(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  ExpectSamePredictions(with_carry, GrowPredictor(with_carry, wider), Batch(1), "the flows carried on, widths x2");
+  EXPECT_GT(with_carry->MacsPerFrame(), small->MacsPerFrame());
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().carry_flows(true), Shipped(), "x"); }),
+            "x: model.carry_flows must stay true (the trained network carries its flows on; growth only adds inputs)");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckOptions(Shipped().carry_flows(true).transform("cdna"), "x"); }),
+            "x: model.carry_flows carries the flow transform's flows on; set it to false with model.transform = 'cdna'");
+}
+
 TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   auto small = Trained(Shipped());
   EXPECT_EQ(testing::ErrorOf([&] { GrowPredictor(small, Shipped().encoder_widths({4, 9, 8})); }),
@@ -239,7 +255,7 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
                                                    .encoder_lstm({0, 1, 1, 1}), "run.toml"); }),
             "run.toml: model.encoder_lstm must stay [0, 1, 1] to grow the trained network (got [0, 1, 1, 1]); growth "
             "widens levels, enlarges kernels, adds conv-LSTMs, a full-resolution head, the condition at every level, "
-            "the previous frame as an input and a latent, nothing else");
+            "the previous frame as an input, the flows carried on and a latent, nothing else");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().kernel_size(1), "x"); }),
             "x: model.kernel_size 1 is smaller than the trained network's 3; growth only enlarges kernels");
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().nz(2), Shipped().nz(4), "x"); }),
@@ -247,7 +263,7 @@ TEST(GrowPredictor, RefusesWhatIsNotGrowth) {
   EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped(), Shipped().transform("cdna"), "x"); }),
             "x: model.transform must stay flow to grow the trained network (got cdna); growth widens levels, enlarges "
             "kernels, adds conv-LSTMs, a full-resolution head, the condition at every level, the previous frame as an "
-            "input and a latent, nothing else");
+            "input, the flows carried on and a latent, nothing else");
 }
 
 }  // namespace

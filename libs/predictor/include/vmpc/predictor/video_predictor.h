@@ -65,6 +65,13 @@ struct VideoPredictorOptions {
   /// sees the last motion (docs/design.md, "Growing the predictor": their
   /// weights start at zero).
   TORCH_ARG(bool, previous_frame_input) = false;
+  /// false: each step predicts its flows afresh; true (flow transform): the
+  /// motion the step before predicted — its flows averaged under its masks,
+  /// per step, moved along itself — goes into every flow through a 1×1
+  /// convolution that starts at zero, so that a pushed object can keep moving
+  /// without the network re-deriving its motion (docs/design.md, "Growing the
+  /// predictor").
+  TORCH_ARG(bool, carry_flows) = false;
   TORCH_ARG(int64_t, kernel_size) = 3;
   TORCH_ARG(bool, layer_norm) = true;
   /// "flow" (per-pixel flows of the last 2 frames) or "cdna" (normalised kernels).
@@ -104,6 +111,7 @@ void VisitFields(V& v, VideoPredictorOptions& o) {
   v("model.full_res_head", o.full_res_head(), kAddedLater);
   v("model.condition_all_levels", o.condition_all_levels(), kAddedLater);
   v("model.previous_frame_input", o.previous_frame_input(), kAddedLater);
+  v("model.carry_flows", o.carry_flows(), kAddedLater);
   v("model.kernel_size", o.kernel_size());
   v("model.layer_norm", o.layer_norm());
   v("model.transform", o.transform());
@@ -187,6 +195,8 @@ class VideoPredictorImpl : public torch::nn::Module {
   torch::nn::Conv2d flow_head{nullptr}, mask_head{nullptr};
   /// model.full_res_head: the refinement's hidden convolution and its output (zero at construction)
   torch::nn::Conv2d full_res_conv{nullptr}, full_res_out{nullptr};
+  /// model.carry_flows: the step before's motion into the flows (zero at construction)
+  torch::nn::Conv2d carry_head{nullptr};
   torch::nn::Linear cdna_head{nullptr}, state_head{nullptr};
   torch::nn::ModuleList q_convs{nullptr}, p_convs{nullptr};
   torch::nn::Linear q_head{nullptr}, p_head{nullptr};
