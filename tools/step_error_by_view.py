@@ -131,13 +131,19 @@ def main():
             mean = torch.stack([(dists[:, 0] * xs).sum((-2, -1)), (dists[:, 0] * ys).sum((-2, -1))], -1)
             truth = goal - start
             gain = ((mean - start) * truth).sum(-1) / (truth * truth).sum(-1).clamp_min(1e-9)
+            # the distribution's mass within 1 px of where the object was and of where it went
+            grid = torch.stack(torch.broadcast_tensors(xs, ys), -1)  # [1, 1, H, W, 2]
+            near = lambda q: ((grid - q[:, :, None, None, :]).norm(dim=-1) <= 1.0).float()
+            left = (dists[:, 0] * near(start)).sum((-2, -1))
+            arrived = (dists[:, 0] * near(goal)).sum((-2, -1))
         for i, b in enumerate(batch):
             for k in range(start.size(1)):
                 if b[5][k]:
                     x, y = int(round(goal[i, k, 0].item())), int(round(goal[i, k, 1].item()))
                     win = (slice(max(y - 2, 0), y + 3), slice(max(x - 2, 0), x + 3))
                     rows.append((err[i, k].item(), still[i, k].item(), b[6][k], gain[i, k].item(), b[7][k],
-                                 err_img[i][win].mean().item(), err_copy[i][win].mean().item()))
+                                 err_img[i][win].mean().item(), err_copy[i][win].mean().item(), left[i, k].item(),
+                                 arrived[i, k].item(), truth[i, k].norm().item()))
         batch.clear()
 
     for t in trajs:
@@ -185,6 +191,14 @@ def main():
     labels = ["< 0", "0-0.25", "0.25-0.5", "0.5-0.75", "0.75-1", "1-1.25", "1.25-1.5", "> 1.5"]
     print("share of the true motion made along it, per object: " +
           ", ".join(f"{l} {100 * c / len(r):.0f} %" for l, c in zip(labels, counts)))
+    # whether the distribution splits (part left behind, part moved all the way) or moves as one, part of the way
+    far = r[:, 9] > 2.0
+    if far.any():
+        left, arrived = r[far, 7], r[far, 8]
+        print(f"objects moved more than 2 px ({far.sum()}): mass within 1 px of where the object was {left.mean():.2f}, "
+              f"of where it went {arrived.mean():.2f}, elsewhere {1 - left.mean() - arrived.mean():.2f}; "
+              f"objects with more than half the mass left behind {100 * (left > 0.5).mean():.0f} %, "
+              f"more than half arrived {100 * (arrived > 0.5).mean():.0f} %")
 
 
 if __name__ == "__main__":
