@@ -175,14 +175,16 @@ def main():
         fail("no object moved more than 1 px in one step in these trajectories")
     r = np.array(rows)
     print(f"{len(files)} trajectories, {len(r)} object-steps moved more than 1 px (step 1, one-step rollouts)")
-    print("| objects | n | obj_dist / stay-put (px) | ratio |")
-    print("|---|---:|---:|---:|")
+    print("| objects | n | obj_dist / stay-put (px) | ratio | moved > 2 px: mass left behind / arrived |")
+    print("|---|---:|---:|---:|---:|")
     for name, m in (("all", np.ones(len(r), bool)), ("gripper in front", r[:, 2] > 0), ("the others", r[:, 2] == 0),
                     (f"fingertips within {args.reach} m of the centre", r[:, 4] < args.reach),
                     ("farther: sliding, or pushed through another object", r[:, 4] >= args.reach)):
         if m.any():
             e, sp = r[m, 0].mean(), r[m, 1].mean()
-            print(f"| {name} | {m.sum()} | {e:.2f} / {sp:.2f} | {e / sp:.2f} |")
+            f = m & (r[:, 9] > 2.0)
+            mass = f"{r[f, 7].mean():.2f} / {r[f, 8].mean():.2f}" if f.any() else "–"
+            print(f"| {name} | {m.sum()} | {e:.2f} / {sp:.2f} | {e / sp:.2f} | {mass} |")
     print(f"the predicted frame around the moved objects' new centres (5x5 px, mean |error|): "
           f"{r[:, 5].mean():.4f} against copy-last's {r[:, 6].mean():.4f} ({r[:, 5].mean() / r[:, 6].mean():.2f}x)")
     # how much of each object's motion the distribution's mean makes along it
