@@ -198,47 +198,47 @@ void ExpectNewInputsStartAtZeroAndMatter(VideoPredictor small, VideoPredictor gr
   EXPECT_GT(MaxDiff(grown->forward(Batch(1)).frames, small->forward(Batch(1)).frames), 1e-4) << param;
 }
 
-TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
+// A network grown with one input added (`with`: the shipped options and it):
+// the same predictions, the new inputs of `param` at zero and wired, a network
+// trained with it widens to the same predictions, and growth cannot take it
+// away (`refusal`: CheckGrowth's message, where = "x"). Returns the trained one.
+VideoPredictor ExpectAnAddedInput(const VideoPredictorOptions& with, const std::string& what, const std::string& param,
+                                  int64_t inputs, int64_t from, int64_t count, const std::string& refusal) {
   auto small = Trained(Shipped());
-  auto grown = GrowPredictor(small, Shipped().condition_all_levels(true));
-  ExpectSamePredictions(small, grown, Batch(1), "the condition at every level");
+  auto grown = GrowPredictor(small, with);
+  ExpectSamePredictions(small, grown, Batch(1), what);
+  ExpectNewInputsStartAtZeroAndMatter(small, grown, param, inputs, from, count);
+  auto trained = Trained(with);
+  auto wider = with;
+  wider.encoder_widths({8, 12, 16}).decoder_widths({12, 8});
+  ExpectSamePredictions(trained, GrowPredictor(trained, wider), Batch(1), what + ", widths x2");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(with, Shipped(), "x"); }), refusal);
+  return trained;
+}
+
+TEST(GrowPredictor, TheActionAtEveryLevelStartsWithZeroWeightsThenLearns) {
   // level 0 (a convolution) reads its width 4, then 4 + 5 + 4 more channels (action, state, camera embedding)
-  ExpectNewInputsStartAtZeroAndMatter(small, grown, "enc_lstms.0.weight", 4 + 4 + 5 + 4, 4, 13);
-  auto with_cond = Trained(Shipped().condition_all_levels(true));
-  const auto wider = Shipped().condition_all_levels(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
-  ExpectSamePredictions(with_cond, GrowPredictor(with_cond, wider), Batch(1), "the condition everywhere, widths x2");
-  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().condition_all_levels(true), Shipped(), "x"); }),
-            "x: model.condition_all_levels must stay true (the trained network reads the action at every level; "
-            "growth only adds inputs)");
+  ExpectAnAddedInput(Shipped().condition_all_levels(true), "the condition at every level", "enc_lstms.0.weight",
+                     4 + 4 + 5 + 4, 4, 13,
+                     "x: model.condition_all_levels must stay true (the trained network reads the action at every "
+                     "level; growth only adds inputs)");
 }
 
 TEST(GrowPredictor, ThePreviousFrameAsAnInputStartsWithZeroWeightsThenLearns) {
-  auto small = Trained(Shipped());
-  auto grown = GrowPredictor(small, Shipped().previous_frame_input(true));
-  ExpectSamePredictions(small, grown, Batch(1), "the previous frame as an input");
   // the first convolution reads the frame fed in, then the 3 channels of the one before
-  ExpectNewInputsStartAtZeroAndMatter(small, grown, "enc_convs.0.weight", 6, 3, 3);
-  auto with_prev = Trained(Shipped().previous_frame_input(true));
-  const auto wider = Shipped().previous_frame_input(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
-  ExpectSamePredictions(with_prev, GrowPredictor(with_prev, wider), Batch(1), "the previous frame, widths x2");
-  EXPECT_GT(with_prev->MacsPerFrame(), small->MacsPerFrame());
-  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().previous_frame_input(true), Shipped(), "x"); }),
-            "x: model.previous_frame_input must stay true (the trained network reads the frame before; growth only "
-            "adds inputs)");
+  auto with_prev = ExpectAnAddedInput(Shipped().previous_frame_input(true), "the previous frame as an input",
+                                      "enc_convs.0.weight", 6, 3, 3,
+                                      "x: model.previous_frame_input must stay true (the trained network reads the "
+                                      "frame before; growth only adds inputs)");
+  EXPECT_GT(with_prev->MacsPerFrame(), Trained(Shipped())->MacsPerFrame());
 }
 
 TEST(GrowPredictor, TheCarriedFlowsStartWithZeroWeightsThenLearn) {
-  auto small = Trained(Shipped());
-  auto grown = GrowPredictor(small, Shipped().carry_flows(true));
-  ExpectSamePredictions(small, grown, Batch(1), "the flows carried on");
   // the 1×1 convolution reads the step before's motion (x, y)
-  ExpectNewInputsStartAtZeroAndMatter(small, grown, "carry_head.weight", 2, 0, 2);
-  auto with_carry = Trained(Shipped().carry_flows(true));
-  const auto wider = Shipped().carry_flows(true).encoder_widths({8, 12, 16}).decoder_widths({12, 8});
-  ExpectSamePredictions(with_carry, GrowPredictor(with_carry, wider), Batch(1), "the flows carried on, widths x2");
-  EXPECT_GT(with_carry->MacsPerFrame(), small->MacsPerFrame());
-  EXPECT_EQ(testing::ErrorOf([&] { CheckGrowth(Shipped().carry_flows(true), Shipped(), "x"); }),
-            "x: model.carry_flows must stay true (the trained network carries its flows on; growth only adds inputs)");
+  auto with_carry = ExpectAnAddedInput(Shipped().carry_flows(true), "the flows carried on", "carry_head.weight", 2, 0, 2,
+                                       "x: model.carry_flows must stay true (the trained network carries its flows "
+                                       "on; growth only adds inputs)");
+  EXPECT_GT(with_carry->MacsPerFrame(), Trained(Shipped())->MacsPerFrame());
   EXPECT_EQ(testing::ErrorOf([&] { CheckOptions(Shipped().carry_flows(true).transform("cdna"), "x"); }),
             "x: model.carry_flows carries the flow transform's flows on; set it to false with model.transform = 'cdna'");
 }
