@@ -30,6 +30,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "ben
 import pytorch_twin  # noqa: E402
 
 GRIPPER_HEIGHT = 0.07  # m of gripper body above the fingertips (the fingers' length)
+FAR_PX = 2.0  # objects moved further than this in the step: where their distribution's mass lies
 
 
 def fail(msg):
@@ -175,14 +176,14 @@ def main():
         fail("no object moved more than 1 px in one step in these trajectories")
     r = np.array(rows)
     print(f"{len(files)} trajectories, {len(r)} object-steps moved more than 1 px (step 1, one-step rollouts)")
-    print("| objects | n | obj_dist / stay-put (px) | ratio | moved > 2 px: mass left behind / arrived |")
+    print(f"| objects | n | obj_dist / stay-put (px) | ratio | moved > {FAR_PX:g} px: mass left behind / arrived |")
     print("|---|---:|---:|---:|---:|")
     for name, m in (("all", np.ones(len(r), bool)), ("gripper in front", r[:, 2] > 0), ("the others", r[:, 2] == 0),
                     (f"fingertips within {args.reach} m of the centre", r[:, 4] < args.reach),
                     ("farther: sliding, or pushed through another object", r[:, 4] >= args.reach)):
         if m.any():
             e, sp = r[m, 0].mean(), r[m, 1].mean()
-            f = m & (r[:, 9] > 2.0)
+            f = m & (r[:, 9] > FAR_PX)
             mass = f"{r[f, 7].mean():.2f} / {r[f, 8].mean():.2f}" if f.any() else "–"
             print(f"| {name} | {m.sum()} | {e:.2f} / {sp:.2f} | {e / sp:.2f} | {mass} |")
     print(f"the predicted frame around the moved objects' new centres (5x5 px, mean |error|): "
@@ -194,10 +195,10 @@ def main():
     print("share of the true motion made along it, per object: " +
           ", ".join(f"{l} {100 * c / len(r):.0f} %" for l, c in zip(labels, counts)))
     # whether the distribution splits (part left behind, part moved all the way) or moves as one, part of the way
-    far = r[:, 9] > 2.0
+    far = r[:, 9] > FAR_PX
     if far.any():
         left, arrived = r[far, 7], r[far, 8]
-        print(f"objects moved more than 2 px ({far.sum()}): mass within 1 px of where the object was {left.mean():.2f}, "
+        print(f"objects moved more than {FAR_PX:g} px ({far.sum()}): mass within 1 px of where the object was {left.mean():.2f}, "
               f"of where it went {arrived.mean():.2f}, elsewhere {1 - left.mean() - arrived.mean():.2f}; "
               f"objects with more than half the mass left behind {100 * (left > 0.5).mean():.0f} %, "
               f"more than half arrived {100 * (arrived > 0.5).mean():.0f} %")
